@@ -1,0 +1,52 @@
+# The C++ library lspi::lspi: headers in include/lspi, sources in src.
+configure_file(include/lspi/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated/lspi/version.hpp @ONLY)
+
+add_library(lspi STATIC
+  src/types.cpp
+  src/kernel.cpp
+  src/dictionary.cpp
+  src/sparsification.cpp
+  src/chebyshev.cpp
+  src/action_space.cpp
+  src/features.cpp
+  src/td_system.cpp
+  src/exploration.cpp
+  src/agents.cpp
+  src/learning.cpp
+)
+add_library(lspi::lspi ALIAS lspi)
+target_compile_features(lspi PUBLIC cxx_std_17)
+target_include_directories(lspi PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(lspi PUBLIC Eigen3::Eigen)
+if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+  target_compile_options(lspi PRIVATE -Wall -Wextra -Wpedantic)
+endif()
+if(LSPI_NATIVE)
+  target_compile_options(lspi PUBLIC -march=native)
+endif()
+set_target_properties(lspi PROPERTIES EXPORT_NAME lspi)
+
+# The CMake package for C++ users (find_package(lspi) -> lspi::lspi). Not part of the Python wheel.
+if(NOT LSPI_IS_PYTHON_BUILD)
+  include(GNUInstallDirs)
+  include(CMakePackageConfigHelpers)
+  install(TARGETS lspi EXPORT lspiTargets
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development
+    INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(DIRECTORY include/lspi DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+    COMPONENT development FILES_MATCHING PATTERN "*.hpp")
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/lspi/version.hpp
+    DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lspi COMPONENT development)
+  install(EXPORT lspiTargets NAMESPACE lspi:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lspi
+    COMPONENT development)
+  configure_package_config_file(cmake/lspiConfig.cmake.in
+    ${CMAKE_CURRENT_BINARY_DIR}/lspiConfig.cmake
+    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lspi)
+  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/lspiConfigVersion.cmake
+    VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lspiConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/lspiConfigVersion.cmake
+    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lspi COMPONENT development)
+endif()

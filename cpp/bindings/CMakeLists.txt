@@ -1,0 +1,10 @@
+# The private Python module lspi._core: thin bindings, one file per concept, no algorithm logic.
+python_add_library(_core MODULE
+  module.cpp
+  expose_basis.cpp
+  expose_agents.cpp
+  expose_learning.cpp
+  WITH_SOABI)
+target_link_libraries(_core PRIVATE lspi::lspi pybind11::headers)
+target_compile_definitions(_core PRIVATE LSPI_VERSION_INFO="${PROJECT_VERSION}")
+install(TARGETS _core DESTINATION lspi COMPONENT python)

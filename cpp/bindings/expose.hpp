@@ -1,0 +1,10 @@
+// One function per concept, each defined in its own expose_*.cpp.
+#pragma once
+
+#include <pybind11/pybind11.h>
+
+namespace lspi::bindings {
+void expose_basis(pybind11::module_& m);     // kernel, Chebyshev, action spaces, RBF grid, rules
+void expose_agents(pybind11::module_& m);    // Olspi, Oklspi, Aolspi
+void expose_learning(pybind11::module_& m);  // Environment, exploration, learn, evaluate
+}  // namespace lspi::bindings

@@ -1,0 +1,117 @@
+#include "expose.hpp"
+
+#include "lspi/agents.hpp"
+
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+#include <array>
+
+namespace py = pybind11;
+
+namespace lspi::bindings {
+
+namespace {
+std::array<std::uint64_t, 4> rng_state(const OnlineAgent& agent) {
+  const auto s = agent.rng().state();
+  return {s.s[0], s.s[1], s.s[2], s.s[3]};
+}
+void set_rng_state(OnlineAgent& agent, const std::array<std::uint64_t, 4>& words) {
+  Rng::State s{};
+  for (int i = 0; i < 4; ++i) s.s[i] = words[i];
+  agent.rng().set_state(s);
+}
+}  // namespace
+
+void expose_agents(py::module_& m) {
+  py::class_<LearningParameters>(m, "LearningParameters")
+      .def(py::init([](double gamma, double beta, int k_theta, std::uint64_t seed) {
+             return LearningParameters{gamma, beta, k_theta, seed};
+           }), py::arg("gamma") = 0.99, py::arg("beta") = 1e-3, py::arg("k_theta") = 5, py::arg("seed") = 0)
+      .def_readonly("gamma", &LearningParameters::gamma)
+      .def_readonly("beta", &LearningParameters::beta)
+      .def_readonly("k_theta", &LearningParameters::k_theta)
+      .def_readonly("seed", &LearningParameters::seed);
+
+  py::class_<DictionaryParameters>(m, "DictionaryParameters")
+      .def(py::init([](std::string rule, double threshold, double trust_radius) {
+             return DictionaryParameters{std::move(rule), threshold, trust_radius};
+           }), py::arg("rule") = "coherence", py::arg("threshold") = 0.5, py::arg("trust_radius") = 1.0)
+      .def_readonly("rule", &DictionaryParameters::rule)
+      .def_readonly("threshold", &DictionaryParameters::threshold)
+      .def_readonly("trust_radius", &DictionaryParameters::trust_radius);
+
+  py::class_<OnlineAgent>(m, "OnlineAgent")
+      .def_property_readonly("name", &OnlineAgent::name)
+      .def_property_readonly("state_dim", &OnlineAgent::state_dim)
+      .def_property_readonly("actions", &OnlineAgent::actions, py::return_value_policy::reference_internal)
+      .def_property_readonly("parameters", &OnlineAgent::parameters)
+      .def_property_readonly("steps", &OnlineAgent::steps)
+      .def_property_readonly("failed_solves", &OnlineAgent::failed_solves)
+      .def_property_readonly("feature_count", &OnlineAgent::feature_count)
+      .def_property_readonly("capacity", [](const OnlineAgent& a) { return a.td().capacity(); })
+      // Copies, so that a later growth cannot leave Python holding a dangling view.
+      .def_property_readonly("A", [](const OnlineAgent& a) { return Matrix(a.td().A()); })
+      .def_property_readonly("b", [](const OnlineAgent& a) { return Vector(a.td().b()); })
+      .def_property_readonly("theta", [](const OnlineAgent& a) { return Vector(a.td().theta()); })
+      .def("greedy", &OnlineAgent::greedy, py::arg("state"))
+      .def("greedy_batch", [](const OnlineAgent& a, ConstMatrixRef states) {
+             if (states.cols() != a.state_dim()) throw_invalid("states", "an (n, state_dim) array");
+             Vector out(states.rows());
+             for (Index i = 0; i < states.rows(); ++i) out[i] = a.greedy(states.row(i).transpose());
+             return out;
+           }, py::arg("states"))
+      .def("q", &OnlineAgent::q, py::arg("state"), py::arg("action"))
+      .def("act", &OnlineAgent::act, py::arg("state"), py::arg("epsilon"))
+      .def("update", &OnlineAgent::update, py::arg("state"), py::arg("action"), py::arg("reward"),
+           py::arg("next_state"), py::arg("terminal"))
+      .def("update_batch", [](OnlineAgent& a, ConstMatrixRef states, ConstVectorRef actions,
+                              ConstVectorRef rewards, ConstMatrixRef next_states,
+                              const std::vector<bool>& terminals) {
+             const Index n = states.rows();
+             if (states.cols() != a.state_dim() || next_states.rows() != n || next_states.cols() != a.state_dim())
+               throw_invalid("states, next_states", "two (n, state_dim) arrays");
+             require_size(actions, n, "actions");
+             require_size(rewards, n, "rewards");
+             if (static_cast<Index>(terminals.size()) != n) throw_invalid("terminals", "n flags");
+             for (Index i = 0; i < n; ++i)
+               a.update(states.row(i).transpose(), actions[i], rewards[i], next_states.row(i).transpose(),
+                        terminals[static_cast<std::size_t>(i)]);
+           }, py::arg("states"), py::arg("actions"), py::arg("rewards"), py::arg("next_states"),
+           py::arg("terminals"))
+      .def_property("rng_state", &rng_state, &set_rng_state)
+      .def("restore_system", &OnlineAgent::restore_system, py::arg("A"), py::arg("b"), py::arg("theta"),
+           py::arg("steps"));
+
+  py::class_<Olspi, OnlineAgent>(m, "Olspi")
+      .def(py::init([](ConstMatrixRef centers, ConstVectorRef sigma, const ActionSpace& actions,
+                       const LearningParameters& p) {
+             return std::make_unique<Olspi>(RbfFeatures(centers, sigma), actions.clone(), p);
+           }), py::arg("centers"), py::arg("sigma"), py::arg("actions"), py::arg("parameters"))
+      .def_property_readonly("centers", [](const Olspi& a) { return a.basis().centers(); })
+      .def_property_readonly("sigma", [](const Olspi& a) { return a.basis().kernel().sigma(); });
+
+  py::class_<KernelAgent, OnlineAgent>(m, "KernelAgent")
+      .def_property_readonly("dictionary", [](const KernelAgent& a) { return Matrix(a.dictionary().points()); })
+      .def_property_readonly("dictionary_size", [](const KernelAgent& a) { return a.dictionary().size(); })
+      .def_property_readonly("sigma", [](const KernelAgent& a) { return a.kernel().sigma(); })
+      .def_property_readonly("dictionary_parameters", &KernelAgent::dictionary_parameters)
+      .def_property_readonly("last_score", [](const KernelAgent& a) { return a.rule().last_score(); })
+      .def("restore_dictionary", &KernelAgent::restore_dictionary, py::arg("points"));
+
+  py::class_<Oklspi, KernelAgent>(m, "Oklspi")
+      .def(py::init([](Index state_dim, const DiscreteActions& actions, ConstVectorRef sigma,
+                       const LearningParameters& p, const DictionaryParameters& d) {
+             return std::make_unique<Oklspi>(state_dim, actions, sigma, p, d);
+           }), py::arg("state_dim"), py::arg("actions"), py::arg("sigma"), py::arg("parameters"),
+           py::arg("dictionary"));
+
+  py::class_<Aolspi, KernelAgent>(m, "Aolspi")
+      .def(py::init([](Index state_dim, const ActionSpace& actions, ConstVectorRef sigma,
+                       const LearningParameters& p, const DictionaryParameters& d) {
+             return std::make_unique<Aolspi>(state_dim, actions.clone(), sigma, p, d);
+           }), py::arg("state_dim"), py::arg("actions"), py::arg("sigma"), py::arg("parameters"),
+           py::arg("dictionary"));
+}
+
+}  // namespace lspi::bindings

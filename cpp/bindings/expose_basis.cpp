@@ -1,0 +1,87 @@
+#include "expose.hpp"
+
+#include "lspi/action_space.hpp"
+#include "lspi/chebyshev.hpp"
+#include "lspi/features.hpp"
+#include "lspi/kernel.hpp"
+#include "lspi/sparsification.hpp"
+
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+namespace py = pybind11;
+
+namespace lspi::bindings {
+
+void expose_basis(py::module_& m) {
+  py::class_<GaussianKernel>(m, "GaussianKernel")
+      .def(py::init<ConstVectorRef>(), py::arg("sigma"))
+      .def_property_readonly("sigma", &GaussianKernel::sigma)
+      .def_property_readonly("dimension", &GaussianKernel::dimension)
+      .def("__call__", [](const GaussianKernel& k, ConstVectorRef x, ConstVectorRef y) {
+             require_size(x, k.dimension(), "x");
+             require_size(y, k.dimension(), "y");
+             return k(x, y);
+           }, py::arg("x"), py::arg("y"))
+      .def("similarities", [](const GaussianKernel& k, ConstMatrixRef points, ConstVectorRef x) {
+             if (points.rows() != k.dimension()) throw_invalid("points", "a d x n array (one point per column)");
+             require_size(x, k.dimension(), "x");
+             Vector out(points.cols());
+             k.similarities(points, x, out);
+             return out;
+           }, py::arg("points"), py::arg("x"));
+
+  m.def("chebyshev_values", [](double abar, int degree) {
+          if (degree < 0) throw_invalid("M", "a non-negative degree");
+          Vector out(degree + 1);
+          chebyshev_values(abar, out);
+          return out;
+        }, py::arg("abar"), py::arg("M"));
+  m.def("chebyshev_argmax", [](ConstVectorRef c) {
+          if (c.size() < 1 || c.size() > kMaxChebyshevDegree + 1)
+            throw_invalid("coefficients", "between 1 and " + std::to_string(kMaxChebyshevDegree + 1) + " coefficients");
+          require_finite(c, "coefficients");
+          return chebyshev_argmax(c);
+        }, py::arg("coefficients"));
+  m.attr("MAX_CHEBYSHEV_DEGREE") = kMaxChebyshevDegree;
+
+  py::class_<ActionSpace>(m, "ActionSpace")
+      .def_property_readonly("basis_size", &ActionSpace::basis_size)
+      .def_property_readonly("is_discrete", &ActionSpace::is_discrete)
+      .def_property_readonly("low", &ActionSpace::low)
+      .def_property_readonly("high", &ActionSpace::high)
+      .def("basis", [](const ActionSpace& s, double a) {
+             s.validate(a, "action");
+             Vector out(s.basis_size());
+             s.basis(a, out);
+             return out;
+           }, py::arg("action"))
+      .def("greedy", [](const ActionSpace& s, ConstVectorRef c) {
+             require_size(c, s.basis_size(), "coefficients");
+             require_finite(c, "coefficients");
+             return s.greedy(c);
+           }, py::arg("coefficients"));
+  py::class_<ChebyshevActions, ActionSpace>(m, "ChebyshevActions")
+      .def(py::init<double, double, int>(), py::arg("low"), py::arg("high"), py::arg("M"))
+      .def_property_readonly("M", &ChebyshevActions::degree)
+      .def("scale", &ChebyshevActions::scale, py::arg("action"))
+      .def("unscale", &ChebyshevActions::unscale, py::arg("abar"));
+  py::class_<DiscreteActions, ActionSpace>(m, "DiscreteActions")
+      .def(py::init<std::vector<double>>(), py::arg("values"))
+      .def_property_readonly("values", &DiscreteActions::values);
+
+  m.def("rbf_grid", &rbf_grid, py::arg("low"), py::arg("high"), py::arg("counts"));
+
+  py::class_<SparsificationRule>(m, "SparsificationRule")
+      .def_property_readonly("name", &SparsificationRule::name)
+      .def_property_readonly("threshold", &SparsificationRule::threshold)
+      .def_property_readonly("last_score", &SparsificationRule::last_score)
+      .def("admits", [](SparsificationRule& r, ConstVectorRef w) {
+             require_finite(w, "similarities");
+             return r.admits(w);
+           }, py::arg("similarities"))
+      .def("added", &SparsificationRule::added, py::arg("similarities"));
+  m.def("make_sparsification_rule", &make_sparsification_rule, py::arg("rule"), py::arg("threshold"));
+}
+
+}  // namespace lspi::bindings

@@ -1,0 +1,98 @@
+#include "expose.hpp"
+
+#include "lspi/learning.hpp"
+
+#include <pybind11/eigen.h>
+#include <pybind11/stl.h>
+
+namespace py = pybind11;
+
+namespace lspi::bindings {
+
+namespace {
+
+// Lets a Python object be the Environment of the C++ loop. The loop runs with the GIL released;
+// each call into Python takes it back for the duration of the call.
+class PyEnvironment : public Environment {
+ public:
+  using Environment::Environment;
+
+  Index state_dim() const override {
+    py::gil_scoped_acquire gil;
+    PYBIND11_OVERRIDE_PURE(Index, Environment, state_dim);
+  }
+
+  void reset(std::uint64_t seed, VectorRef state) override {
+    py::gil_scoped_acquire gil;
+    copy_state(call("reset", seed), state, "reset");
+  }
+
+  void reset_to(ConstVectorRef initial_state, VectorRef state) override {
+    py::gil_scoped_acquire gil;
+    copy_state(call("reset_to", Vector(initial_state)), state, "reset_to");
+  }
+
+  StepOutcome step(double action, VectorRef next_state) override {
+    py::gil_scoped_acquire gil;
+    const py::object result = call("step", action);
+    const auto items = result.cast<py::tuple>();
+    if (items.size() != 4)
+      throw_invalid("Environment.step", "a tuple (next_state, reward, terminated, truncated)");
+    copy_state(items[0], next_state, "step");
+    StepOutcome outcome{items[1].cast<double>(), items[2].cast<bool>(), items[3].cast<bool>()};
+    require_finite(outcome.reward, "reward returned by Environment.step");
+    return outcome;
+  }
+
+ private:
+  template <typename... Args>
+  py::object call(const char* method, Args&&... args) const {
+    const py::function override = py::get_override(static_cast<const Environment*>(this), method);
+    if (!override) throw std::runtime_error(std::string("Environment subclass must implement ") + method + "()");
+    return override(std::forward<Args>(args)...);
+  }
+
+  static void copy_state(const py::object& value, VectorRef out, const char* method) {
+    const auto state = value.cast<Vector>();
+    const std::string what = std::string("state returned by Environment.") + method;
+    require_size(state, out.size(), what.c_str());
+    require_finite(state, what.c_str());
+    out = state;
+  }
+};
+
+}  // namespace
+
+void expose_learning(py::module_& m) {
+  py::class_<Environment, PyEnvironment>(m, "Environment")
+      .def(py::init<>())
+      .def("state_dim", &Environment::state_dim);
+
+  py::enum_<ExplorationSchedule::Clock>(m, "ExplorationClock")
+      .value("PER_TRIAL", ExplorationSchedule::Clock::PerTrial)
+      .value("TOTAL", ExplorationSchedule::Clock::Total);
+
+  py::class_<ExplorationSchedule>(m, "ExplorationSchedule")
+      .def(py::init<double, double, long long, ExplorationSchedule::Clock>(), py::arg("epsilon"),
+           py::arg("epsilon_min"), py::arg("horizon"), py::arg("clock") = ExplorationSchedule::Clock::PerTrial)
+      .def_property_readonly("epsilon", &ExplorationSchedule::epsilon)
+      .def_property_readonly("epsilon_min", &ExplorationSchedule::epsilon_min)
+      .def_property_readonly("horizon", &ExplorationSchedule::horizon)
+      .def_property_readonly("clock", &ExplorationSchedule::clock)
+      .def("at", &ExplorationSchedule::at, py::arg("step_in_trial"), py::arg("total_step"));
+
+  py::class_<TrialRecord>(m, "TrialRecord")
+      .def_readonly("steps", &TrialRecord::steps)
+      .def_readonly("total_reward", &TrialRecord::total_reward)
+      .def_readonly("dictionary_size", &TrialRecord::dictionary_size)
+      .def_readonly("terminated", &TrialRecord::terminated)
+      .def_readonly("truncated", &TrialRecord::truncated);
+
+  m.def("learn", &learn, py::arg("agent"), py::arg("env"), py::arg("trials"), py::arg("steps_per_trial"),
+        py::arg("schedule"), py::call_guard<py::gil_scoped_release>());
+  m.def("evaluate", &evaluate, py::arg("agent"), py::arg("env"), py::arg("initial_states"), py::arg("steps"),
+        py::arg("discount") = 1.0, py::arg("discount_first_reward") = false,
+        py::call_guard<py::gil_scoped_release>());
+}
+
+}  // namespace lspi::bindings

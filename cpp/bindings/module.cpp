@@ -1,0 +1,11 @@
+#include "expose.hpp"
+
+#include "lspi/version.hpp"
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "lspi C++ core (private: use the lspi package)";
+  m.attr("__version__") = lspi::version();
+  lspi::bindings::expose_basis(m);
+  lspi::bindings::expose_agents(m);
+  lspi::bindings::expose_learning(m);
+}

@@ -1,0 +1,175 @@
+// The online LSPI agents: Olspi (fixed RBF grid, Busoniu et al. 2010), Oklspi (Table 2) and
+// Aolspi (Table 3). They share one online step (OnlineAgent::update); each supplies its features,
+// its greedy action and, for the kernel agents, the dictionary growth of lines 8-12.
+//
+// Not thread-safe: an agent owns workspace that its const queries reuse.
+#pragma once
+
+#include "lspi/action_space.hpp"
+#include "lspi/dictionary.hpp"
+#include "lspi/features.hpp"
+#include "lspi/kernel.hpp"
+#include "lspi/sparsification.hpp"
+#include "lspi/td_system.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+namespace lspi {
+
+// Parameters every online agent takes, with the paper's names.
+struct LearningParameters {
+  double gamma = 0.99;     // discount factor, [0, 1)
+  double beta = 1e-3;      // A starts as beta I; a new entry's diagonal without extrapolation
+  int k_theta = 5;         // policy improvement interval K_theta: theta = A^{-1} b every K_theta updates
+  std::uint64_t seed = 0;  // exploration random numbers
+};
+
+// Sparsification and extrapolation parameters of the kernel agents.
+struct DictionaryParameters {
+  std::string rule = "coherence";  // "coherence" (18), "ald" (10)-(13) or "babel" (Remark 1)
+  double threshold = 0.5;          // mu0 for coherence and Babel, delta0 for ALD
+  double trust_radius = 1.0;       // p_e in [0, 1] (30); 0 gives the beta / zero start
+};
+
+class OnlineAgent {
+ public:
+  virtual ~OnlineAgent() = default;
+  OnlineAgent(const OnlineAgent&) = delete;
+  OnlineAgent& operator=(const OnlineAgent&) = delete;
+
+  virtual std::string name() const = 0;
+  Index state_dim() const noexcept { return state_dim_; }
+  const ActionSpace& actions() const noexcept { return *actions_; }
+  const LearningParameters& parameters() const noexcept { return parameters_; }
+
+  // Greedy action (1) under the current theta.
+  double greedy(ConstVectorRef state) const;
+  // Q(s, a) = phi(s, a)^T theta (3).
+  double q(ConstVectorRef state, double action) const;
+  // epsilon-greedy (Tables 2-3, line 6) with the agent's own random numbers.
+  double act(ConstVectorRef state, double epsilon);
+
+  // One online step for the transition (s, a, r, s'): sparsification and growth (lines 8-12, kernel
+  // agents), the TD update (lines 13-14; no bootstrap when `terminal`), and theta = A^{-1} b after
+  // every K_theta-th update (lines 15-19). Validates everything first: a refused call changes nothing.
+  void update(ConstVectorRef state, double action, double reward, ConstVectorRef next_state,
+              bool terminal);
+
+  // Number of TD updates so far (the t of Tables 2-3).
+  long long steps() const noexcept { return steps_; }
+  long long failed_solves() const noexcept { return td_.failed_solves(); }
+  const TdSystem& td() const noexcept { return td_; }
+  Index feature_count() const noexcept { return td_.size(); }
+  Rng& rng() noexcept { return rng_; }
+  const Rng& rng() const noexcept { return rng_; }
+
+  // Restores learnt state (see save/load in the Python layer): A, b, theta and the step count. The
+  // kernel agents restore their dictionary first with restore_dictionary().
+  void restore_system(ConstMatrixRef a, ConstVectorRef b, ConstVectorRef theta, long long steps);
+
+ protected:
+  // block: features per dictionary entry / state basis function; 0 means the action basis size P.
+  OnlineAgent(Index state_dim, std::unique_ptr<ActionSpace> actions, const LearningParameters& parameters,
+              Index block);
+
+  // Lines 8-12 for the kernel agents; nothing for a fixed basis.
+  virtual void observe(ConstVectorRef state, double action) = 0;
+  // phi(s, a), feature_count() entries. `action` is valid.
+  virtual void features(ConstVectorRef state, double action, VectorRef out) const = 0;
+  // argmax_a phi(s, a)^T theta, without argument checks.
+  virtual double greedy_unchecked(ConstVectorRef state) const = 0;
+
+  void validate_state(ConstVectorRef state, const char* argument) const;
+  // Keeps the per-step vectors at least feature_count() long; only reallocates after growth.
+  void ensure_workspace();
+
+  Index state_dim_;
+  std::unique_ptr<ActionSpace> actions_;
+  LearningParameters parameters_;
+  TdSystem td_;
+  Rng rng_;
+  long long steps_ = 0;
+  mutable Vector u_, v_, next_features_;
+};
+
+// OLSPI with a fixed Gaussian RBF state basis and a Chebyshev (continuous) or discrete action basis.
+class Olspi final : public OnlineAgent {
+ public:
+  Olspi(const RbfFeatures& basis, std::unique_ptr<ActionSpace> actions, const LearningParameters& parameters);
+  std::string name() const override { return "olspi"; }
+  const RbfFeatures& basis() const noexcept { return basis_; }
+
+ private:
+  void observe(ConstVectorRef, double) override {}
+  void features(ConstVectorRef state, double action, VectorRef out) const override;
+  double greedy_unchecked(ConstVectorRef state) const override;
+
+  RbfFeatures basis_;
+  mutable Vector state_basis_, action_basis_, coefficients_;
+};
+
+// Shared machinery of the two kernel agents: a dictionary of points in R^p with a unit-norm
+// Gaussian kernel, a sparsification rule, and growth of the TD system with extrapolation.
+class KernelAgent : public OnlineAgent {
+ public:
+  const Dictionary& dictionary() const noexcept { return dictionary_; }
+  const GaussianKernel& kernel() const noexcept { return kernel_; }
+  const SparsificationRule& rule() const noexcept { return *rule_; }
+  const DictionaryParameters& dictionary_parameters() const noexcept { return dictionary_parameters_; }
+
+  // Rebuilds a saved dictionary (points as columns, in insertion order) before restore_system();
+  // replays the insertions through the sparsification rule so that its state (ALD's K^{-1}) is the
+  // one the learning run had.
+  void restore_dictionary(ConstMatrixRef points);
+
+ protected:
+  KernelAgent(Index state_dim, Index point_dim, std::unique_ptr<ActionSpace> actions,
+              const LearningParameters& parameters, Index block, ConstVectorRef sigma,
+              const DictionaryParameters& dictionary_parameters);
+
+  // The sparsification test on `point` and, if it passes, the growth (20)/(25)-(28) with (29)-(32).
+  void consider(ConstVectorRef point);
+
+  GaussianKernel kernel_;
+  Dictionary dictionary_;
+  std::unique_ptr<SparsificationRule> rule_;
+  DictionaryParameters dictionary_parameters_;
+  mutable Vector similarities_;
+};
+
+// Online KLSPI (Table 2): kernel over the joint point x = [s; a], discrete actions.
+class Oklspi final : public KernelAgent {
+ public:
+  // sigma: state_dim + 1 variances (the last one for the action coordinate).
+  Oklspi(Index state_dim, const DiscreteActions& actions, ConstVectorRef sigma,
+         const LearningParameters& parameters, const DictionaryParameters& dictionary_parameters);
+  std::string name() const override { return "oklspi"; }
+
+ private:
+  void observe(ConstVectorRef state, double action) override;
+  void features(ConstVectorRef state, double action, VectorRef out) const override;
+  double greedy_unchecked(ConstVectorRef state) const override;
+
+  mutable Vector joint_;
+};
+
+// Automated OLSPI (Table 3): kernel dictionary over states times an action basis (Chebyshev (24),
+// or a discrete one-hot basis).
+class Aolspi final : public KernelAgent {
+ public:
+  // sigma: state_dim variances.
+  Aolspi(Index state_dim, std::unique_ptr<ActionSpace> actions, ConstVectorRef sigma,
+         const LearningParameters& parameters, const DictionaryParameters& dictionary_parameters);
+  std::string name() const override { return "aolspi"; }
+
+ private:
+  void observe(ConstVectorRef state, double action) override;
+  void features(ConstVectorRef state, double action, VectorRef out) const override;
+  double greedy_unchecked(ConstVectorRef state) const override;
+
+  mutable Vector action_basis_, coefficients_;
+};
+
+}  // namespace lspi

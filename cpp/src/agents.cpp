@@ -1,0 +1,245 @@
+#include "lspi/agents.hpp"
+
+namespace lspi {
+
+namespace {
+const LearningParameters& checked(const LearningParameters& p) {
+  require_in_range(p.gamma, 0.0, 1.0, false, true, "gamma");
+  if (!std::isfinite(p.beta) || p.beta <= 0.0) throw_invalid("beta", "a positive, finite beta");
+  require_positive_count(p.k_theta, "k_theta");
+  return p;
+}
+
+std::unique_ptr<ActionSpace> checked(std::unique_ptr<ActionSpace> actions) {
+  if (!actions) throw_invalid("actions", "an action space");
+  return actions;
+}
+
+Vector checked_sigma(ConstVectorRef sigma, Index point_dim) {
+  if (sigma.size() != point_dim)
+    throw_invalid("sigma", "one variance per kernel input (" + std::to_string(point_dim) + "), got " +
+                               std::to_string(sigma.size()));
+  return sigma;
+}
+}  // namespace
+
+// ---------------------------------------------------------------------------------- OnlineAgent
+
+OnlineAgent::OnlineAgent(Index state_dim, std::unique_ptr<ActionSpace> actions,
+                         const LearningParameters& parameters, Index block)
+    : state_dim_(state_dim),
+      actions_(checked(std::move(actions))),
+      parameters_(checked(parameters)),
+      td_(block > 0 ? block : actions_->basis_size(), parameters.beta),
+      rng_(parameters.seed) {
+  if (state_dim < 1) throw_invalid("state_dim", "a positive state dimension");
+}
+
+void OnlineAgent::validate_state(ConstVectorRef state, const char* argument) const {
+  require_size(state, state_dim_, argument);
+  require_finite(state, argument);
+}
+
+void OnlineAgent::ensure_workspace() {
+  const Index n = td_.capacity();
+  if (u_.size() >= n) return;
+  u_.resize(n);
+  v_.resize(n);
+  next_features_.resize(n);
+}
+
+double OnlineAgent::greedy(ConstVectorRef state) const {
+  validate_state(state, "state");
+  return greedy_unchecked(state);
+}
+
+double OnlineAgent::q(ConstVectorRef state, double action) const {
+  validate_state(state, "state");
+  actions_->validate(action, "action");
+  const Index n = td_.size();
+  if (u_.size() < n) u_.resize(td_.capacity());  // only after restore; never in the step loop
+  auto phi = u_.head(n);
+  features(state, action, phi);
+  return phi.dot(td_.theta());
+}
+
+double OnlineAgent::act(ConstVectorRef state, double epsilon) {
+  validate_state(state, "state");
+  require_in_range(epsilon, 0.0, 1.0, false, false, "epsilon");
+  // One uniform draw decides; a second one picks the random action. rand <= epsilon explores
+  // (line 6), so epsilon = 0 is always greedy only if the draw is never exactly 0: use <.
+  if (rng_.uniform() < epsilon) return actions_->sample(rng_);
+  return greedy_unchecked(state);
+}
+
+void OnlineAgent::update(ConstVectorRef state, double action, double reward,
+                         ConstVectorRef next_state, bool terminal) {
+  validate_state(state, "state");
+  actions_->validate(action, "action");
+  require_finite(reward, "reward");
+  validate_state(next_state, "next_state");
+
+  observe(state, action);  // lines 8-12: may append one entry to the dictionary and the system
+  ensure_workspace();
+
+  const Index n = td_.size();
+  auto u = u_.head(n);
+  auto v = v_.head(n);
+  features(state, action, u);
+  if (terminal) {
+    v = u;  // a terminal next state has zero features: no bootstrap
+  } else {
+    auto next = next_features_.head(n);
+    features(next_state, greedy_unchecked(next_state), next);
+    v = u - parameters_.gamma * next;
+  }
+  td_.update(u, v, reward);  // lines 13-14, (4)-(5)
+  ++steps_;
+  if (steps_ % parameters_.k_theta == 0) td_.solve();  // lines 15-19
+}
+
+void OnlineAgent::restore_system(ConstMatrixRef a, ConstVectorRef b, ConstVectorRef theta,
+                                 long long steps) {
+  if (steps < 0) throw_invalid("steps", "a non-negative step count");
+  td_.assign(a, b, theta);
+  steps_ = steps;
+  ensure_workspace();
+}
+
+// ---------------------------------------------------------------------------------------- Olspi
+
+Olspi::Olspi(const RbfFeatures& basis, std::unique_ptr<ActionSpace> actions,
+             const LearningParameters& parameters)
+    : OnlineAgent(basis.state_dim(), std::move(actions), parameters, /*block=*/0),
+      basis_(basis),
+      state_basis_(basis.size()),
+      action_basis_(actions_->basis_size()),
+      coefficients_(actions_->basis_size()) {
+  td_.reset_identity(basis.size() * actions_->basis_size());  // A = beta I
+  ensure_workspace();
+}
+
+void Olspi::features(ConstVectorRef state, double action, VectorRef out) const {
+  basis_.evaluate(state, state_basis_);
+  actions_->basis(action, action_basis_);
+  product_features(state_basis_, action_basis_, out);
+}
+
+double Olspi::greedy_unchecked(ConstVectorRef state) const {
+  basis_.evaluate(state, state_basis_);
+  action_coefficients(td_.theta(), state_basis_, coefficients_);
+  return actions_->greedy(coefficients_);
+}
+
+// ---------------------------------------------------------------------------------- KernelAgent
+
+KernelAgent::KernelAgent(Index state_dim, Index point_dim, std::unique_ptr<ActionSpace> actions,
+                         const LearningParameters& parameters, Index block, ConstVectorRef sigma,
+                         const DictionaryParameters& dictionary_parameters)
+    : OnlineAgent(state_dim, std::move(actions), parameters, block),
+      kernel_(checked_sigma(sigma, point_dim)),
+      dictionary_(point_dim),
+      rule_(make_sparsification_rule(dictionary_parameters.rule, dictionary_parameters.threshold)),
+      dictionary_parameters_(dictionary_parameters) {
+  require_in_range(dictionary_parameters.trust_radius, 0.0, 1.0, false, false, "p_e");
+}
+
+void KernelAgent::consider(ConstVectorRef point) {
+  const Index n = dictionary_.size();
+  if (similarities_.size() < n + 1) similarities_.resize(grown_capacity(similarities_.size(), n + 1));
+  auto w = similarities_.head(n);
+  kernel_.similarities(dictionary_.points(), point, w);
+  if (!rule_->admits(w)) return;
+  td_.grow(w, dictionary_parameters_.trust_radius);  // (20)/(25)-(28) with (29)-(32)
+  rule_->added(w);
+  dictionary_.append(point);
+}
+
+void KernelAgent::restore_dictionary(ConstMatrixRef points) {
+  if (points.rows() != dictionary_.dimension())
+    throw_invalid("dictionary", "points with " + std::to_string(dictionary_.dimension()) + " rows");
+  if (!points.allFinite()) throw_invalid("dictionary", "finite points");
+  dictionary_.clear();
+  rule_->clear();
+  dictionary_.reserve(points.cols());
+  similarities_.resize(points.cols() + 1);
+  for (Index i = 0; i < points.cols(); ++i) {
+    auto w = similarities_.head(i);
+    kernel_.similarities(dictionary_.points(), points.col(i), w);
+    rule_->admits(w);
+    rule_->added(w);
+    dictionary_.append(points.col(i));
+  }
+}
+
+// --------------------------------------------------------------------------------------- Oklspi
+
+Oklspi::Oklspi(Index state_dim, const DiscreteActions& actions, ConstVectorRef sigma,
+               const LearningParameters& parameters, const DictionaryParameters& dictionary_parameters)
+    : KernelAgent(state_dim, state_dim + 1, actions.clone(), parameters, /*block=*/1, sigma,
+                  dictionary_parameters),
+      joint_(state_dim + 1) {}
+
+void Oklspi::observe(ConstVectorRef state, double action) {
+  joint_.head(state_dim_) = state;
+  joint_[state_dim_] = action;
+  consider(joint_);
+}
+
+void Oklspi::features(ConstVectorRef state, double action, VectorRef out) const {
+  joint_.head(state_dim_) = state;
+  joint_[state_dim_] = action;
+  kernel_.similarities(dictionary_.points(), joint_, out);  // k(s, a) (8)
+}
+
+double Oklspi::greedy_unchecked(ConstVectorRef state) const {
+  const auto& values = static_cast<const DiscreteActions&>(*actions_).values();
+  const Index n = dictionary_.size();
+  if (similarities_.size() < n) similarities_.resize(td_.capacity());  // only after restore
+  auto k = similarities_.head(n);
+  joint_.head(state_dim_) = state;
+  double best_action = values.front();
+  double best_value = 0.0;
+  for (std::size_t j = 0; j < values.size(); ++j) {
+    joint_[state_dim_] = values[j];
+    kernel_.similarities(dictionary_.points(), joint_, k);
+    const double value = k.dot(td_.theta());
+    if (j == 0 || value > best_value) {
+      best_value = value;
+      best_action = values[j];
+    }
+  }
+  return best_action;
+}
+
+// --------------------------------------------------------------------------------------- Aolspi
+
+Aolspi::Aolspi(Index state_dim, std::unique_ptr<ActionSpace> actions, ConstVectorRef sigma,
+               const LearningParameters& parameters, const DictionaryParameters& dictionary_parameters)
+    : KernelAgent(state_dim, state_dim, std::move(actions), parameters, /*block=*/0, sigma,
+                  dictionary_parameters) {
+  action_basis_.resize(actions_->basis_size());
+  coefficients_.resize(actions_->basis_size());
+}
+
+void Aolspi::observe(ConstVectorRef state, double) { consider(state); }
+
+void Aolspi::features(ConstVectorRef state, double action, VectorRef out) const {
+  const Index n = dictionary_.size();
+  if (similarities_.size() < n) similarities_.resize(td_.capacity());  // only after restore
+  auto k = similarities_.head(n);
+  kernel_.similarities(dictionary_.points(), state, k);  // k_S(s) (23)
+  actions_->basis(action, action_basis_);
+  product_features(k, action_basis_, out);  // (24)
+}
+
+double Aolspi::greedy_unchecked(ConstVectorRef state) const {
+  const Index n = dictionary_.size();
+  if (similarities_.size() < n) similarities_.resize(td_.capacity());
+  auto k = similarities_.head(n);
+  kernel_.similarities(dictionary_.points(), state, k);
+  action_coefficients(td_.theta(), k, coefficients_);  // c_j of (7)
+  return actions_->greedy(coefficients_);
+}
+
+}  // namespace lspi

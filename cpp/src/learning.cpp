@@ -1,0 +1,68 @@
+#include "lspi/learning.hpp"
+
+namespace lspi {
+
+namespace {
+void check_env(const OnlineAgent& agent, const Environment& env) {
+  if (env.state_dim() != agent.state_dim())
+    throw_invalid("env", "an environment with state dimension " + std::to_string(agent.state_dim()) +
+                             ", got " + std::to_string(env.state_dim()));
+}
+}  // namespace
+
+std::vector<TrialRecord> learn(OnlineAgent& agent, Environment& env, long long trials,
+                               long long steps_per_trial, const ExplorationSchedule& schedule) {
+  require_positive_count(trials, "trials");
+  require_positive_count(steps_per_trial, "steps_per_trial");
+  check_env(agent, env);
+  const Index d = agent.state_dim();
+  Vector state(d), next_state(d);
+  std::vector<TrialRecord> records;
+  records.reserve(static_cast<std::size_t>(trials));
+  for (long long trial = 0; trial < trials; ++trial) {
+    TrialRecord record;
+    env.reset(agent.rng().next_u64(), state);
+    for (long long t = 0; t < steps_per_trial; ++t) {
+      const double action = agent.act(state, schedule.at(t, agent.steps()));
+      const StepOutcome outcome = env.step(action, next_state);
+      agent.update(state, action, outcome.reward, next_state, outcome.terminal);
+      record.total_reward += outcome.reward;
+      ++record.steps;
+      if (outcome.terminal || outcome.truncated) {
+        record.terminated = outcome.terminal;
+        record.truncated = !outcome.terminal;
+        break;
+      }
+      state.swap(next_state);
+    }
+    record.dictionary_size = agent.td().entries();
+    records.push_back(record);
+  }
+  return records;
+}
+
+double evaluate(const OnlineAgent& agent, Environment& env, ConstMatrixRef initial_states,
+                long long steps, double discount, bool discount_first_reward) {
+  require_positive_count(steps, "steps");
+  require_in_range(discount, 0.0, 1.0, false, false, "discount");
+  check_env(agent, env);
+  if (initial_states.rows() != agent.state_dim() || initial_states.cols() < 1)
+    throw_invalid("initial_states", "a state_dim x K matrix with K >= 1");
+  const Index d = agent.state_dim();
+  Vector state(d), next_state(d);
+  double total = 0.0;
+  for (Index i = 0; i < initial_states.cols(); ++i) {
+    env.reset_to(initial_states.col(i), state);
+    double weight = discount_first_reward ? discount : 1.0;
+    for (long long j = 0; j < steps; ++j) {
+      const StepOutcome outcome = env.step(agent.greedy(state), next_state);
+      total += weight * outcome.reward;
+      weight *= discount;
+      if (outcome.terminal || outcome.truncated) break;
+      state.swap(next_state);
+    }
+  }
+  return total / static_cast<double>(initial_states.cols());
+}
+
+}  // namespace lspi

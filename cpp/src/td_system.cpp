@@ -1,0 +1,111 @@
+#include "lspi/td_system.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+namespace lspi {
+
+TdSystem::TdSystem(Index block, double beta) : block_(block), beta_(beta) {
+  if (block < 1) throw_invalid("block", "at least one feature per dictionary entry");
+  if (!std::isfinite(beta) || beta <= 0.0) throw_invalid("beta", "a positive, finite beta");
+}
+
+void TdSystem::ensure_capacity(Index n) {
+  if (n <= a_.rows()) return;
+  const Index capacity = grown_capacity(a_.rows(), n, 16 * block_);
+  Matrix a(capacity, capacity);
+  a.topLeftCorner(size_, size_) = a_.topLeftCorner(size_, size_);
+  a_.swap(a);
+  Vector b(capacity), theta(capacity);
+  b.head(size_) = b_.head(size_);
+  theta.head(size_) = theta_.head(size_);
+  b_.swap(b);
+  theta_.swap(theta);
+  solution_.resize(capacity);
+}
+
+void TdSystem::reserve(Index n) { ensure_capacity(n); }
+
+void TdSystem::reset_identity(Index n) {
+  if (n < 0 || n % block_ != 0) throw_invalid("n", "a multiple of the block size");
+  ensure_capacity(n);
+  size_ = n;
+  a_.topLeftCorner(n, n).setIdentity();
+  a_.topLeftCorner(n, n) *= beta_;
+  b_.head(n).setZero();
+  theta_.head(n).setZero();
+}
+
+void TdSystem::grow(ConstVectorRef similarities, double trust_radius) {
+  const Index entries_before = entries();
+  require_size(similarities, entries_before, "similarities");
+  require_in_range(trust_radius, 0.0, 1.0, false, false, "p_e");
+  const Index n = size_;
+  const Index p = block_;
+  ensure_capacity(n + p);
+
+  // Trust radius: the ceil(p_e * n) entries most similar to the new point (ties: lower index).
+  const auto chosen = static_cast<Index>(std::ceil(trust_radius * static_cast<double>(entries_before)));
+  order_.resize(static_cast<std::size_t>(entries_before));
+  std::iota(order_.begin(), order_.end(), Index{0});
+  std::stable_sort(order_.begin(), order_.end(),
+                   [&](Index x, Index y) { return similarities[x] > similarities[y]; });
+  double weight_sum = 0.0;
+  for (Index r = 0; r < chosen; ++r) weight_sum += similarities[order_[r]];
+
+  // New rows and columns are zero (20), (26)...
+  a_.block(0, n, n, p).setZero();
+  a_.block(n, 0, p, n + p).setZero();
+  theta_.segment(n, p).setZero();
+  // ...except the new diagonal, extrapolated per action term (30)-(32), and b (29), (31).
+  for (Index j = 0; j < p; ++j) {
+    double a_new = beta_, b_new = 0.0;
+    if (chosen > 0 && weight_sum > 0.0) {
+      double a_acc = 0.0, b_acc = 0.0;
+      for (Index r = 0; r < chosen; ++r) {
+        const Index l = order_[r];
+        const Index k = l * p + j;
+        a_acc += similarities[l] * a_(k, k);
+        b_acc += similarities[l] * b_[k];
+      }
+      a_new = a_acc / weight_sum;
+      b_new = b_acc / weight_sum;
+    }
+    a_(n + j, n + j) = a_new;
+    b_[n + j] = b_new;
+  }
+  size_ = n + p;
+}
+
+void TdSystem::update(ConstVectorRef u, ConstVectorRef v, double reward) noexcept {
+  a_.topLeftCorner(size_, size_).noalias() += u * v.transpose();
+  b_.head(size_).noalias() += reward * u;
+}
+
+bool TdSystem::solve() {
+  if (size_ == 0) return true;
+  lu_.compute(a_.topLeftCorner(size_, size_));
+  solution_.head(size_).noalias() = lu_.solve(b_.head(size_));
+  if (!solution_.head(size_).allFinite()) {
+    ++failed_solves_;
+    return false;
+  }
+  theta_.head(size_) = solution_.head(size_);
+  return true;
+}
+
+void TdSystem::assign(ConstMatrixRef a, ConstVectorRef b, ConstVectorRef theta) {
+  const Index n = a.rows();
+  if (a.cols() != n || n % block_ != 0) throw_invalid("A", "a square matrix whose size is a multiple of the block size");
+  require_size(b, n, "b");
+  require_size(theta, n, "theta");
+  if (!a.allFinite() || !b.allFinite() || !theta.allFinite()) throw_invalid("A, b, theta", "finite values");
+  ensure_capacity(n);
+  size_ = n;
+  a_.topLeftCorner(n, n) = a;
+  b_.head(n) = b;
+  theta_.head(n) = theta;
+}
+
+}  // namespace lspi

@@ -1,0 +1,29 @@
+"""lspi: online least-squares policy iteration for control, with automatic kernel features.
+
+The agents of the paper "Least-squares policy iteration algorithms for robotics: Online,
+continuous, and automatic":
+
+- :class:`Olspi`  -- online LSPI on a fixed RBF grid, discrete or Chebyshev continuous actions;
+- :class:`Oklspi` -- online kernel LSPI (Table 2), kernel over (s, a), discrete actions;
+- :class:`Aolspi` -- automated online LSPI (Table 3), state-kernel dictionary x Chebyshev actions.
+
+The numerics live in a C++17/Eigen core (:mod:`lspi._core`); this package is its Python face.
+"""
+
+from . import _core
+from .agents import Aolspi, Oklspi, Olspi, load
+from .environments import Environment, FunctionEnvironment, GymEnvironment, as_environment
+
+__version__: str = _core.__version__
+
+__all__ = [
+    "Olspi",
+    "Oklspi",
+    "Aolspi",
+    "load",
+    "Environment",
+    "GymEnvironment",
+    "FunctionEnvironment",
+    "as_environment",
+    "__version__",
+]

@@ -1,0 +1,506 @@
+"""The online LSPI agents with the paper's parameter names.
+
+Each class wraps one C++ agent of :mod:`lspi._core`; all numerics happen there. Parameter names
+follow the paper: ``gamma`` (discount), ``beta`` (A = beta I start), ``k_theta`` (policy
+improvement interval K_theta), ``sigma`` (the diagonal of the RBF variance Sigma of (34)), ``M``
+(Chebyshev degree), ``mu0`` (sparsification threshold), ``p_e`` (trust radius of (30)), and the
+exploration schedule (33) ``epsilon`` / ``epsilon_min``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _core
+from .environments import as_environment
+
+__all__ = ["Olspi", "Oklspi", "Aolspi", "load"]
+
+ArrayLike = Union[Sequence[float], np.ndarray]
+PathLike = Union[str, "os.PathLike[str]"]
+
+_FORMAT = "lspi-agent-v1"
+
+
+def _vector(value: ArrayLike, name: str) -> np.ndarray:
+    array = np.asarray(value, dtype=np.float64)
+    if array.ndim != 1 or array.size == 0:
+        raise ValueError(f"{name}: expected a non-empty 1-D array, got shape {array.shape}")
+    return array
+
+
+def _action_space(
+    action_range: Optional[Tuple[float, float]], M: Optional[int], actions: Optional[ArrayLike]
+) -> _core.ActionSpace:
+    if actions is not None:
+        if action_range is not None:
+            raise ValueError("actions: give either a discrete set `actions` or `action_range`, not both")
+        return _core.DiscreteActions([float(a) for a in np.asarray(actions, dtype=np.float64).ravel()])
+    if action_range is None:
+        raise ValueError("action_range: expected (low, high) for continuous actions, or give `actions`")
+    if len(action_range) != 2:
+        raise ValueError(f"action_range: expected (low, high), got {action_range!r}")
+    if M is None or int(M) != M:
+        raise ValueError(f"M: expected an integer Chebyshev degree, got {M!r}")
+    return _core.ChebyshevActions(float(action_range[0]), float(action_range[1]), int(M))
+
+
+class _Agent:
+    """Behaviour shared by all agents: acting, learning, inspection, saving."""
+
+    _config: Dict[str, Any]
+    _agent: _core.OnlineAgent
+
+    def __init__(self) -> None:
+        self.history: List[Dict[str, Any]] = []
+
+    # ----------------------------------------------------------------------------- inspection
+    @property
+    def state_dim(self) -> int:
+        """Number of state variables."""
+        return self._agent.state_dim
+
+    @property
+    def theta(self) -> np.ndarray:
+        """Current parameter vector theta (a copy)."""
+        return self._agent.theta
+
+    @property
+    def A(self) -> np.ndarray:  # noqa: N802 - the paper's name
+        """Current matrix A of the TD system (a copy)."""
+        return self._agent.A
+
+    @property
+    def b(self) -> np.ndarray:
+        """Current vector b of the TD system (a copy)."""
+        return self._agent.b
+
+    @property
+    def steps(self) -> int:
+        """Number of TD updates so far."""
+        return self._agent.steps
+
+    @property
+    def feature_count(self) -> int:
+        """Length of the feature vector phi(s, a) (size of A)."""
+        return self._agent.feature_count
+
+    @property
+    def failed_solves(self) -> int:
+        """Policy improvements skipped because A was singular (theta kept its value)."""
+        return self._agent.failed_solves
+
+    @property
+    def is_discrete(self) -> bool:
+        """True for a finite action set."""
+        return self._agent.actions.is_discrete
+
+    @property
+    def config(self) -> Dict[str, Any]:
+        """The constructor arguments (a copy)."""
+        return json.loads(json.dumps(self._config))
+
+    # -------------------------------------------------------------------------------- acting
+    def greedy(self, state: ArrayLike) -> float:
+        """Greedy action (1) for ``state`` under the current theta."""
+        return self._agent.greedy(np.asarray(state, dtype=np.float64))
+
+    def q(self, state: ArrayLike, action: float) -> float:
+        """Approximate Q(s, a) = phi(s, a)^T theta (3)."""
+        return self._agent.q(np.asarray(state, dtype=np.float64), float(action))
+
+    def act(self, state: ArrayLike, epsilon: float) -> float:
+        """epsilon-greedy action, drawn with the agent's own seeded generator."""
+        return self._agent.act(np.asarray(state, dtype=np.float64), float(epsilon))
+
+    def predict(
+        self,
+        observation: ArrayLike,
+        state: Any = None,
+        episode_start: Any = None,
+        deterministic: bool = True,
+    ) -> Tuple[np.ndarray, None]:
+        """Action(s) for one observation or a batch, in stable-baselines3's form.
+
+        Parameters
+        ----------
+        observation : array_like
+            One state ``(state_dim,)`` or a batch ``(n, state_dim)``.
+        state, episode_start
+            Unused (the policy has no memory); accepted for compatibility.
+        deterministic : bool
+            Greedy if True, else epsilon-greedy with the final exploration rate ``epsilon_min``.
+
+        Returns
+        -------
+        actions : numpy.ndarray
+            Shape ``()`` for one observation, ``(n,)`` for a batch.
+        state : None
+        """
+        obs = np.asarray(observation, dtype=np.float64)
+        if obs.ndim == 1:
+            if deterministic:
+                return np.asarray(self._agent.greedy(obs)), None
+            return np.asarray(self._agent.act(obs, self._config["epsilon_min"])), None
+        if obs.ndim != 2:
+            raise ValueError(f"observation: expected shape (state_dim,) or (n, state_dim), got {obs.shape}")
+        if deterministic:
+            return np.asarray(self._agent.greedy_batch(obs)), None
+        return np.array([self._agent.act(row, self._config["epsilon_min"]) for row in obs]), None
+
+    # ------------------------------------------------------------------------------ learning
+    def update(
+        self, state: ArrayLike, action: float, reward: float, next_state: ArrayLike, terminal: bool = False
+    ) -> None:
+        """One online step for the transition (s, a, r, s') (Tables 2-3, lines 8-19).
+
+        A terminal ``next_state`` gets no bootstrap. Bad input raises ValueError and changes nothing.
+        """
+        self._agent.update(
+            np.asarray(state, dtype=np.float64),
+            float(action),
+            float(reward),
+            np.asarray(next_state, dtype=np.float64),
+            bool(terminal),
+        )
+
+    def learn(
+        self,
+        env: Any,
+        trials: int,
+        steps_per_trial: int,
+        *,
+        clock: str = "per_trial",
+        horizon: Optional[int] = None,
+        callback: Optional[Callable[["_Agent", Dict[str, Any]], Optional[bool]]] = None,
+    ) -> "_Agent":
+        """Learn online for ``trials`` trials of at most ``steps_per_trial`` steps.
+
+        Each trial starts from a random initial state of ``env``; actions are epsilon-greedy with
+        the schedule (33) built from ``epsilon`` and ``epsilon_min``.
+
+        Parameters
+        ----------
+        env : lspi.Environment or gymnasium.Env
+            The plant and task.
+        trials, steps_per_trial : int
+            Number of trials and their length in steps.
+        clock : {"per_trial", "total"}
+            Count the t of (33) from each trial's start (the paper), or over the whole run.
+        horizon : int, optional
+            The schedule's horizon in steps: ``steps_per_trial`` for ``"per_trial"``,
+            ``trials * steps_per_trial`` for ``"total"`` by default.
+        callback : callable, optional
+            ``callback(agent, record)`` after every trial; returning False stops learning.
+            The records gathered so far are kept in :attr:`history` even if a trial fails.
+
+        Returns
+        -------
+        self
+        """
+        if int(trials) < 1:
+            raise ValueError(f"trials: expected a positive integer, got {trials}")
+        if int(steps_per_trial) < 1:
+            raise ValueError(f"steps_per_trial: expected a positive integer, got {steps_per_trial}")
+        if clock not in ("per_trial", "total"):
+            raise ValueError(f"clock: expected 'per_trial' or 'total', got {clock!r}")
+        if horizon is None:
+            horizon = int(steps_per_trial) if clock == "per_trial" else int(trials) * int(steps_per_trial)
+        schedule = _core.ExplorationSchedule(
+            self._config["epsilon"],
+            self._config["epsilon_min"],
+            int(horizon),
+            _core.ExplorationClock.PER_TRIAL if clock == "per_trial" else _core.ExplorationClock.TOTAL,
+        )
+        environment = as_environment(env)
+        for _ in range(int(trials)):
+            (record,) = _core.learn(self._agent, environment, 1, int(steps_per_trial), schedule)
+            entry = {
+                "trial": len(self.history),
+                "steps": record.steps,
+                "total_reward": record.total_reward,
+                "dictionary_size": record.dictionary_size,
+                "terminated": record.terminated,
+                "truncated": record.truncated,
+            }
+            self.history.append(entry)
+            if callback is not None and callback(self, entry) is False:
+                break
+        return self
+
+    def evaluate(
+        self,
+        env: Any,
+        initial_states: ArrayLike,
+        steps: int,
+        discount: float = 1.0,
+        discount_first_reward: bool = False,
+    ) -> float:
+        """Mean greedy return from each of ``initial_states`` (rows) over ``steps`` steps.
+
+        ``discount=1`` gives the pendulum score (37); the task's gamma with
+        ``discount_first_reward=True`` gives the car score (35).
+        """
+        states = np.asarray(initial_states, dtype=np.float64)
+        if states.ndim != 2:
+            raise ValueError(f"initial_states: expected shape (n, state_dim), got {states.shape}")
+        return _core.evaluate(
+            self._agent, as_environment(env), states.T, int(steps), float(discount), bool(discount_first_reward)
+        )
+
+    # -------------------------------------------------------------------------------- saving
+    def _arrays(self) -> Dict[str, np.ndarray]:
+        arrays = {
+            "A": self._agent.A,
+            "b": self._agent.b,
+            "theta": self._agent.theta,
+            "steps": np.asarray(self._agent.steps, dtype=np.int64),
+            "rng_state": np.asarray(self._agent.rng_state, dtype=np.uint64),
+        }
+        if isinstance(self._agent, _core.KernelAgent):
+            arrays["dictionary"] = self._agent.dictionary
+        return arrays
+
+    def __getstate__(self) -> Dict[str, Any]:
+        return {"format": _FORMAT, "class": type(self).__name__, "config": self._config,
+                "arrays": self._arrays(), "history": self.history}
+
+    def __setstate__(self, state: Dict[str, Any]) -> None:
+        if state.get("format") != _FORMAT:
+            raise ValueError(f"state: expected an {_FORMAT} agent, got {state.get('format')!r}")
+        self.__init__(**state["config"])  # type: ignore[misc]
+        arrays = state["arrays"]
+        if "dictionary" in arrays:
+            self._agent.restore_dictionary(np.asarray(arrays["dictionary"], dtype=np.float64))
+        self._agent.restore_system(arrays["A"], arrays["b"], arrays["theta"], int(arrays["steps"]))
+        self._agent.rng_state = [int(x) for x in np.asarray(arrays["rng_state"], dtype=np.uint64)]
+        self.history = list(state.get("history", []))
+
+    def save(self, path: PathLike) -> None:
+        """Save the agent (configuration and learnt state) to an ``.npz`` file."""
+        state = self.__getstate__()
+        meta = json.dumps({"format": _FORMAT, "class": state["class"], "config": state["config"],
+                           "history": state["history"]})
+        tmp = os.fspath(path) + ".tmp"
+        with open(tmp, "wb") as handle:
+            np.savez(handle, meta=np.asarray(meta), **state["arrays"])
+        os.replace(tmp, os.fspath(path))  # never leaves a half-written file behind
+
+    @classmethod
+    def load(cls, path: PathLike) -> "_Agent":
+        """Load an agent saved with :meth:`save`."""
+        agent = load(path)
+        if not isinstance(agent, cls):
+            raise ValueError(f"path: holds a {type(agent).__name__}, not a {cls.__name__}")
+        return agent
+
+    def __repr__(self) -> str:
+        args = ", ".join(f"{k}={v!r}" for k, v in self._config.items())
+        return f"{type(self).__name__}({args})"
+
+
+class Olspi(_Agent):
+    """Online LSPI with a fixed Gaussian RBF grid (Busoniu et al. 2010).
+
+    Parameters
+    ----------
+    sigma : array_like
+        Diagonal of the RBF variance Sigma (34), one entry per state variable.
+    centers : array_like, optional
+        RBF centres, shape ``(N, state_dim)``. Or give ``grid``.
+    grid : tuple, optional
+        ``(low, high, counts)``: a regular grid of ``counts[d]`` centres per dimension over the box.
+    action_range : (float, float), optional
+        Continuous action interval, approximated by Chebyshev polynomials of degree ``M`` (6).
+    M : int
+        Chebyshev degree (continuous actions).
+    actions : array_like, optional
+        A discrete action set instead of ``action_range``.
+    gamma, beta, k_theta, epsilon, epsilon_min, seed
+        Discount, A = beta I start, policy improvement interval, exploration (33), random seed.
+    """
+
+    def __init__(
+        self,
+        sigma: ArrayLike,
+        *,
+        centers: Optional[ArrayLike] = None,
+        grid: Optional[Tuple[ArrayLike, ArrayLike, Sequence[int]]] = None,
+        action_range: Optional[Tuple[float, float]] = None,
+        M: Optional[int] = 2,
+        actions: Optional[ArrayLike] = None,
+        gamma: float = 0.99,
+        beta: float = 1e-3,
+        k_theta: int = 5,
+        epsilon: float = 0.95,
+        epsilon_min: float = 0.05,
+        seed: int = 0,
+    ) -> None:
+        super().__init__()
+        sigma_v = _vector(sigma, "sigma")
+        if (centers is None) == (grid is None):
+            raise ValueError("centers: give exactly one of `centers` or `grid`")
+        if grid is not None:
+            low, high, counts = grid
+            c = _core.rbf_grid(_vector(low, "grid low"), _vector(high, "grid high"), [int(n) for n in counts]).T
+        else:
+            c = np.asarray(centers, dtype=np.float64)
+            if c.ndim != 2 or c.shape[1] != sigma_v.size:
+                raise ValueError(f"centers: expected shape (N, {sigma_v.size}), got {c.shape}")
+        self._agent = _core.Olspi(
+            np.ascontiguousarray(c.T), sigma_v, _action_space(action_range, M, actions),
+            _core.LearningParameters(gamma, beta, k_theta, seed),
+        )
+        _core.ExplorationSchedule(epsilon, epsilon_min, 1)  # validates the exploration parameters
+        self._config = {
+            "sigma": sigma_v.tolist(), "centers": c.tolist(), "action_range": None if action_range is None else
+            [float(action_range[0]), float(action_range[1])], "M": M, "actions": None if actions is None else
+            np.asarray(actions, dtype=np.float64).ravel().tolist(), "gamma": gamma, "beta": beta,
+            "k_theta": k_theta, "epsilon": epsilon, "epsilon_min": epsilon_min, "seed": seed,
+        }
+
+    @property
+    def centers(self) -> np.ndarray:
+        """RBF centres, shape ``(N, state_dim)``."""
+        return np.asarray(self._agent.centers).T.copy()
+
+
+class _KernelAgentMixin:
+    _agent: _core.KernelAgent
+
+    @property
+    def dictionary(self) -> np.ndarray:
+        """Dictionary points in insertion order, shape ``(|D|, point_dim)`` (a copy)."""
+        return np.asarray(self._agent.dictionary).T.copy()
+
+    @property
+    def dictionary_size(self) -> int:
+        """Number of dictionary entries |D|."""
+        return self._agent.dictionary_size
+
+
+class Oklspi(_KernelAgentMixin, _Agent):
+    """Online kernel LSPI (Table 2): a kernel over (s, a), discrete actions.
+
+    Parameters
+    ----------
+    sigma : array_like
+        Diagonal of Sigma (34) over the joint point [s; a]: ``state_dim + 1`` entries, the
+        last one for the action.
+    actions : array_like
+        The discrete action set.
+    mu0 : float
+        Sparsification threshold: mu0 of coherence (18) or Babel, delta0 of ALD (10).
+    sparsification : {"coherence", "ald", "babel"}
+    p_e : float
+        Trust radius of the extrapolation (30), in [0, 1]; 0 gives the beta / zero start.
+    gamma, beta, k_theta, epsilon, epsilon_min, seed
+        As for :class:`Olspi`.
+    """
+
+    def __init__(
+        self,
+        sigma: ArrayLike,
+        *,
+        actions: ArrayLike,
+        mu0: float = 0.5,
+        sparsification: str = "coherence",
+        p_e: float = 1.0,
+        gamma: float = 0.99,
+        beta: float = 1e-3,
+        k_theta: int = 5,
+        epsilon: float = 0.95,
+        epsilon_min: float = 0.05,
+        seed: int = 0,
+    ) -> None:
+        super().__init__()
+        sigma_v = _vector(sigma, "sigma")
+        if sigma_v.size < 2:
+            raise ValueError("sigma: expected state_dim + 1 >= 2 variances (the last for the action)")
+        space = _action_space(None, None, actions)
+        self._agent = _core.Oklspi(
+            sigma_v.size - 1, space, sigma_v, _core.LearningParameters(gamma, beta, k_theta, seed),
+            _core.DictionaryParameters(sparsification, mu0, p_e),
+        )
+        _core.ExplorationSchedule(epsilon, epsilon_min, 1)
+        self._config = {
+            "sigma": sigma_v.tolist(), "actions": list(space.values), "mu0": mu0,
+            "sparsification": sparsification, "p_e": p_e, "gamma": gamma, "beta": beta, "k_theta": k_theta,
+            "epsilon": epsilon, "epsilon_min": epsilon_min, "seed": seed,
+        }
+
+
+class Aolspi(_KernelAgentMixin, _Agent):
+    """Automated online LSPI (Table 3): a state-kernel dictionary times Chebyshev actions (24).
+
+    Parameters
+    ----------
+    sigma : array_like
+        Diagonal of Sigma (34) over the state, one entry per state variable.
+    action_range : (float, float), optional
+        Continuous action interval; Chebyshev polynomials of degree ``M``.
+    M : int
+        Chebyshev degree.
+    actions : array_like, optional
+        A discrete action set instead (one-hot action basis).
+    mu0, sparsification, p_e
+        As for :class:`Oklspi`.
+    gamma, beta, k_theta, epsilon, epsilon_min, seed
+        As for :class:`Olspi`.
+    """
+
+    def __init__(
+        self,
+        sigma: ArrayLike,
+        *,
+        action_range: Optional[Tuple[float, float]] = None,
+        M: Optional[int] = 2,
+        actions: Optional[ArrayLike] = None,
+        mu0: float = 0.5,
+        sparsification: str = "coherence",
+        p_e: float = 1.0,
+        gamma: float = 0.99,
+        beta: float = 1e-3,
+        k_theta: int = 5,
+        epsilon: float = 0.95,
+        epsilon_min: float = 0.05,
+        seed: int = 0,
+    ) -> None:
+        super().__init__()
+        sigma_v = _vector(sigma, "sigma")
+        self._agent = _core.Aolspi(
+            sigma_v.size, _action_space(action_range, M, actions), sigma_v,
+            _core.LearningParameters(gamma, beta, k_theta, seed),
+            _core.DictionaryParameters(sparsification, mu0, p_e),
+        )
+        _core.ExplorationSchedule(epsilon, epsilon_min, 1)
+        self._config = {
+            "sigma": sigma_v.tolist(), "action_range": None if action_range is None else
+            [float(action_range[0]), float(action_range[1])], "M": M, "actions": None if actions is None else
+            np.asarray(actions, dtype=np.float64).ravel().tolist(), "mu0": mu0,
+            "sparsification": sparsification, "p_e": p_e, "gamma": gamma, "beta": beta, "k_theta": k_theta,
+            "epsilon": epsilon, "epsilon_min": epsilon_min, "seed": seed,
+        }
+
+
+_CLASSES = {"Olspi": Olspi, "Oklspi": Oklspi, "Aolspi": Aolspi}
+
+
+def load(path: PathLike) -> _Agent:
+    """Load any agent saved with ``save``."""
+    with np.load(os.fspath(path), allow_pickle=False) as data:
+        try:
+            meta = json.loads(str(data["meta"]))
+        except KeyError:
+            raise ValueError(f"path: {os.fspath(path)!r} is not an lspi agent file") from None
+        if meta.get("format") != _FORMAT or meta.get("class") not in _CLASSES:
+            raise ValueError(f"path: {os.fspath(path)!r} is not an {_FORMAT} file")
+        arrays = {k: data[k] for k in data.files if k != "meta"}
+    agent = _CLASSES[meta["class"]].__new__(_CLASSES[meta["class"]])
+    agent.__setstate__({"format": _FORMAT, "class": meta["class"], "config": meta["config"],
+                        "arrays": arrays, "history": meta.get("history", [])})
+    return agent

@@ -1,0 +1,120 @@
+// The per-step learning update and the greedy action allocate nothing on the heap once the
+// dictionary has stopped growing: Eigen's allocations are forbidden with EIGEN_RUNTIME_NO_MALLOC
+// (the library under test is compiled with it) and every operator new is counted.
+#include "lspi/agents.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+namespace {
+std::atomic<long long> g_news{0};
+}
+
+void* operator new(std::size_t size) {
+  ++g_news;
+  if (void* p = std::malloc(size ? size : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void* operator new[](std::size_t size) { return operator new(size); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace lspi;
+
+namespace {
+struct NoAllocation {
+  NoAllocation() : before(g_news.load()) { Eigen::internal::set_is_malloc_allowed(false); }
+  ~NoAllocation() { Eigen::internal::set_is_malloc_allowed(true); }
+  long long news() const { return g_news.load() - before; }
+  long long before;
+};
+
+Vector vec2(double a, double b) {
+  Vector v(2);
+  v << a, b;
+  return v;
+}
+
+// Visits states close to a fixed set so that, after warm-up, the dictionary no longer grows.
+void run_steps(OnlineAgent& agent, Rng& rng, int n, Vector& s, Vector& s2) {
+  for (int i = 0; i < n; ++i) {
+    s << rng.uniform(-3.1, 3.1), rng.uniform(-47.0, 47.0);
+    s2 = s;
+    s2[0] += 0.01;
+    const double a = agent.act(s, 0.3);
+    agent.update(s, a, -s[0] * s[0], s2, false);
+  }
+}
+}  // namespace
+
+// The guard itself works: an Eigen allocation under it aborts, a std one is counted.
+TEST(AllocationDeathTest, GuardCatchesEigenAllocation) {
+  EXPECT_DEATH(
+      {
+        NoAllocation guard;
+        Vector v(100);
+        v.setZero();
+      },
+      "");
+}
+
+TEST(Allocation, GuardCountsOperatorNew) {
+  NoAllocation guard;
+  static double* volatile escape = nullptr;  // keeps the compiler from eliding the pair
+  escape = new double[4];
+  delete[] escape;
+  EXPECT_EQ(guard.news(), 1);
+}
+
+TEST(Allocation, OlspiStepAndGreedyDoNotAllocate) {
+  LearningParameters p;
+  p.k_theta = 5;
+  Vector lo = vec2(-3.14, -47.0), hi = vec2(3.14, 47.0);
+  Olspi agent(RbfFeatures(rbf_grid(lo, hi, {11, 11}), vec2(0.2, 50.0)), std::make_unique<ChebyshevActions>(-3.0, 3.0, 2), p);
+  Rng rng(1);
+  Vector s(2), s2(2);
+  run_steps(agent, rng, 10, s, s2);  // first solve sizes the LU workspace
+  NoAllocation guard;
+  run_steps(agent, rng, 50, s, s2);  // includes 10 policy improvements
+  EXPECT_EQ(guard.news(), 0);
+}
+
+TEST(Allocation, AolspiStepWithoutGrowthDoesNotAllocate) {
+  LearningParameters p;
+  DictionaryParameters d{"coherence", 0.5, 1.0};
+  Aolspi agent(2, std::make_unique<ChebyshevActions>(-3.0, 3.0, 2), vec2(0.2, 50.0), p, d);
+  Rng rng(2);
+  Vector s(2), s2(2);
+  run_steps(agent, rng, 3000, s, s2);  // the box is covered: coherence admits (almost) nothing more
+  const auto size = agent.dictionary().size();
+  // Find a window of steps without growth and check it allocates nothing.
+  const Vector probe = agent.dictionary().points().col(0);
+  s2 = probe;
+  NoAllocation guard;
+  for (int i = 0; i < 25; ++i) {
+    const double a = agent.act(probe, 0.3);
+    agent.update(probe, a, -1.0, s2, false);  // a dictionary point never re-enters
+    (void)agent.greedy(probe);
+  }
+  EXPECT_EQ(agent.dictionary().size(), size);
+  EXPECT_EQ(guard.news(), 0);
+}
+
+TEST(Allocation, OklspiStepWithoutGrowthDoesNotAllocate) {
+  LearningParameters p;
+  Vector sigma(3);
+  sigma << 0.2, 50.0, 0.1;
+  Oklspi agent(2, DiscreteActions({-3.0, 0.0, 3.0}), sigma, p, {});
+  Vector s = vec2(0.1, 0.2), s2 = vec2(0.1, 0.2);
+  for (double a : {-3.0, 0.0, 3.0}) agent.update(s, a, 0.0, s2, false);
+  for (int i = 0; i < 10; ++i) agent.update(s, 0.0, 0.0, s2, false);
+  NoAllocation guard;
+  for (int i = 0; i < 25; ++i) agent.update(s, agent.act(s, 0.5), -1.0, s2, false);
+  EXPECT_EQ(guard.news(), 0);
+  EXPECT_EQ(agent.dictionary().size(), 3);
+}

@@ -1,0 +1,103 @@
+#include "lspi/td_system.hpp"
+
+#include <Eigen/Dense>
+#include <gtest/gtest.h>
+
+#include <set>
+
+using lspi::Matrix;
+using lspi::TdSystem;
+using lspi::Vector;
+
+TEST(TdSystem, StartsAtBetaIdentityAndUpdatesRankOne) {
+  TdSystem td(2, 0.5);
+  td.reset_identity(4);
+  EXPECT_EQ(Matrix(td.A()), 0.5 * Matrix::Identity(4, 4));
+  Vector u = Vector::LinSpaced(4, 1.0, 4.0), v = Vector::LinSpaced(4, -1.0, 2.0);
+  td.update(u, v, 2.0);
+  EXPECT_LT((Matrix(td.A()) - (0.5 * Matrix::Identity(4, 4) + u * v.transpose())).norm(), 1e-14);
+  EXPECT_LT((Vector(td.b()) - 2.0 * u).norm(), 1e-14);
+  ASSERT_TRUE(td.solve());
+  const Matrix a = td.A();
+  EXPECT_LT((a * Vector(td.theta()) - Vector(td.b())).norm(), 1e-10);
+}
+
+// (30)-(32) by hand: two entries, P = 2, weights 0.8 and 0.2.
+TEST(TdSystem, GrowthExtrapolatesDiagonalAndB) {
+  TdSystem td(2, 0.1);
+  Matrix a(4, 4);
+  a << 1, 2, 3, 4,  //
+      5, 6, 7, 8,   //
+      9, 10, 11, 12,  //
+      13, 14, 15, 16;
+  Vector b(4), theta(4);
+  b << 1, 2, 3, 4;
+  theta << 9, 9, 9, 9;
+  td.assign(a, b, theta);
+  Vector w(2);
+  w << 0.8, 0.2;
+
+  TdSystem full = td;
+  full.grow(w, 1.0);
+  ASSERT_EQ(full.size(), 6);
+  EXPECT_NEAR(full.A()(4, 4), (0.8 * 1 + 0.2 * 11) / 1.0, 1e-15);
+  EXPECT_NEAR(full.A()(5, 5), (0.8 * 6 + 0.2 * 16) / 1.0, 1e-15);
+  EXPECT_NEAR(full.b()(4), 0.8 * 1 + 0.2 * 3, 1e-15);
+  EXPECT_NEAR(full.b()(5), 0.8 * 2 + 0.2 * 4, 1e-15);
+  EXPECT_EQ(full.A()(4, 5), 0.0);  // only the diagonal is extrapolated
+  EXPECT_EQ(full.A().block(0, 4, 4, 2).norm(), 0.0);
+  EXPECT_EQ(full.A().block(4, 0, 2, 4).norm(), 0.0);
+  EXPECT_EQ(Matrix(full.A().topLeftCorner(4, 4)), a);  // old entries untouched (19)-(22)
+  EXPECT_EQ(full.theta()(4), 0.0);
+  EXPECT_EQ(full.theta()(0), 9.0);
+
+  TdSystem half = td;
+  half.grow(w, 0.5);  // D~ = the single most similar entry (weight 0.8)
+  EXPECT_NEAR(half.A()(4, 4), 1.0, 1e-15);
+  EXPECT_NEAR(half.b()(5), 2.0, 1e-15);
+
+  TdSystem none = td;
+  none.grow(w, 0.0);  // p_e = 0: the beta / zero start
+  EXPECT_EQ(none.A()(4, 4), 0.1);
+  EXPECT_EQ(none.A()(5, 5), 0.1);
+  EXPECT_EQ(none.b()(4), 0.0);
+
+  TdSystem underflow = td;
+  underflow.grow(Vector::Zero(2), 1.0);  // weights that sum to zero: beta start
+  EXPECT_EQ(underflow.A()(4, 4), 0.1);
+}
+
+TEST(TdSystem, CapacityGrowsGeometrically) {
+  TdSystem td(3, 1e-3);
+  std::set<Eigen::Index> capacities;
+  for (int i = 0; i < 500; ++i) {
+    td.grow(Vector::Constant(td.entries(), 0.1), 1.0);
+    capacities.insert(td.capacity());
+    ASSERT_GE(td.capacity(), td.size());
+  }
+  EXPECT_EQ(td.size(), 1500);
+  // A factor of 1.5 from 48 to >= 1500 takes about 9 steps, not one reallocation per insertion.
+  EXPECT_LE(capacities.size(), 12u);
+  for (auto c : capacities) EXPECT_NE(c & (c - 1), 0) << "power-of-two capacity " << c;
+}
+
+TEST(TdSystem, RejectsBadArguments) {
+  EXPECT_THROW(TdSystem(0, 1.0), std::invalid_argument);
+  EXPECT_THROW(TdSystem(1, 0.0), std::invalid_argument);
+  TdSystem td(1, 1.0);
+  EXPECT_THROW(td.grow(Vector::Zero(3), 1.0), std::invalid_argument);  // wrong similarity count
+  EXPECT_THROW(td.grow(Vector(), 1.5), std::invalid_argument);         // p_e outside [0, 1]
+  EXPECT_EQ(td.size(), 0);
+}
+
+TEST(TdSystem, SingularSystemKeepsThetaAndCounts) {
+  TdSystem td(1, 1.0);
+  Matrix a = Matrix::Zero(2, 2);
+  Vector b(2), theta(2);
+  b << 1, 1;
+  theta << 3, 4;
+  td.assign(a, b, theta);
+  EXPECT_FALSE(td.solve());
+  EXPECT_EQ(td.failed_solves(), 1);
+  EXPECT_EQ(td.theta()(0), 3.0);
+}
