@@ -25,9 +25,11 @@ void set_rng_state(OnlineAgent& agent, const std::array<std::uint64_t, 4>& words
 
 void expose_agents(py::module_& m) {
   py::class_<LearningParameters>(m, "LearningParameters")
-      .def(py::init([](double gamma, double beta, int k_theta, std::uint64_t seed) {
-             return LearningParameters{gamma, beta, k_theta, seed};
-           }), py::arg("gamma") = 0.99, py::arg("beta") = 1e-3, py::arg("k_theta") = 5, py::arg("seed") = 0)
+      .def(py::init([](double gamma, double beta, int k_theta, std::uint64_t seed, const std::string& solver) {
+             return LearningParameters{gamma, beta, k_theta, seed, solver_from_name(solver)};
+           }), py::arg("gamma") = 0.99, py::arg("beta") = 1e-3, py::arg("k_theta") = 5, py::arg("seed") = 0,
+           py::arg("solver") = "direct")
+      .def_property_readonly("solver", [](const LearningParameters& p) { return solver_name(p.solver); })
       .def_readonly("gamma", &LearningParameters::gamma)
       .def_readonly("beta", &LearningParameters::beta)
       .def_readonly("k_theta", &LearningParameters::k_theta)
@@ -51,7 +53,8 @@ void expose_agents(py::module_& m) {
       .def_property_readonly("feature_count", &OnlineAgent::feature_count)
       .def_property_readonly("capacity", [](const OnlineAgent& a) { return a.td().capacity(); })
       // Copies, so that a later growth cannot leave Python holding a dangling view.
-      .def_property_readonly("A", [](const OnlineAgent& a) { return Matrix(a.td().A()); })
+      .def_property_readonly("A", [](const OnlineAgent& a) { return a.td().A(); })
+      .def_property_readonly("A_inverse", [](const OnlineAgent& a) { return a.td().inverse(); })
       .def_property_readonly("b", [](const OnlineAgent& a) { return Vector(a.td().b()); })
       .def_property_readonly("theta", [](const OnlineAgent& a) { return Vector(a.td().theta()); })
       .def("greedy", &OnlineAgent::greedy, py::arg("state"))
@@ -80,8 +83,9 @@ void expose_agents(py::module_& m) {
            }, py::arg("states"), py::arg("actions"), py::arg("rewards"), py::arg("next_states"),
            py::arg("terminals"))
       .def_property("rng_state", &rng_state, &set_rng_state)
-      .def("restore_system", &OnlineAgent::restore_system, py::arg("A"), py::arg("b"), py::arg("theta"),
-           py::arg("steps"));
+      .def_property_readonly("A_diagonal", [](const OnlineAgent& a) { return a.td().diagonal_of_A(); })
+      .def("restore_system", &OnlineAgent::restore_system, py::arg("matrix"), py::arg("b"), py::arg("theta"),
+           py::arg("steps"), py::arg("is_inverse") = false, py::arg("diagonal") = Vector());
 
   py::class_<Olspi, OnlineAgent>(m, "Olspi")
       .def(py::init([](ConstMatrixRef centers, ConstVectorRef sigma, const ActionSpace& actions,

@@ -30,7 +30,7 @@ OnlineAgent::OnlineAgent(Index state_dim, std::unique_ptr<ActionSpace> actions,
     : state_dim_(state_dim),
       actions_(checked(std::move(actions))),
       parameters_(checked(parameters)),
-      td_(block > 0 ? block : actions_->basis_size(), parameters.beta),
+      td_(block > 0 ? block : actions_->basis_size(), parameters.beta, parameters.solver),
       rng_(parameters.seed) {
   if (state_dim < 1) throw_invalid("state_dim", "a positive state dimension");
 }
@@ -98,10 +98,10 @@ void OnlineAgent::update(ConstVectorRef state, double action, double reward,
   if (steps_ % parameters_.k_theta == 0) td_.solve();  // lines 15-19
 }
 
-void OnlineAgent::restore_system(ConstMatrixRef a, ConstVectorRef b, ConstVectorRef theta,
-                                 long long steps) {
+void OnlineAgent::restore_system(ConstMatrixRef matrix, ConstVectorRef b, ConstVectorRef theta,
+                                 long long steps, bool is_inverse, ConstVectorRef diagonal) {
   if (steps < 0) throw_invalid("steps", "a non-negative step count");
-  td_.assign(a, b, theta);
+  td_.assign(matrix, b, theta, is_inverse, diagonal);
   steps_ = steps;
   ensure_workspace();
 }

@@ -6,7 +6,8 @@
 
 namespace lspi {
 
-TdSystem::TdSystem(Index block, double beta) : block_(block), beta_(beta) {
+TdSystem::TdSystem(Index block, double beta, Solver solver)
+    : block_(block), beta_(beta), solver_(solver) {
   if (block < 1) throw_invalid("block", "at least one feature per dictionary entry");
   if (!std::isfinite(beta) || beta <= 0.0) throw_invalid("beta", "a positive, finite beta");
 }
@@ -23,6 +24,31 @@ void TdSystem::ensure_capacity(Index n) {
   b_.swap(b);
   theta_.swap(theta);
   solution_.resize(capacity);
+  if (solver_ == Solver::ShermanMorrison) {
+    Vector diagonal(capacity);
+    diagonal.head(size_) = diagonal_.head(size_);
+    diagonal_.swap(diagonal);
+    recursive_.reserve(capacity);
+  }
+}
+
+void TdSystem::flush() const noexcept {
+  if (solver_ == Solver::ShermanMorrison)
+    recursive_.flush(a_.topLeftCorner(size_, size_));
+}
+
+Matrix TdSystem::A() const {
+  flush();
+  const auto stored = a_.topLeftCorner(size_, size_);
+  if (solver_ == Solver::Direct || size_ == 0) return stored;
+  return stored.partialPivLu().inverse();
+}
+
+Matrix TdSystem::inverse() const {
+  flush();
+  const auto stored = a_.topLeftCorner(size_, size_);
+  if (solver_ == Solver::ShermanMorrison || size_ == 0) return stored;
+  return stored.partialPivLu().inverse();
 }
 
 void TdSystem::reserve(Index n) { ensure_capacity(n); }
@@ -30,9 +56,15 @@ void TdSystem::reserve(Index n) { ensure_capacity(n); }
 void TdSystem::reset_identity(Index n) {
   if (n < 0 || n % block_ != 0) throw_invalid("n", "a multiple of the block size");
   ensure_capacity(n);
+  recursive_.clear();
   size_ = n;
   a_.topLeftCorner(n, n).setIdentity();
-  a_.topLeftCorner(n, n) *= beta_;
+  if (solver_ == Solver::Direct) {
+    a_.topLeftCorner(n, n) *= beta_;
+  } else {
+    a_.topLeftCorner(n, n) /= beta_;  // (beta I)^{-1}
+    diagonal_.head(n).setConstant(beta_);
+  }
   b_.head(n).setZero();
   theta_.head(n).setZero();
 }
@@ -43,6 +75,7 @@ void TdSystem::grow(ConstVectorRef similarities, double trust_radius) {
   require_in_range(trust_radius, 0.0, 1.0, false, false, "p_e");
   const Index n = size_;
   const Index p = block_;
+  flush();  // the appended block is exact for A^{-1} itself, not for a pending form of it
   ensure_capacity(n + p);
 
   // Trust radius: the ceil(p_e * n) entries most similar to the new point (ties: lower index).
@@ -66,27 +99,46 @@ void TdSystem::grow(ConstVectorRef similarities, double trust_radius) {
       for (Index r = 0; r < chosen; ++r) {
         const Index l = order_[r];
         const Index k = l * p + j;
-        a_acc += similarities[l] * a_(k, k);
+        a_acc += similarities[l] * diagonal(k);
         b_acc += similarities[l] * b_[k];
       }
       a_new = a_acc / weight_sum;
       b_new = b_acc / weight_sum;
     }
-    a_(n + j, n + j) = a_new;
+    if (solver_ == Solver::Direct) {
+      a_(n + j, n + j) = a_new;
+    } else {
+      // The inverse of the appended diagonal block. An extrapolated diagonal of exactly zero has
+      // no inverse; the beta start is used for it instead.
+      if (a_new == 0.0) a_new = beta_;
+      a_(n + j, n + j) = 1.0 / a_new;
+      diagonal_[n + j] = a_new;
+    }
     b_[n + j] = b_new;
   }
   size_ = n + p;
 }
 
 void TdSystem::update(ConstVectorRef u, ConstVectorRef v, double reward) noexcept {
-  a_.topLeftCorner(size_, size_).noalias() += u * v.transpose();
+  if (solver_ == Solver::Direct) {
+    a_.topLeftCorner(size_, size_).noalias() += u * v.transpose();
+  } else {
+    if (recursive_.update(a_.topLeftCorner(size_, size_), u, v))
+      diagonal_.head(size_) += u.cwiseProduct(v);
+    else
+      ++failed_solves_;
+  }
   b_.head(size_).noalias() += reward * u;
 }
 
 bool TdSystem::solve() {
   if (size_ == 0) return true;
-  lu_.compute(a_.topLeftCorner(size_, size_));
-  solution_.head(size_).noalias() = lu_.solve(b_.head(size_));
+  if (solver_ == Solver::Direct) {
+    lu_.compute(a_.topLeftCorner(size_, size_));
+    solution_.head(size_).noalias() = lu_.solve(b_.head(size_));
+  } else {
+    recursive_.solve(a_.topLeftCorner(size_, size_), b_.head(size_), solution_.head(size_));
+  }
   if (!solution_.head(size_).allFinite()) {
     ++failed_solves_;
     return false;
@@ -95,17 +147,39 @@ bool TdSystem::solve() {
   return true;
 }
 
-void TdSystem::assign(ConstMatrixRef a, ConstVectorRef b, ConstVectorRef theta) {
-  const Index n = a.rows();
-  if (a.cols() != n || n % block_ != 0) throw_invalid("A", "a square matrix whose size is a multiple of the block size");
+void TdSystem::assign(ConstMatrixRef matrix, ConstVectorRef b, ConstVectorRef theta, bool is_inverse,
+                      ConstVectorRef diagonal) {
+  const Index n = matrix.rows();
+  if (matrix.cols() != n || n % block_ != 0)
+    throw_invalid("A", "a square matrix whose size is a multiple of the block size");
   require_size(b, n, "b");
   require_size(theta, n, "theta");
-  if (!a.allFinite() || !b.allFinite() || !theta.allFinite()) throw_invalid("A, b, theta", "finite values");
+  if (!matrix.allFinite() || !b.allFinite() || !theta.allFinite()) throw_invalid("A, b, theta", "finite values");
+  if (is_inverse) {
+    if (solver_ != Solver::ShermanMorrison) throw_invalid("is_inverse", "a Sherman-Morrison system");
+    require_size(diagonal, n, "diagonal");
+    require_finite(diagonal, "diagonal");
+  }
   ensure_capacity(n);
+  recursive_.clear();
   size_ = n;
-  a_.topLeftCorner(n, n) = a;
+  if (solver_ == Solver::Direct) {
+    a_.topLeftCorner(n, n) = matrix;
+  } else if (is_inverse) {
+    a_.topLeftCorner(n, n) = matrix;
+    diagonal_.head(n) = diagonal;
+  } else {
+    a_.topLeftCorner(n, n) = matrix.partialPivLu().inverse();
+    diagonal_.head(n) = matrix.diagonal();
+  }
   b_.head(n) = b;
   theta_.head(n) = theta;
+}
+
+Vector TdSystem::diagonal_of_A() const {
+  Vector d(size_);
+  for (Index k = 0; k < size_; ++k) d[k] = diagonal(k);
+  return d;
 }
 
 }  // namespace lspi

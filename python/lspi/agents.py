@@ -75,6 +75,11 @@ class _Agent:
         return self._agent.A
 
     @property
+    def A_inverse(self) -> np.ndarray:  # noqa: N802
+        """A^{-1} (a copy; the stored matrix under ``solver="sherman-morrison"``)."""
+        return self._agent.A_inverse
+
+    @property
     def b(self) -> np.ndarray:
         """Current vector b of the TD system (a copy)."""
         return self._agent.b
@@ -254,13 +259,17 @@ class _Agent:
 
     # -------------------------------------------------------------------------------- saving
     def _arrays(self) -> Dict[str, np.ndarray]:
+        sherman_morrison = self._agent.parameters.solver == "sherman-morrison"
         arrays = {
-            "A": self._agent.A,
+            # The stored matrix, so that a restore is exact: A, or A^{-1} with diag(A).
+            "A_inverse" if sherman_morrison else "A": self._agent.A_inverse if sherman_morrison else self._agent.A,
             "b": self._agent.b,
             "theta": self._agent.theta,
             "steps": np.asarray(self._agent.steps, dtype=np.int64),
             "rng_state": np.asarray(self._agent.rng_state, dtype=np.uint64),
         }
+        if sherman_morrison:
+            arrays["A_diagonal"] = self._agent.A_diagonal
         if isinstance(self._agent, _core.KernelAgent):
             arrays["dictionary"] = self._agent.dictionary
         return arrays
@@ -276,7 +285,11 @@ class _Agent:
         arrays = state["arrays"]
         if "dictionary" in arrays:
             self._agent.restore_dictionary(np.asarray(arrays["dictionary"], dtype=np.float64))
-        self._agent.restore_system(arrays["A"], arrays["b"], arrays["theta"], int(arrays["steps"]))
+        if "A_inverse" in arrays:
+            self._agent.restore_system(arrays["A_inverse"], arrays["b"], arrays["theta"], int(arrays["steps"]),
+                                       True, arrays["A_diagonal"])
+        else:
+            self._agent.restore_system(arrays["A"], arrays["b"], arrays["theta"], int(arrays["steps"]))
         self._agent.rng_state = [int(x) for x in np.asarray(arrays["rng_state"], dtype=np.uint64)]
         self.history = list(state.get("history", []))
 
@@ -322,6 +335,11 @@ class Olspi(_Agent):
         A discrete action set instead of ``action_range``.
     gamma, beta, k_theta, epsilon, epsilon_min, seed
         Discount, A = beta I start, policy improvement interval, exploration (33), random seed.
+    solver : {"direct", "sherman-morrison"}
+        ``"direct"`` (the paper's algorithm) factorises A at every policy improvement: O(n^3)
+        every ``k_theta`` steps, robust to small ``beta``. ``"sherman-morrison"`` keeps A^{-1}
+        and updates it per transition (section 3.5): constant O(n^2) per step without spikes,
+        for real-time loops, but more sensitive to ``beta``.
     """
 
     def __init__(
@@ -339,6 +357,7 @@ class Olspi(_Agent):
         epsilon: float = 0.95,
         epsilon_min: float = 0.05,
         seed: int = 0,
+        solver: str = "direct",
     ) -> None:
         super().__init__()
         sigma_v = _vector(sigma, "sigma")
@@ -353,14 +372,14 @@ class Olspi(_Agent):
                 raise ValueError(f"centers: expected shape (N, {sigma_v.size}), got {c.shape}")
         self._agent = _core.Olspi(
             np.ascontiguousarray(c.T), sigma_v, _action_space(action_range, M, actions),
-            _core.LearningParameters(gamma, beta, k_theta, seed),
+            _core.LearningParameters(gamma, beta, k_theta, seed, solver),
         )
         _core.ExplorationSchedule(epsilon, epsilon_min, 1)  # validates the exploration parameters
         self._config = {
             "sigma": sigma_v.tolist(), "centers": c.tolist(), "action_range": None if action_range is None else
             [float(action_range[0]), float(action_range[1])], "M": M, "actions": None if actions is None else
             np.asarray(actions, dtype=np.float64).ravel().tolist(), "gamma": gamma, "beta": beta,
-            "k_theta": k_theta, "epsilon": epsilon, "epsilon_min": epsilon_min, "seed": seed,
+            "k_theta": k_theta, "epsilon": epsilon, "epsilon_min": epsilon_min, "seed": seed, "solver": solver,
         }
 
     @property
@@ -398,7 +417,7 @@ class Oklspi(_KernelAgentMixin, _Agent):
     sparsification : {"coherence", "ald", "babel"}
     p_e : float
         Trust radius of the extrapolation (30), in [0, 1]; 0 gives the beta / zero start.
-    gamma, beta, k_theta, epsilon, epsilon_min, seed
+    gamma, beta, k_theta, epsilon, epsilon_min, seed, solver
         As for :class:`Olspi`.
     """
 
@@ -416,6 +435,7 @@ class Oklspi(_KernelAgentMixin, _Agent):
         epsilon: float = 0.95,
         epsilon_min: float = 0.05,
         seed: int = 0,
+        solver: str = "direct",
     ) -> None:
         super().__init__()
         sigma_v = _vector(sigma, "sigma")
@@ -423,14 +443,14 @@ class Oklspi(_KernelAgentMixin, _Agent):
             raise ValueError("sigma: expected state_dim + 1 >= 2 variances (the last for the action)")
         space = _action_space(None, None, actions)
         self._agent = _core.Oklspi(
-            sigma_v.size - 1, space, sigma_v, _core.LearningParameters(gamma, beta, k_theta, seed),
+            sigma_v.size - 1, space, sigma_v, _core.LearningParameters(gamma, beta, k_theta, seed, solver),
             _core.DictionaryParameters(sparsification, mu0, p_e),
         )
         _core.ExplorationSchedule(epsilon, epsilon_min, 1)
         self._config = {
             "sigma": sigma_v.tolist(), "actions": list(space.values), "mu0": mu0,
             "sparsification": sparsification, "p_e": p_e, "gamma": gamma, "beta": beta, "k_theta": k_theta,
-            "epsilon": epsilon, "epsilon_min": epsilon_min, "seed": seed,
+            "epsilon": epsilon, "epsilon_min": epsilon_min, "seed": seed, "solver": solver,
         }
 
 
@@ -449,7 +469,7 @@ class Aolspi(_KernelAgentMixin, _Agent):
         A discrete action set instead (one-hot action basis).
     mu0, sparsification, p_e
         As for :class:`Oklspi`.
-    gamma, beta, k_theta, epsilon, epsilon_min, seed
+    gamma, beta, k_theta, epsilon, epsilon_min, seed, solver
         As for :class:`Olspi`.
     """
 
@@ -469,12 +489,13 @@ class Aolspi(_KernelAgentMixin, _Agent):
         epsilon: float = 0.95,
         epsilon_min: float = 0.05,
         seed: int = 0,
+        solver: str = "direct",
     ) -> None:
         super().__init__()
         sigma_v = _vector(sigma, "sigma")
         self._agent = _core.Aolspi(
             sigma_v.size, _action_space(action_range, M, actions), sigma_v,
-            _core.LearningParameters(gamma, beta, k_theta, seed),
+            _core.LearningParameters(gamma, beta, k_theta, seed, solver),
             _core.DictionaryParameters(sparsification, mu0, p_e),
         )
         _core.ExplorationSchedule(epsilon, epsilon_min, 1)
@@ -483,7 +504,7 @@ class Aolspi(_KernelAgentMixin, _Agent):
             [float(action_range[0]), float(action_range[1])], "M": M, "actions": None if actions is None else
             np.asarray(actions, dtype=np.float64).ravel().tolist(), "mu0": mu0,
             "sparsification": sparsification, "p_e": p_e, "gamma": gamma, "beta": beta, "k_theta": k_theta,
-            "epsilon": epsilon, "epsilon_min": epsilon_min, "seed": seed,
+            "epsilon": epsilon, "epsilon_min": epsilon_min, "seed": seed, "solver": solver,
         }
 
 

@@ -84,6 +84,19 @@ TEST(Allocation, OlspiStepAndGreedyDoNotAllocate) {
   EXPECT_EQ(guard.news(), 0);
 }
 
+TEST(Allocation, ShermanMorrisonStepDoesNotAllocate) {
+  LearningParameters p;
+  p.solver = Solver::ShermanMorrison;
+  Vector lo = vec2(-3.14, -47.0), hi = vec2(3.14, 47.0);
+  Olspi agent(RbfFeatures(rbf_grid(lo, hi, {11, 11}), vec2(0.2, 50.0)), std::make_unique<ChebyshevActions>(-3.0, 3.0, 2), p);
+  Rng rng(1);
+  Vector s(2), s2(2);
+  run_steps(agent, rng, 10, s, s2);
+  NoAllocation guard;
+  run_steps(agent, rng, 50, s, s2);
+  EXPECT_EQ(guard.news(), 0);
+}
+
 TEST(Allocation, AolspiStepWithoutGrowthDoesNotAllocate) {
   LearningParameters p;
   DictionaryParameters d{"coherence", 0.5, 1.0};

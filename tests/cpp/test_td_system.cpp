@@ -101,3 +101,62 @@ TEST(TdSystem, SingularSystemKeepsThetaAndCounts) {
   EXPECT_EQ(td.failed_solves(), 1);
   EXPECT_EQ(td.theta()(0), 3.0);
 }
+
+// The one-pass Sherman-Morrison with a pending term equals the explicit inverse of A after many
+// rank-one updates and growths, and solves like LU.
+TEST(TdSystem, ShermanMorrisonTracksTheInverseAcrossGrowth) {
+  TdSystem direct(2, 1.0, lspi::Solver::Direct), recursive(2, 1.0, lspi::Solver::ShermanMorrison);
+  lspi::Rng rng(11);
+  for (int step = 0; step < 400; ++step) {
+    if (step % 25 == 0) {
+      Vector w(direct.entries());
+      for (Eigen::Index l = 0; l < w.size(); ++l) w[l] = rng.uniform();
+      direct.grow(w, 0.5);
+      recursive.grow(w, 0.5);
+    }
+    const Eigen::Index n = direct.size();
+    Vector u(n), v(n);
+    for (Eigen::Index k = 0; k < n; ++k) {
+      u[k] = rng.uniform(0.0, 1.0);
+      v[k] = u[k] - 0.9 * rng.uniform(0.0, 1.0) * u[k];
+    }
+    const double r = rng.uniform(-1.0, 1.0);
+    direct.update(u, v, r);
+    recursive.update(u, v, r);
+    if (step % 5 == 4) {
+      ASSERT_TRUE(direct.solve());
+      ASSERT_TRUE(recursive.solve());
+    }
+  }
+  const Vector theta = direct.theta();
+  EXPECT_LT((Vector(recursive.theta()) - theta).norm(), 1e-8 * theta.norm());
+  const Matrix a = direct.A();
+  const Matrix inverse = recursive.inverse();
+  EXPECT_LT((a * inverse - Matrix::Identity(a.rows(), a.cols())).norm(), 1e-8);
+  // diag(A) kept alongside the inverse, for the extrapolation.
+  EXPECT_LT((recursive.diagonal_of_A() - a.diagonal()).norm(), 1e-10 * a.diagonal().norm());
+  EXPECT_EQ(recursive.failed_solves(), 0);
+}
+
+TEST(TdSystem, ShermanMorrisonSolveEqualsLuSolve) {
+  TdSystem direct(1, 0.5, lspi::Solver::Direct), recursive(1, 0.5, lspi::Solver::ShermanMorrison);
+  direct.reset_identity(30);
+  recursive.reset_identity(30);
+  lspi::Rng rng(2);
+  for (int step = 0; step < 300; ++step) {
+    Vector u(30), v(30);
+    for (int k = 0; k < 30; ++k) {
+      u[k] = rng.uniform(-1.0, 1.0);
+      v[k] = u[k] + 0.3 * rng.uniform(-1.0, 1.0);
+    }
+    const double r = rng.uniform(-1.0, 1.0);
+    direct.update(u, v, r);
+    recursive.update(u, v, r);
+    if (step % 7 == 0) {
+      ASSERT_TRUE(direct.solve());
+      ASSERT_TRUE(recursive.solve());
+      const Vector t = direct.theta();
+      EXPECT_LT((Vector(recursive.theta()) - t).norm(), 1e-8 * t.norm()) << step;
+    }
+  }
+}

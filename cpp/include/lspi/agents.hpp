@@ -24,6 +24,7 @@ struct LearningParameters {
   double beta = 1e-3;      // A starts as beta I; a new entry's diagonal without extrapolation
   int k_theta = 5;         // policy improvement interval K_theta: theta = A^{-1} b every K_theta updates
   std::uint64_t seed = 0;  // exploration random numbers
+  Solver solver = Solver::Direct;  // how theta = A^{-1} b is obtained (solvers.hpp)
 };
 
 // Sparsification and extrapolation parameters of the kernel agents.
@@ -67,7 +68,9 @@ class OnlineAgent {
 
   // Restores learnt state (see save/load in the Python layer): A, b, theta and the step count. The
   // kernel agents restore their dictionary first with restore_dictionary().
-  void restore_system(ConstMatrixRef a, ConstVectorRef b, ConstVectorRef theta, long long steps);
+  // `matrix` is A, or A^{-1} with `is_inverse` (Sherman-Morrison agents; `diagonal` = diag(A)).
+  void restore_system(ConstMatrixRef matrix, ConstVectorRef b, ConstVectorRef theta, long long steps,
+                      bool is_inverse = false, ConstVectorRef diagonal = Vector());
 
  protected:
   // block: features per dictionary entry / state basis function; 0 means the action basis size P.

@@ -6,8 +6,13 @@
 // entry l and action term j, so adding an entry appends P rows and columns at the bottom-right.
 // Storage has capacity kept apart from size: A lives in the top-left size x size corner of a
 // capacity x capacity matrix, which grows by a factor only when full.
+//
+// With Solver::ShermanMorrison the stored matrix is A^{-1} instead of A (plus A's diagonal, which
+// the extrapolation needs): a growth appends the inverse of the new diagonal block, which is exact
+// because the new rows and columns of A are zero off the diagonal (20), (26).
 #pragma once
 
+#include "lspi/solvers.hpp"
 #include "lspi/types.hpp"
 
 #include <Eigen/LU>
@@ -20,15 +25,22 @@ class TdSystem {
  public:
   // block: P, the number of features per dictionary entry. beta: the diagonal of the initial
   // A = beta I, and of a new entry's block where nothing is extrapolated into it.
-  TdSystem(Index block, double beta);
+  TdSystem(Index block, double beta, Solver solver = Solver::Direct);
 
   Index size() const noexcept { return size_; }
   Index capacity() const noexcept { return a_.rows(); }
   Index block_size() const noexcept { return block_; }
   Index entries() const noexcept { return size_ / block_; }
   double beta() const noexcept { return beta_; }
+  Solver solver() const noexcept { return solver_; }
 
-  auto A() const noexcept { return a_.topLeftCorner(size_, size_); }
+  // A itself (a copy; under Sherman-Morrison computed by inverting the stored A^{-1}), for
+  // inspection only.
+  Matrix A() const;
+  // A^{-1} (a copy; under the direct solver computed by factorising A), for inspection only.
+  Matrix inverse() const;
+  double diagonal(Index k) const noexcept { return solver_ == Solver::Direct ? a_(k, k) : diagonal_[k]; }
+  Vector diagonal_of_A() const;
   auto b() const noexcept { return b_.head(size_); }
   auto theta() const noexcept { return theta_.head(size_); }
 
@@ -46,24 +58,36 @@ class TdSystem {
   void grow(ConstVectorRef similarities, double trust_radius);
 
   // TD update (4)-(5): A += u v^T, b += u r, with v = u - gamma phi' formed by the caller.
-  // Allocation-free.
+  // Under Sherman-Morrison, A^{-1} is updated instead; an update that would make A singular is
+  // skipped for A^{-1} (b is still updated) and counted in failed_solves(). Allocation-free.
   void update(ConstVectorRef u, ConstVectorRef v, double reward) noexcept;
 
-  // theta = A^{-1} b by LU with partial pivoting. If the result is not finite (A singular), theta
-  // keeps its previous value, false is returned and failed_solves() counts it.
+  // theta = A^{-1} b: LU with partial pivoting (direct), or one product with the kept inverse.
+  // If the result is not finite (A singular), theta keeps its previous value, false is returned
+  // and failed_solves() counts it.
   bool solve();
   long long failed_solves() const noexcept { return failed_solves_; }
 
-  // Restores a saved system (size n; A n x n, b and theta n).
-  void assign(ConstMatrixRef a, ConstVectorRef b, ConstVectorRef theta);
+  // Makes the stored matrix exactly A (direct) or A^{-1} (Sherman-Morrison, pending term applied).
+  void flush() const noexcept;
+
+  // Restores a saved system (size n; matrix n x n, b and theta n). `matrix` is A, or A^{-1} when
+  // `is_inverse` (exact restore of a Sherman-Morrison system; then `diagonal` must hold diag(A)).
+  void assign(ConstMatrixRef matrix, ConstVectorRef b, ConstVectorRef theta, bool is_inverse = false,
+              ConstVectorRef diagonal = Vector());
 
  private:
   void ensure_capacity(Index n);
 
   Index block_;
   double beta_;
+  Solver solver_;
   Index size_ = 0;
-  Matrix a_;
+  // A (direct) or A^{-1} (Sherman-Morrison), top-left size_ x size_. Mutable because flushing the
+  // pending Sherman-Morrison term changes its representation, not its value.
+  mutable Matrix a_;
+  Vector diagonal_;  // diag(A), kept under Sherman-Morrison only
+  mutable ShermanMorrison recursive_;  // its pending term is flushed by const inspection too
   Vector b_;
   Vector theta_;
   Vector solution_;  // workspace for the solve, so a failed solve leaves theta untouched

@@ -1,0 +1,7 @@
+# A C++ controller that uses the installed lspi package:
+#   cmake -S examples/cpp -B build/example -DCMAKE_PREFIX_PATH=<lspi install prefix>
+cmake_minimum_required(VERSION 3.20)
+project(lspi_example LANGUAGES CXX)
+find_package(lspi 0.1 REQUIRED)
+add_executable(aolspi_example aolspi_example.cpp)
+target_link_libraries(aolspi_example PRIVATE lspi::lspi)

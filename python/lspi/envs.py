@@ -1,0 +1,95 @@
+"""gymnasium environments of the paper's tasks on their FMUs.
+
+Importing this module registers ``lspi/DcMotorPendulum-v0`` (continuous torque, 150-step episodes,
+the paper's learning trials) and ``lspi/CarOnHill-v0`` (two actions, -4 and +4, 100-step episodes)::
+
+    import gymnasium as gym
+    import lspi.envs
+    env = gym.make("lspi/DcMotorPendulum-v0")
+
+Reward, termination (``terminated``: an absorbing state of the task) and truncation (``truncated``:
+the time limit) follow gymnasium's definitions. ``reset(options={"initial_state": s})`` starts from a
+given state, which is how scores are evaluated.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Dict, Optional, Tuple
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from . import tasks as _tasks
+
+__all__ = ["FmuEnv"]
+
+_PI = float(np.pi)
+_SPACES = {
+    # observation bounds, action space
+    "pendulum_swingup": ((np.array([-_PI, -15 * _PI]), np.array([_PI, 15 * _PI])),
+                         spaces.Box(-3.0, 3.0, shape=(1,), dtype=np.float64), None),
+    "car_on_hill": ((np.array([-np.inf, -np.inf]), np.array([np.inf, np.inf])),
+                    spaces.Discrete(2), np.array([-4.0, 4.0])),
+}
+
+
+class FmuEnv(gym.Env):
+    """A task of :mod:`lspi.tasks` on an FMU, as a gymnasium environment.
+
+    Parameters
+    ----------
+    task : {"pendulum_swingup", "car_on_hill"}
+    backend : {"native", "fmpy"}
+        Simulator (see :func:`lspi.tasks.make_simulator`).
+    fmu : path, optional
+        A user's FMU of the same plant instead of the shipped one.
+    """
+
+    metadata: Dict[str, Any] = {"render_modes": []}
+
+    def __init__(self, task: str = "pendulum_swingup", backend: str = "native", fmu: Optional[str] = None) -> None:
+        super().__init__()
+        if task not in _SPACES:
+            raise ValueError(f"task: expected one of {sorted(_SPACES)}, got {task!r}")
+        (low, high), self.action_space, self._action_values = _SPACES[task]
+        self.observation_space = spaces.Box(low, high, dtype=np.float64)
+        self._env = _tasks.make_environment(task, backend=backend, fmu=fmu)
+        self.task = self._env.task  # type: ignore[attr-defined]
+
+    @property
+    def environment(self) -> Any:
+        """The underlying :class:`lspi._core.TaskEnvironment` (for the agents' C++ loop)."""
+        return self._env
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
+              ) -> Tuple[np.ndarray, Dict[str, Any]]:
+        super().reset(seed=seed)
+        if options and "initial_state" in options:
+            state = np.asarray(options["initial_state"], dtype=np.float64)
+            if state.shape != self.observation_space.shape or not np.all(np.isfinite(state)):
+                raise ValueError(f"options['initial_state']: expected {self.observation_space.shape} finite values")
+            obs = self._env.reset_to(state)
+        else:
+            obs = self._env.reset(int(self.np_random.integers(0, 2**63 - 1)))
+        return np.asarray(obs, dtype=np.float64), {}
+
+    def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
+        if self._action_values is not None:
+            if not self.action_space.contains(action):
+                raise ValueError(f"action: expected an integer in [0, {self.action_space.n}), got {action!r}")
+            u = float(self._action_values[int(action)])
+        else:
+            u = float(np.clip(np.asarray(action, dtype=np.float64).reshape(-1)[0], -3.0, 3.0))
+        obs, reward, terminated, truncated = self._env.step(u)
+        return np.asarray(obs, dtype=np.float64), float(reward), bool(terminated), bool(truncated), {}
+
+
+def _register() -> None:
+    for env_id, task, steps in (("lspi/DcMotorPendulum-v0", "pendulum_swingup", 150),
+                                ("lspi/CarOnHill-v0", "car_on_hill", 100)):
+        if env_id not in gym.registry:
+            gym.register(env_id, entry_point="lspi.envs:FmuEnv", kwargs={"task": task}, max_episode_steps=steps)
+
+
+_register()

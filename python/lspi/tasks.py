@@ -1,0 +1,123 @@
+"""The paper's tasks on its plants: reward, termination, initial states and score (section 4).
+
+A task is defined once, in C++ (:class:`lspi._core.PendulumSwingup`, :class:`lspi._core.CarOnHill`),
+and runs on any simulator of the right plant: the native C++ FMI host (fast, the default) or
+:class:`lspi.plants.FmuPlant` through fmpy, or a user's own FMU of the same plant.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass
+from typing import Any, Dict, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _core
+
+__all__ = ["PlantSpec", "PLANTS", "TASKS", "make_task", "make_simulator", "make_environment",
+           "FmuPlantSimulator", "score"]
+
+
+@dataclass(frozen=True)
+class PlantSpec:
+    """How the learner talks to a plant FMU: the input, the state outputs and their start parameters."""
+
+    fmu: str                                # name of the shipped FMU (lspi.plants.path)
+    input: str                              # the actuator command
+    outputs: Tuple[str, ...]                # the measured state, in the agent's order
+    start_parameters: Tuple[str, ...]       # parameters that set the initial state, same order
+
+
+PLANTS: Dict[str, PlantSpec] = {
+    "dc_motor_pendulum": PlantSpec("dc_motor_pendulum", "u", ("alpha", "alpha_dot"), ("alpha0", "alpha_dot0")),
+    "car_on_hill": PlantSpec("car_on_hill", "u", ("p", "p_dot"), ("p0", "p_dot0")),
+}
+
+#: Task name -> (plant name, factory of the C++ task).
+TASKS: Dict[str, Tuple[str, Any]] = {
+    "pendulum_swingup": ("dc_motor_pendulum", _core.PendulumSwingup),
+    "car_on_hill": ("car_on_hill", _core.CarOnHill),
+}
+
+
+class FmuPlantSimulator(_core.Simulator):
+    """A :class:`lspi.plants.FmuPlant` (fmpy) as the simulator of a task.
+
+    Parameters
+    ----------
+    plant : lspi.plants.FmuPlant
+        An open plant whose ``outputs`` are the state, in the agent's order.
+    start_parameters : sequence of str
+        The parameters that set the initial state, in the same order.
+    """
+
+    def __init__(self, plant: Any, start_parameters: Sequence[str]) -> None:
+        super().__init__()
+        if len(start_parameters) != len(plant.outputs):
+            raise ValueError("start_parameters: expected one start parameter per state output")
+        self.plant = plant
+        self._start = tuple(start_parameters)
+
+    def state_dim(self) -> int:
+        return len(self.plant.outputs)
+
+    def set_state(self, state: np.ndarray) -> None:
+        self.plant.reset({name: float(x) for name, x in zip(self._start, state)})
+
+    def step(self, action: float) -> np.ndarray:
+        return self.plant.step(float(action))
+
+
+def make_task(name: str, **kwargs: Any) -> _core.Task:
+    """The C++ task ``name`` (one of :data:`TASKS`); keyword arguments go to its constructor."""
+    if name not in TASKS:
+        raise ValueError(f"task: expected one of {sorted(TASKS)}, got {name!r}")
+    return TASKS[name][1](**kwargs)
+
+
+def make_simulator(plant: str, backend: str = "native", fmu: Optional[Union[str, "os.PathLike[str]"]] = None,
+                   step_size: Optional[float] = None) -> _core.Simulator:
+    """A simulator of ``plant`` (a key of :data:`PLANTS`).
+
+    Parameters
+    ----------
+    plant : str
+        ``"dc_motor_pendulum"`` or ``"car_on_hill"``.
+    backend : {"native", "fmpy"}
+        The C++ FMI host (the GIL-free fast path) or :class:`lspi.plants.FmuPlant`.
+    fmu : path, optional
+        A user's FMU of the same plant (same variable names) instead of the shipped one.
+    step_size : float, optional
+        Sampling period; default the FMU's ``DefaultExperiment/stepSize``.
+    """
+    if plant not in PLANTS:
+        raise ValueError(f"plant: expected one of {sorted(PLANTS)}, got {plant!r}")
+    spec = PLANTS[plant]
+    from . import plants as _plants
+
+    path = os.fspath(fmu) if fmu is not None else _plants.path(spec.fmu)
+    if backend == "native":
+        from .plants.native import native_simulator
+
+        return native_simulator(path, spec.input, spec.outputs, spec.start_parameters, step_size=step_size)
+    if backend == "fmpy":
+        plant_obj = _plants.FmuPlant(path, inputs=[spec.input], outputs=list(spec.outputs), step_size=step_size)
+        return FmuPlantSimulator(plant_obj, spec.start_parameters)
+    raise ValueError(f"backend: expected 'native' or 'fmpy', got {backend!r}")
+
+
+def make_environment(task: str = "pendulum_swingup", backend: str = "native",
+                     fmu: Optional[Union[str, "os.PathLike[str]"]] = None, **task_kwargs: Any) -> _core.TaskEnvironment:
+    """The environment of ``task`` on its plant, ready for ``agent.learn`` / ``agent.evaluate``."""
+    task_obj = make_task(task, **task_kwargs)
+    simulator = make_simulator(TASKS[task][0], backend=backend, fmu=fmu)
+    env = _core.TaskEnvironment(task_obj, simulator)
+    env.task = task_obj  # type: ignore[attr-defined]  # handy, and keeps both alive with the env
+    env.simulator = simulator  # type: ignore[attr-defined]
+    return env
+
+
+def score(agent: Any, env: _core.TaskEnvironment) -> float:
+    """The task's score of the agent's greedy policy: (37) for the pendulum, (35) for the car."""
+    return _core.score(getattr(agent, "_agent", agent), env, env.task)  # type: ignore[attr-defined]

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Sets up (scripts/setup.sh) and runs every test: the C++ tests (ctest), a C++ consumer of the
+# installed CMake package, and the Python tests (pytest). Exits non-zero on any failure.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+
+jobs=$(nproc 2>/dev/null || echo 2)
+prefix="$PWD/build/cpp-install"
+cmake -S . -B build/cpp -G Ninja -DCMAKE_BUILD_TYPE=Release -DLSPI_BUILD_TESTS=ON \
+  -DCMAKE_INSTALL_PREFIX="$prefix" >/dev/null
+cmake --build build/cpp -j "$jobs"
+ctest --test-dir build/cpp --output-on-failure -j "$jobs"
+
+# The installed CMake package works for a C++ user: build and run the example against it.
+cmake --install build/cpp >/dev/null
+cmake -S examples/cpp -B build/cpp-example -G Ninja -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
+cmake --build build/cpp-example
+./build/cpp-example/aolspi_example
+
+# pytest exits 5 when it collects nothing: that is a failure here too (set -e).
+python3 -m pytest tests -q -p no:cacheprovider

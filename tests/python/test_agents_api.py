@@ -1,0 +1,250 @@
+"""The Python face of the agents: argument checking, saving, determinism, solvers, environments."""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pytest
+
+import lspi
+
+SIGMA = [0.2, 50.0]
+
+
+def make(kind: str, **kwargs):
+    if kind == "aolspi":
+        return lspi.Aolspi(SIGMA, action_range=(-3, 3), M=2, **kwargs)
+    if kind == "oklspi":
+        return lspi.Oklspi(SIGMA + [0.1], actions=[-3, 0, 3], **kwargs)
+    return lspi.Olspi(SIGMA, grid=([-np.pi, -47], [np.pi, 47], [5, 5]), action_range=(-3, 3), M=2, **kwargs)
+
+
+def feed(agent, n: int, seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    for _ in range(n):
+        s = rng.uniform([-np.pi, -47], [np.pi, 47])
+        a = agent.act(s, 0.5)
+        agent.update(s, a, -float(s @ s) * 0.01, s + rng.normal(0, [0.1, 1.0]), False)
+
+
+KINDS = ["aolspi", "oklspi", "olspi"]
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize(
+    "call,argument",
+    [
+        (lambda a: a.update([0.0, 0.0, 0.0], 0.0, 0.0, [0.0, 0.0]), "state"),
+        (lambda a: a.update([0.0, 0.0], 0.0, 0.0, [0.0]), "next_state"),
+        (lambda a: a.update([np.nan, 0.0], 0.0, 0.0, [0.0, 0.0]), "state"),
+        (lambda a: a.update([0.0, np.inf], 0.0, 0.0, [0.0, 0.0]), "state"),
+        (lambda a: a.update([0.0, 0.0], 0.0, 0.0, [np.nan, 0.0]), "next_state"),
+        (lambda a: a.update([0.0, 0.0], 0.0, np.nan, [0.0, 0.0]), "reward"),
+        (lambda a: a.update([0.0, 0.0], 0.0, -np.inf, [0.0, 0.0]), "reward"),
+        (lambda a: a.update([0.0, 0.0], np.nan, 0.0, [0.0, 0.0]), "action"),
+        (lambda a: a.update([0.0, 0.0], 3.5, 0.0, [0.0, 0.0]), "action"),
+        (lambda a: a.greedy([0.0]), "state"),
+        (lambda a: a.q([0.0, 0.0], 7.0), "action"),
+        (lambda a: a.act([0.0, 0.0], 1.5), "epsilon"),
+    ],
+)
+def test_bad_calls_raise_value_error_and_change_nothing(kind, call, argument):
+    agent = make(kind)
+    feed(agent, 40, 1)
+    before = (agent.A.copy(), agent.b.copy(), agent.theta.copy(), agent.steps)
+    with pytest.raises(ValueError, match=argument):
+        call(agent)
+    after = (agent.A, agent.b, agent.theta, agent.steps)
+    for x, y in zip(before, after):
+        np.testing.assert_array_equal(x, y)
+
+
+@pytest.mark.parametrize(
+    "factory,argument",
+    [
+        (lambda: lspi.Aolspi(SIGMA, action_range=(-3, 3), mu0=0.0), "mu0"),
+        (lambda: lspi.Aolspi(SIGMA, action_range=(-3, 3), mu0=1.2), "mu0"),
+        (lambda: lspi.Aolspi(SIGMA, action_range=(-3, 3), gamma=1.0), "gamma"),
+        (lambda: lspi.Aolspi(SIGMA, action_range=(-3, 3), gamma=-0.5), "gamma"),
+        (lambda: lspi.Aolspi([0.2, 0.0], action_range=(-3, 3)), "sigma"),
+        (lambda: lspi.Aolspi([0.2, -1.0], action_range=(-3, 3)), "sigma"),
+        (lambda: lspi.Aolspi([0.2, np.nan], action_range=(-3, 3)), "sigma"),
+        (lambda: lspi.Aolspi(SIGMA, action_range=(-3, 3), M=-1), "M"),
+        (lambda: lspi.Aolspi(SIGMA, action_range=(-3, 3), M=99), "M"),
+        (lambda: lspi.Aolspi(SIGMA, action_range=(-3, 3), p_e=-0.1), "p_e"),
+        (lambda: lspi.Aolspi(SIGMA, action_range=(-3, 3), p_e=1.5), "p_e"),
+        (lambda: lspi.Aolspi(SIGMA, action_range=(3, -3)), "action_high"),
+        (lambda: lspi.Aolspi(SIGMA, action_range=(-3, 3), k_theta=0), "k_theta"),
+        (lambda: lspi.Aolspi(SIGMA, action_range=(-3, 3), beta=0.0), "beta"),
+        (lambda: lspi.Aolspi(SIGMA, action_range=(-3, 3), sparsification="other"), "sparsification"),
+        (lambda: lspi.Aolspi(SIGMA, action_range=(-3, 3), solver="cholesky"), "solver"),
+        (lambda: lspi.Aolspi(SIGMA, action_range=(-3, 3), epsilon=1.5), "epsilon"),
+        (lambda: lspi.Aolspi(SIGMA), "action_range"),
+        (lambda: lspi.Oklspi([0.2], actions=[-3, 0, 3]), "sigma"),
+        (lambda: lspi.Oklspi(SIGMA + [0.1], actions=[]), "actions"),
+        (lambda: lspi.Oklspi(SIGMA + [0.1], actions=[1, 1]), "actions"),
+        (lambda: lspi.Olspi(SIGMA, centers=np.zeros((4, 3)), action_range=(-1, 1)), "centers"),
+        (lambda: lspi.Olspi(SIGMA, action_range=(-1, 1)), "centers"),
+    ],
+)
+def test_bad_parameters_raise_value_error(factory, argument):
+    with pytest.raises(ValueError, match=argument):
+        factory()
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_same_seed_same_run(kind):
+    first, second, other = make(kind, seed=5), make(kind, seed=5), make(kind, seed=6)
+    for agent in (first, second, other):
+        feed(agent, 150, 2)
+    np.testing.assert_array_equal(first.theta, second.theta)
+    np.testing.assert_array_equal(first.A, second.A)
+    assert not np.array_equal(first.b, other.b)
+
+
+@pytest.mark.parametrize("kind", KINDS)
+@pytest.mark.parametrize("solver", ["direct", "sherman-morrison"])
+def test_save_load_and_pickle_round_trip(kind, solver, tmp_path):
+    agent = make(kind, seed=3, solver=solver, beta=1.0)
+    feed(agent, 120, 4)
+    path = tmp_path / "agent.npz"
+    agent.save(path)
+    loaded = type(agent).load(path)
+    unpickled = pickle.loads(pickle.dumps(agent))
+    assert loaded.config == agent.config
+    for copy in (loaded, unpickled):
+        np.testing.assert_array_equal(copy.theta, agent.theta)
+        np.testing.assert_array_equal(copy.b, agent.b)
+        if kind != "olspi":
+            np.testing.assert_array_equal(copy.dictionary, agent.dictionary)
+    # Learning goes on exactly as it would have (same generator state, same matrices).
+    for copy in (agent, loaded, unpickled):
+        feed(copy, 60, 9)
+    np.testing.assert_array_equal(loaded.theta, agent.theta)
+    np.testing.assert_array_equal(unpickled.theta, agent.theta)
+    assert lspi.load(path).__class__ is type(agent)
+
+
+def test_load_rejects_foreign_files(tmp_path):
+    bogus = tmp_path / "bogus.npz"
+    np.savez(bogus, x=np.zeros(3))
+    with pytest.raises(ValueError, match="path"):
+        lspi.load(bogus)
+    agent = make("aolspi")
+    agent.save(tmp_path / "a.npz")
+    with pytest.raises(ValueError, match="Oklspi"):
+        lspi.Oklspi.load(tmp_path / "a.npz")
+
+
+@pytest.mark.parametrize("kind", ["aolspi", "oklspi"])
+def test_sherman_morrison_matches_direct_solve(kind):
+    """Section 3.5: the recursive inverse gives the direct solve's theta, across growth."""
+    direct = make(kind, beta=1.0, solver="direct")
+    recursive = make(kind, beta=1.0, solver="sherman-morrison")
+    rng = np.random.default_rng(8)
+    for _ in range(1500):
+        s = rng.uniform([-np.pi, -47], [np.pi, 47])
+        a = float(rng.choice([-3.0, 0.0, 3.0]))
+        s2 = s + rng.normal(0, [0.1, 1.0])
+        r = -float(s @ s) * 0.01
+        direct.update(s, a, r, s2, False)
+        recursive.update(s, a, r, s2, False)
+    assert direct.dictionary_size == recursive.dictionary_size > 20
+    scale = np.abs(direct.theta).max()
+    np.testing.assert_allclose(recursive.theta, direct.theta, rtol=1e-8, atol=1e-8 * scale)
+    np.testing.assert_allclose(recursive.A, direct.A, rtol=1e-8, atol=1e-8 * np.abs(direct.A).max())
+    assert recursive.failed_solves == 0
+
+
+def test_predict_follows_stable_baselines_convention():
+    agent = make("aolspi")
+    feed(agent, 100, 3)
+    action, state = agent.predict(np.array([0.1, 0.2]))
+    assert state is None and action.shape == ()
+    assert float(action) == agent.greedy([0.1, 0.2])
+    batch, _ = agent.predict(np.array([[0.1, 0.2], [1.0, -3.0]]))
+    assert batch.shape == (2,)
+    assert batch[1] == agent.greedy([1.0, -3.0])
+    noisy, _ = agent.predict(np.array([0.1, 0.2]), deterministic=False)
+    assert -3 <= float(noisy) <= 3
+    with pytest.raises(ValueError, match="observation"):
+        agent.predict(np.zeros((2, 2, 2)))
+
+
+class _Walk:
+    """A minimal gymnasium-style environment: a 1-D walk to the origin (no gymnasium import)."""
+
+    def __init__(self, discrete: bool):
+        import types
+
+        self.observation_space = types.SimpleNamespace(shape=(2,))
+        self.action_space = (types.SimpleNamespace(n=3) if discrete
+                             else types.SimpleNamespace(shape=(1,), low=-1.0, high=1.0, dtype=np.float32))
+        self.discrete = discrete
+        self.t = 0
+
+    def reset(self, seed=None, options=None):
+        rng = np.random.default_rng(seed)
+        self.x = np.array(options["initial_state"]) if options else rng.uniform(-1, 1, size=2)
+        self.t = 0
+        return self.x.copy(), {}
+
+    def step(self, action):
+        u = (int(action) - 1) if self.discrete else float(np.asarray(action).reshape(()))
+        assert isinstance(action, int) if self.discrete else np.asarray(action).shape == (1,)
+        self.x = np.clip(self.x + [0.1 * self.x[1], 0.1 * u], -2, 2)
+        self.t += 1
+        return self.x.copy(), -float(self.x @ self.x), bool(abs(self.x[0]) >= 2), self.t >= 30, {}
+
+
+@pytest.mark.parametrize("discrete", [False, True])
+def test_learns_on_gymnasium_style_env(discrete):
+    env = _Walk(discrete)
+    if discrete:
+        agent = lspi.Aolspi([0.1, 0.1], actions=[0, 1, 2], mu0=0.5, seed=1)
+    else:
+        agent = lspi.Aolspi([0.1, 0.1], action_range=(-1, 1), M=2, mu0=0.5, seed=1)
+    starts = np.array([[-0.8, 0.0], [0.8, 0.0], [0.5, -0.5]])
+    before = agent.evaluate(env, starts, 30)
+    agent.learn(env, 60, 40)
+    after = agent.evaluate(env, starts, 30)
+    assert len(agent.history) == 60
+    # The env truncates at 30 steps (before the 40 asked for) or terminates at |x| = 2.
+    assert all((h["steps"] == 30 and h["truncated"]) or (h["steps"] <= 30 and h["terminated"])
+               for h in agent.history)
+    assert any(h["truncated"] for h in agent.history)
+    assert after > before
+
+
+def test_learn_keeps_history_when_the_environment_fails():
+    calls = {"n": 0}
+
+    def step(x, u):
+        calls["n"] += 1
+        if calls["n"] > 250:
+            raise RuntimeError("plant broke")
+        return x * 0.9, -float(x @ x), False
+
+    env = lspi.FunctionEnvironment(step, lambda rng: rng.uniform(-1, 1, size=2), 2)
+    agent = lspi.Aolspi([0.1, 0.1], action_range=(-1, 1), seed=1)
+    with pytest.raises(RuntimeError, match="plant broke"):
+        agent.learn(env, 10, 100)
+    assert len(agent.history) == 2  # the two finished trials are kept
+    assert agent.steps == 250
+
+
+def test_learn_callback_can_stop_and_argument_errors():
+    env = lspi.FunctionEnvironment(lambda x, u: (x * 0.5, 0.0, False), lambda rng: np.zeros(2), 2)
+    agent = lspi.Aolspi([0.1, 0.1], action_range=(-1, 1))
+    agent.learn(env, 10, 5, callback=lambda a, rec: rec["trial"] < 2)
+    assert len(agent.history) == 3
+    with pytest.raises(ValueError, match="trials"):
+        agent.learn(env, 0, 5)
+    with pytest.raises(ValueError, match="clock"):
+        agent.learn(env, 1, 5, clock="wall")
+    with pytest.raises(TypeError, match="env"):
+        agent.learn(object(), 1, 5)
+    wrong = lspi.FunctionEnvironment(lambda x, u: (x, 0.0, False), lambda rng: np.zeros(3), 3)
+    with pytest.raises(ValueError, match="env"):
+        agent.learn(wrong, 1, 5)
