@@ -19,7 +19,10 @@ option(LSPI_BUILD_PLANTS "Build the plant FMUs in plants/ (needs fmpy's FMI head
 option(LSPI_BUILD_TESTS "Build the C++ tests (GoogleTest, run by ctest)" OFF)
 option(LSPI_BUILD_BENCHMARKS "Build the C++ benchmarks in bench/" OFF)
 option(LSPI_NO_MALLOC_CHECKS "Build the tests with EIGEN_RUNTIME_NO_MALLOC guards" ON)
-option(LSPI_NATIVE "Compile for this machine's CPU (-march=native); off for portable builds" OFF)
+# On by default: lspi is built from source on the machine that runs it. Turn it off to build
+# binaries for other machines. It is a PUBLIC flag, so consumers compile with the same ISA and
+# Eigen alignment as the library.
+option(LSPI_NATIVE "Compile for this machine's CPU (-march=native); off for portable builds" ON)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

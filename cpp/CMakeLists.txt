@@ -9,10 +9,14 @@ add_library(lspi STATIC
   src/chebyshev.cpp
   src/action_space.cpp
   src/features.cpp
+  src/solvers.cpp
   src/td_system.cpp
   src/exploration.cpp
   src/agents.cpp
   src/learning.cpp
+  src/task.cpp
+  src/model_description.cpp
+  src/fmi_host.cpp
 )
 add_library(lspi::lspi ALIAS lspi)
 target_compile_features(lspi PUBLIC cxx_std_17)
@@ -21,8 +25,17 @@ target_include_directories(lspi PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/generated>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(lspi PUBLIC Eigen3::Eigen)
+# dlopen/dlsym for the native FMU host (fmi_host.cpp). PRIVATE: for a static library CMake still
+# passes it on to whatever links lspi, and nothing of it appears in the headers.
+target_link_libraries(lspi PRIVATE ${CMAKE_DL_LIBS})
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(lspi PRIVATE -Wall -Wextra -Wpedantic)
+endif()
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  # GCC 12 reports false positives inside Eigen 3.4's vectorised kernels (uninitialised __m256d,
+  # 16-byte stores into 8-byte tails); they are not in our code.
+  target_compile_options(lspi PUBLIC
+    "$<BUILD_INTERFACE:-Wno-maybe-uninitialized;-Wno-stringop-overflow;-Wno-stringop-overread>")
 endif()
 if(LSPI_NATIVE)
   target_compile_options(lspi PUBLIC -march=native)

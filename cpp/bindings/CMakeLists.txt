@@ -4,6 +4,8 @@ python_add_library(_core MODULE
   expose_basis.cpp
   expose_agents.cpp
   expose_learning.cpp
+  expose_tasks.cpp
+  expose_fmi.cpp
   WITH_SOABI)
 target_link_libraries(_core PRIVATE lspi::lspi pybind11::headers)
 target_compile_definitions(_core PRIVATE LSPI_VERSION_INFO="${PROJECT_VERSION}")

@@ -8,7 +8,7 @@ environment joins through :class:`GymEnvironment`, and two plain functions throu
 
 from __future__ import annotations
 
-from typing import Any, Callable, Optional, Tuple
+from typing import Any, Callable, Tuple
 
 import numpy as np
 

@@ -5,32 +5,17 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
+#include "allocation_counter.hpp"
+
 #include <cstdlib>
-#include <new>
-
-namespace {
-std::atomic<long long> g_news{0};
-}
-
-void* operator new(std::size_t size) {
-  ++g_news;
-  if (void* p = std::malloc(size ? size : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void* operator new[](std::size_t size) { return operator new(size); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace lspi;
 
 namespace {
 struct NoAllocation {
-  NoAllocation() : before(g_news.load()) { Eigen::internal::set_is_malloc_allowed(false); }
+  NoAllocation() : before(lspi_test::heap_allocations()) { Eigen::internal::set_is_malloc_allowed(false); }
   ~NoAllocation() { Eigen::internal::set_is_malloc_allowed(true); }
-  long long news() const { return g_news.load() - before; }
+  long long news() const { return lspi_test::heap_allocations() - before; }
   long long before;
 };
 

@@ -1,0 +1,224 @@
+"""Cost of one pendulum step (FMI 2.0 setReal / doStep / getReal) through each way lspi can run it.
+
+Paths, each timed over many steps of the shipped dc_motor_pendulum FMU, median of several repeats:
+
+``fmpy``            fmpy's high-level FMU2Slave.setReal / doStep / getReal calls from Python;
+``FmuPlant``        :meth:`lspi.plants.FmuPlant.step` (fmpy with preallocated low-level calls);
+``native_py``       the native C++ host, one ``_core.Simulator.step`` binding call per step;
+``native_loop``     the native host inside a C++ loop: a greedy ``_core.evaluate`` of an untrained
+                    Aolspi (empty dictionary, so the greedy action costs next to nothing) through
+                    ``TaskEnvironment(PendulumSwingup, FmuSimulator)``, divided by its steps. It
+                    includes the task's reward and the loop, so it bounds the host step from above;
+``FmuPlant_loop``   the same C++ loop on FmuPlant through a Python ``_core.Simulator`` (for scale).
+
+Usage::
+
+    python bench/fmu_step.py [--steps 20000] [--loop-steps 400000] [--repeats 7] [--out bench-results/fmu_step.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import pathlib
+import platform
+import shutil
+import statistics
+import sys
+import tempfile
+import time
+from typing import Callable, Dict, List
+
+import numpy as np
+
+import lspi
+from lspi import _core
+from lspi.plants import FmuPlant, path
+from lspi.plants.native import pendulum_simulator
+
+PENDULUM = "dc_motor_pendulum"
+START = ("alpha0", "alpha_dot0")
+
+#: What the project aims at (GUIDE 4): microseconds per step.
+TARGETS = {"native_loop": 0.5, "fmpy": 5.0, "FmuPlant": 5.0}
+
+
+def _inputs(n: int) -> List[float]:
+    # Bang-bang-ish voltages that keep the pendulum moving (a constant input would settle it).
+    return [3.0 if (k // 50) % 2 else -3.0 for k in range(n)]
+
+
+def _time_per_step(run: Callable[[], int], repeats: int) -> List[float]:
+    run()  # warm-up: caches, lazy binding, first-call costs
+    out = []
+    for _ in range(repeats):
+        t0 = time.perf_counter_ns()
+        steps = run()
+        out.append((time.perf_counter_ns() - t0) / 1e3 / steps)
+    return out
+
+
+def bench_fmpy(steps: int, repeats: int) -> List[float]:
+    import fmpy
+    from fmpy.fmi2 import FMU2Slave
+
+    fmu = str(path(PENDULUM))
+    md = fmpy.read_model_description(fmu)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    tmp = tempfile.mkdtemp(prefix="lspi_bench_fmpy_")
+    try:
+        fmpy.extract(fmu, tmp)
+        slave = FMU2Slave(guid=md.guid, unzipDirectory=tmp, modelIdentifier=md.coSimulation.modelIdentifier,
+                          instanceName="bench")
+        slave.instantiate()
+        h = float(md.defaultExperiment.stepSize)
+        u_ref, out_ref = [vr["u"]], [vr["alpha"], vr["alpha_dot"]]
+        inputs = _inputs(steps)
+
+        def run() -> int:
+            slave.reset()
+            slave.setupExperiment(startTime=0.0)
+            slave.setReal([vr["alpha0"], vr["alpha_dot0"]], [-3.14159, 0.0])
+            slave.enterInitializationMode()
+            slave.exitInitializationMode()
+            t = 0.0
+            for u in inputs:
+                slave.setReal(u_ref, [u])
+                slave.doStep(t, h)
+                slave.getReal(out_ref)
+                t += h
+            return steps
+
+        result = _time_per_step(run, repeats)
+        slave.terminate()
+        slave.freeInstance()
+        slave.freeLibrary()
+        return result
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+
+
+def bench_fmuplant(steps: int, repeats: int) -> List[float]:
+    inputs = _inputs(steps)
+    with FmuPlant(path(PENDULUM), inputs=["u"], outputs=["alpha", "alpha_dot"]) as plant:
+        def run() -> int:
+            plant.reset({"alpha0": -3.14159, "alpha_dot0": 0.0})
+            step = plant.step
+            for u in inputs:
+                step(u)
+            return steps
+
+        return _time_per_step(run, repeats)
+
+
+def bench_native_py(steps: int, repeats: int) -> List[float]:
+    inputs = _inputs(steps)
+    with pendulum_simulator() as sim:
+        start = np.array([-3.14159, 0.0])
+
+        def run() -> int:
+            sim.set_state(start)
+            step = sim.step
+            for u in inputs:
+                step(u)
+            return steps
+
+        return _time_per_step(run, repeats)
+
+
+class _PlantSimulator(_core.Simulator):
+    """FmuPlant as a _core.Simulator (every step is a call back into Python)."""
+
+    def __init__(self, plant: FmuPlant) -> None:
+        super().__init__()
+        self.plant = plant
+
+    def state_dim(self) -> int:
+        return 2
+
+    def set_state(self, state) -> None:
+        self.plant.reset({"alpha0": float(state[0]), "alpha_dot0": float(state[1])})
+
+    def step(self, action: float) -> np.ndarray:
+        return self.plant.step(float(action))
+
+
+def _loop(simulator: _core.Simulator, total_steps: int, repeats: int) -> List[float]:
+    task = _core.PendulumSwingup()
+    env = _core.TaskEnvironment(task, simulator)
+    agent = lspi.Aolspi([0.2, 50], action_range=(-3, 3), M=2, mu0=0.5, seed=1)  # untrained: |D| = 0
+    states = task.score_states[:, :5]  # 5 episodes
+    per_episode = max(1, total_steps // states.shape[1])
+
+    def run() -> int:
+        _core.evaluate(agent._agent, env, states, per_episode)
+        return per_episode * states.shape[1]
+
+    return _time_per_step(run, repeats)
+
+
+def bench_native_loop(steps: int, repeats: int) -> List[float]:
+    with pendulum_simulator() as sim:
+        return _loop(sim, steps, repeats)
+
+
+def bench_fmuplant_loop(steps: int, repeats: int) -> List[float]:
+    with FmuPlant(path(PENDULUM), inputs=["u"], outputs=["alpha", "alpha_dot"]) as plant:
+        return _loop(_PlantSimulator(plant), steps, repeats)
+
+
+def main(argv: List[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--steps", type=int, default=20000, help="steps per repeat of the Python-driven paths")
+    parser.add_argument("--loop-steps", type=int, default=400000, help="steps per repeat of the C++ loop")
+    parser.add_argument("--repeats", type=int, default=7)
+    parser.add_argument("--out", default="bench-results/fmu_step.json")
+    args = parser.parse_args(argv)
+
+    paths = {
+        "fmpy": ("fmpy FMU2Slave setReal/doStep/getReal (Python)", bench_fmpy, args.steps),
+        "FmuPlant": ("lspi.plants.FmuPlant.step (Python)", bench_fmuplant, args.steps),
+        "native_py": ("native host, _core.Simulator.step per call (Python)", bench_native_py, args.steps),
+        "native_loop": ("native host in a C++ loop (_core.evaluate)", bench_native_loop, args.loop_steps),
+        "FmuPlant_loop": ("FmuPlant in the C++ loop via a Python Simulator", bench_fmuplant_loop, args.steps),
+    }
+    results: Dict[str, Dict[str, object]] = {}
+    print(f"{'path':<15} {'us/step (median)':>17} {'min':>8} {'max':>8}  {'steps x repeats':>16}  description")
+    for key, (label, fn, n) in paths.items():
+        samples = fn(n, args.repeats)
+        med = statistics.median(samples)
+        results[key] = {"description": label, "us_per_step": med, "samples_us_per_step": samples,
+                        "steps_per_repeat": n, "repeats": args.repeats}
+        if key in TARGETS:
+            results[key]["target_us_per_step"] = TARGETS[key]
+            results[key]["meets_target"] = med <= TARGETS[key]
+        print(f"{key:<15} {med:17.3f} {min(samples):8.3f} {max(samples):8.3f}  {f'{n} x {args.repeats}':>16}  {label}")
+
+    speedup = results["FmuPlant"]["us_per_step"] / results["native_py"]["us_per_step"]  # type: ignore[operator]
+    print(f"\nnative host per binding call vs FmuPlant.step: {speedup:.1f}x faster")
+    for key, target in TARGETS.items():
+        verdict = "met" if results[key]["meets_target"] else "MISSED"
+        print(f"target {key:<12} <= {target:g} us/step: {verdict} ({results[key]['us_per_step']:.3f} us)")
+
+    report = {
+        "benchmark": "fmu_step",
+        "plant": PENDULUM,
+        "unit": "microseconds per step (median of repeats)",
+        "python": sys.version.split()[0],
+        "platform": platform.platform(),
+        "machine": platform.machine(),
+        "processor": platform.processor(),
+        "lspi": lspi.__version__,
+        "results": results,
+    }
+    out = pathlib.Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(json.dumps(report, indent=2) + "\n")
+    print(f"written {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+    sys.exit(main())

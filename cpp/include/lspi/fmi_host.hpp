@@ -1,0 +1,84 @@
+// A native FMI 2.0 co-simulation host: runs an extracted FMU through its C API, loading the
+// shared library itself (dlopen), so that a learning loop in C++ steps the plant with no Python
+// and no allocation per step (bench/fmu_step.py: about 0.15-0.2 us per pendulum step, against
+// about 1.6 us through lspi.plants.FmuPlant and 4.4 us through fmpy's high-level calls).
+//
+// FMI 2.0 has no "set the state" call for co-simulation. Like lspi.plants.FmuPlant, the host
+// starts every episode with fmi2Reset (every variable back to its start value), sets the
+// parameters given to set_parameter again, sets the state-start parameters (e.g. alpha0,
+// alpha_dot0) to the requested state and initialises. The FMU must therefore take its initial
+// state from parameters that it reads at fmi2ExitInitializationMode, as the plants in plants/ do.
+#pragma once
+
+#include "lspi/model_description.hpp"
+#include "lspi/simulator.hpp"
+
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace lspi {
+
+// The FMU cannot be used: a missing file, library or function, a model description that is not
+// FMI 2.0 co-simulation, or an FMI call that returned fmi2Error, fmi2Discard or fmi2Fatal. The
+// message names the FMU, the call and the simulation time, followed by what the FMU logged.
+class FmuError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class FmuSimulator final : public Simulator {
+ public:
+  // extracted_dir: the folder of an extracted .fmu (modelDescription.xml, binaries/linux64/...).
+  // input: the Real input that carries the action. state_outputs: the Real outputs that make
+  // up the state, in order. state_start_parameters: the Real parameters that set the initial
+  // state, one per output, same order. step_size: the sampling period in seconds; 0 takes the
+  // model description's DefaultExperiment stepSize.
+  //
+  // Throws InvalidArgument for a name that is not a variable of the FMU or has the wrong
+  // causality or type, and for a negative or non-finite step size; FmuError for everything
+  // that is wrong with the FMU itself.
+  FmuSimulator(const std::string& extracted_dir, const std::string& input,
+               std::vector<std::string> state_outputs,
+               std::vector<std::string> state_start_parameters, double step_size = 0.0);
+  // fmi2Terminate (if initialised and no call failed since), fmi2FreeInstance, dlclose.
+  ~FmuSimulator() override;
+
+  // Owns a loaded library and an FMU instance whose logger refers to this object.
+  FmuSimulator(const FmuSimulator&) = delete;
+  FmuSimulator& operator=(const FmuSimulator&) = delete;
+  FmuSimulator(FmuSimulator&&) = delete;
+  FmuSimulator& operator=(FmuSimulator&&) = delete;
+
+  Index state_dim() const override;
+  // fmi2Reset (unless the instance is fresh), parameters, start parameters = state,
+  // fmi2SetupExperiment (start 0, no stop time), initialisation; time() becomes 0.
+  void set_state(ConstVectorRef state) override;
+  // fmi2SetReal(input), fmi2DoStep(time, step), fmi2GetReal(state outputs) into next_state.
+  // Allocates nothing unless it throws. Needs a successful set_state since the last failure.
+  void step(double action, VectorRef next_state) override;
+
+  // Sets a Real parameter and keeps it for every later episode (fmi2Reset forgets it, so
+  // set_state sets it again). A tunable parameter takes effect at once; a fixed one at the next
+  // set_state if the FMU is already initialised.
+  void set_parameter(const std::string& name, double value);
+
+  // Simulation time of the current communication point, in seconds.
+  double time() const noexcept;
+  double step_size() const noexcept;
+  const std::string& model_name() const noexcept;
+  const std::string& input() const noexcept;
+  const std::vector<std::string>& state_outputs() const noexcept;
+  const std::vector<std::string>& state_start_parameters() const noexcept;
+  const std::string& extracted_dir() const noexcept;
+  const ModelDescription& model_description() const noexcept;
+  // Whether step() may be called: set_state succeeded and no FMI call failed since.
+  bool initialized() const noexcept;
+
+ private:
+  struct Impl;  // the library handle, the resolved FMI functions and the instance
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace lspi

@@ -1,0 +1,59 @@
+// What the native FMU host needs from an FMI 2.0 modelDescription.xml: the root's fmiVersion,
+// guid and modelName, the CoSimulation modelIdentifier, the DefaultExperiment stepSize, and every
+// ScalarVariable with its type element. A small XML scanner of our own (no XML library to ship):
+// it checks that the document is well formed (matching tags, quoted attributes, known entities)
+// and reads only the elements above, at their place in the FMI schema, so that the same names
+// inside vendor annotations or type definitions are never mistaken for them.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace lspi {
+
+// The file is missing, not well-formed XML, or lacks an attribute the FMI 2.0 schema requires.
+// The message names the file and, for a parse error, the line.
+class ModelDescriptionError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+enum class VariableType { Real, Integer, Boolean, String, Enumeration };
+
+const char* to_string(VariableType type) noexcept;
+
+struct ScalarVariable {
+  std::string name;
+  std::uint32_t value_reference = 0;  // fmi2ValueReference is an unsigned int
+  std::string causality = "local";         // FMI 2.0 default
+  std::string variability = "continuous";  // FMI 2.0 default
+  std::string initial;                     // empty when the attribute is absent
+  VariableType type = VariableType::Real;
+  std::optional<std::string> start;  // the start attribute of the type element, as written
+};
+
+struct ModelDescription {
+  std::string fmi_version;
+  std::string guid;
+  std::string model_name;
+  bool has_co_simulation = false;
+  std::string model_identifier;  // of the CoSimulation element; empty without one
+  bool has_model_exchange = false;
+  std::optional<double> default_step_size;  // DefaultExperiment stepSize, when given
+  std::vector<ScalarVariable> variables;    // in document order: variables[i] has index i + 1
+
+  // The variable called `name`, or nullptr.
+  const ScalarVariable* find(std::string_view name) const noexcept;
+};
+
+// Parses the text of a modelDescription.xml; `origin` names it in error messages.
+ModelDescription parse_model_description(std::string_view xml, const std::string& origin);
+
+// Reads and parses the file at `path`.
+ModelDescription read_model_description(const std::string& path);
+
+}  // namespace lspi

@@ -1,0 +1,771 @@
+"""Run an FMI 2.0 co-simulation FMU one sampling period at a time.
+
+:class:`FmuPlant` opens any FMI 2.0 co-simulation FMU (ours in :mod:`lspi.plants`, or a user's own
+exported from Modelica, Simulink, Dymola, ...), and drives it with fmpy:
+
+1. the model description is read and checked once, the value references of the chosen inputs and
+   outputs are resolved once, and the FMU is extracted once into a temporary folder;
+2. the FMU is instantiated (``fmi2Instantiate``), set up without a stop time
+   (``fmi2SetupExperiment``) and initialized (``fmi2EnterInitializationMode`` /
+   ``fmi2ExitInitializationMode``);
+3. :meth:`FmuPlant.step` is ``fmi2SetReal`` (inputs), ``fmi2DoStep`` (one step of
+   ``step_size``) and ``fmi2GetReal`` (outputs) on preallocated value-reference and value
+   buffers;
+4. :meth:`FmuPlant.reset` starts a new episode with ``fmi2Reset`` and a fresh initialization,
+   never re-extracting or re-loading the FMU;
+5. :meth:`FmuPlant.close` (or leaving a ``with`` block, or garbage collection) frees the instance,
+   unloads the library and deletes the temporary folder.
+
+Initial states and parameters
+-----------------------------
+FMI 2.0 has no "set the state" call for co-simulation FMUs. Our plants take their initial state
+from *fixed* parameters (``alpha0``/``alpha_dot0`` for ``dc_motor_pendulum``, ``p0``/``p_dot0``
+for ``car_on_hill``) that are read at ``fmi2ExitInitializationMode``. ``fmi2Reset`` returns every
+variable to its start value, so the harness keeps the parameters you set with
+:meth:`FmuPlant.set_parameters` and sets them again after every reset, followed by the values
+given to that :meth:`FmuPlant.reset` call (for that episode only)::
+
+    with FmuPlant(lspi.plants.path("dc_motor_pendulum")) as plant:
+        plant.set_parameters({"R": 10.0})            # kept for every episode
+        s = plant.reset({"alpha0": 3.1, "alpha_dot0": 0.0})
+        s = plant.step(1.5)
+
+Errors
+------
+Everything that goes wrong raises :class:`PlantError` (a :class:`RuntimeError`): a file that is
+missing (:class:`PlantNotFoundError`, also a :class:`FileNotFoundError`), not a ZIP, not FMI 2.0,
+without co-simulation, or an FMU call that returns error, discard or fatal. Bad arguments (unknown
+variable names, wrong causality, NaN or infinite values) raise :class:`PlantValueError`, also a
+:class:`ValueError`. Messages name the FMU file, the variable or FMI call, and the simulation
+time, followed by whatever the FMU logged. After a failed FMU call the instance is unusable until
+:meth:`FmuPlant.reset`.
+
+An :class:`FmuPlant` is not thread-safe; use one per thread.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+import os
+import pathlib
+import shutil
+import tempfile
+import weakref
+import zipfile
+from collections import deque
+from typing import Any, Deque, Dict, Mapping, Optional, Sequence, Tuple, Union
+from xml.etree import ElementTree
+
+import numpy as np
+
+import fmpy
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import (
+    FMU2Slave,
+    fmi2CallbackAllocateMemoryTYPE,
+    fmi2CallbackFreeMemoryTYPE,
+    fmi2CallbackFunctions,
+    fmi2CallbackLoggerTYPE,
+)
+
+__all__ = ["FmuPlant", "PlantError", "PlantValueError", "PlantNotFoundError"]
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+_STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
+_FMI2_WARNING = 1
+
+
+class PlantError(RuntimeError):
+    """A plant (FMU) could not be opened or an FMU call failed."""
+
+
+class PlantValueError(PlantError, ValueError):
+    """An argument given to a plant is invalid (unknown name, wrong causality, NaN, ...)."""
+
+
+class PlantNotFoundError(PlantError, FileNotFoundError):
+    """The FMU file does not exist."""
+
+
+def _status_label(status: int) -> str:
+    return _STATUS[status] if 0 <= status < len(_STATUS) else f"illegal status {status}"
+
+
+class _Resources:
+    """What an :class:`FmuPlant` must release; kept apart so that a finalizer can run it."""
+
+    def __init__(self) -> None:
+        self.tmpdir: Optional[str] = None
+        self.slave: Optional[FMU2Slave] = None
+        self.instantiated = False
+        self.in_step_mode = False  # initialized and no failed call since
+        self.callbacks: Optional[fmi2CallbackFunctions] = None
+        self.messages: Deque[Tuple[int, str, str]] = deque(maxlen=32)
+        self.closed = False
+
+    def close(self) -> None:
+        if self.closed:
+            return
+        self.closed = True
+        slave = self.slave
+        if slave is not None:
+            if self.instantiated:
+                if self.in_step_mode:
+                    try:
+                        slave.fmi2Terminate(slave.component)
+                    except Exception:  # noqa: BLE001 - closing must not raise
+                        pass
+                try:
+                    slave.fmi2FreeInstance(slave.component)
+                except Exception:  # noqa: BLE001
+                    pass
+            try:
+                slave.freeLibrary()
+            except Exception:  # noqa: BLE001
+                pass
+        self.slave = None
+        self.instantiated = False
+        self.in_step_mode = False
+        if self.tmpdir is not None:
+            shutil.rmtree(self.tmpdir, ignore_errors=True)
+            self.tmpdir = None
+
+
+def _make_logger(messages: Deque[Tuple[int, str, str]]) -> Any:
+    """A logger callback that records the FMU's messages (it must not refer to the plant)."""
+
+    def log(env: Any, instance: Any, status: int, category: Any, message: Any) -> None:
+        try:
+            text = message.decode("utf-8", errors="replace") if message else ""
+            # our FMUs pass preformatted text with '%' doubled; this callback does not format
+            messages.append(
+                (int(status), (category or b"").decode("utf-8", "replace"), text.replace("%%", "%"))
+            )
+        except Exception:  # noqa: BLE001 - an exception must never cross into C
+            pass
+
+    return fmi2CallbackLoggerTYPE(log)
+
+
+def _read_fmi_version(path: pathlib.Path) -> str:
+    """Check that ``path`` is a ZIP with a modelDescription.xml and return its fmiVersion."""
+    if not zipfile.is_zipfile(path):
+        raise PlantError(f"{path}: not an FMU (not a ZIP archive)")
+    try:
+        with zipfile.ZipFile(path) as zf:
+            try:
+                xml = zf.read("modelDescription.xml")
+            except KeyError:
+                raise PlantError(
+                    f"{path}: not an FMU (the archive has no modelDescription.xml)"
+                ) from None
+    except zipfile.BadZipFile as exc:
+        raise PlantError(f"{path}: not an FMU (damaged ZIP archive: {exc})") from exc
+    try:
+        root = ElementTree.fromstring(xml)
+    except ElementTree.ParseError as exc:
+        raise PlantError(f"{path}: modelDescription.xml is not well-formed XML ({exc})") from exc
+    if root.tag != "fmiModelDescription":
+        raise PlantError(
+            f"{path}: modelDescription.xml has root <{root.tag}>, not <fmiModelDescription>"
+        )
+    return root.get("fmiVersion", "")
+
+
+class FmuPlant:
+    """An FMI 2.0 co-simulation FMU stepped one sampling period at a time.
+
+    Parameters
+    ----------
+    path : str or os.PathLike
+        The ``.fmu`` file, e.g. ``lspi.plants.path("dc_motor_pendulum")``.
+    inputs : sequence of str, optional
+        Names of the Real variables (causality ``input``) that :meth:`step` sets, in the order of
+        its argument. Default: every Real input of the FMU, in model-description order.
+    outputs : sequence of str, optional
+        Names of the Real variables (causality ``output``) that :meth:`step` and :meth:`reset`
+        return, in that order. Default: every Real output, in model-description order.
+    step_size : float, optional
+        Communication step (sampling period) in seconds. Default: the FMU's
+        ``DefaultExperiment/stepSize``.
+    parameters : mapping of str to float, optional
+        Parameter values to set at every (re-)initialization, as with :meth:`set_parameters`.
+    start_time : float, default 0.0
+        Simulation time at the start of every episode.
+    instance_name : str, optional
+        Name given to ``fmi2Instantiate`` (default: the model identifier).
+    validate : bool, default True
+        Validate the model description against the FMI schema while reading it.
+
+    Raises
+    ------
+    PlantNotFoundError
+        The file does not exist.
+    PlantError
+        The file is not an FMI 2.0 co-simulation FMU for this platform, or instantiation or
+        initialization failed.
+    PlantValueError
+        A name in ``inputs``, ``outputs`` or ``parameters`` is unknown, has the wrong causality or
+        type, or a value is not finite.
+
+    Notes
+    -----
+    The object holds a loaded shared library and a temporary folder: close it (:meth:`close` or a
+    ``with`` block). A finalizer releases both if you forget.
+
+    Examples
+    --------
+    >>> from lspi.plants import path
+    >>> with FmuPlant(path("car_on_hill")) as car:          # doctest: +SKIP
+    ...     car.reset({"p0": -0.5, "p_dot0": 0.0})
+    ...     car.step(4.0)
+    array([-0.5       ,  0.00014...])
+    """
+
+    def __init__(
+        self,
+        path: PathLike,
+        inputs: Optional[Sequence[str]] = None,
+        outputs: Optional[Sequence[str]] = None,
+        *,
+        step_size: Optional[float] = None,
+        parameters: Optional[Mapping[str, float]] = None,
+        start_time: float = 0.0,
+        instance_name: Optional[str] = None,
+        validate: bool = True,
+    ) -> None:
+        self._res = _Resources()
+        self._finalizer = weakref.finalize(self, self._res.close)
+        self._path = pathlib.Path(os.fspath(path))
+        self._time = float(start_time)
+        if not self._path.is_file():
+            self.close()
+            raise PlantNotFoundError(f"{self._path}: no such FMU file")
+        try:
+            self._open(inputs, outputs, step_size, parameters, start_time, instance_name, validate)
+        except BaseException:
+            self.close()
+            raise
+
+    # ------------------------------------------------------------------------------------------
+    # opening
+
+    def _open(
+        self,
+        inputs: Optional[Sequence[str]],
+        outputs: Optional[Sequence[str]],
+        step_size: Optional[float],
+        parameters: Optional[Mapping[str, float]],
+        start_time: float,
+        instance_name: Optional[str],
+        validate: bool,
+    ) -> None:
+        path = self._path
+        version = _read_fmi_version(path)
+        if version != "2.0":
+            raise PlantError(
+                f"{path}: FMI version {version!r} is not supported; FmuPlant runs FMI 2.0 "
+                "co-simulation FMUs"
+            )
+        try:
+            md = fmpy.read_model_description(str(path), validate=validate)
+        except Exception as exc:  # fmpy raises plain Exception / ValidationError
+            raise PlantError(f"{path}: invalid modelDescription.xml: {exc}") from exc
+        if md.coSimulation is None:
+            kinds = "Model Exchange only" if md.modelExchange is not None else "no interface type"
+            raise PlantError(
+                f"{path}: the FMU offers {kinds}; FmuPlant needs an FMI 2.0 Co-Simulation FMU"
+            )
+        self._md = md
+        self._identifier = md.coSimulation.modelIdentifier
+
+        binary = f"binaries/{fmpy.platform}/{self._identifier}{fmpy.sharedLibraryExtension}"
+        with zipfile.ZipFile(path) as zf:
+            names = zf.namelist()
+        if binary not in names:
+            found = sorted(
+                {n.split("/")[1] for n in names if n.startswith("binaries/") and n.count("/") >= 2}
+            )
+            raise PlantError(
+                f"{path}: no binary {binary} for this platform in the FMU "
+                f"(platforms found: {', '.join(found) or 'none'})"
+            )
+
+        self._vars: Dict[str, Any] = {v.name: v for v in md.modelVariables}
+        self._inputs = self._resolve(inputs, "input", "inputs")
+        self._outputs = self._resolve(outputs, "output", "outputs")
+
+        if step_size is None:
+            default = md.defaultExperiment.stepSize if md.defaultExperiment is not None else None
+            if default is None:
+                raise PlantValueError(
+                    f"{path}: step_size not given and the FMU has no DefaultExperiment stepSize"
+                )
+            step_size = float(default)
+        self._step_size = self._finite_positive(step_size, f"{self._path.name}: step_size")
+        self._start_time = self._finite(start_time, f"{self._path.name}: start_time")
+        self._parameters: Dict[str, float] = {}
+        if parameters:
+            self._parameters.update(
+                self._check_settable(parameters, "parameters", allow_inputs=False)
+            )
+
+        # preallocated buffers for the per-step calls
+        n_in, n_out = len(self._inputs), len(self._outputs)
+        self._in_vr = (ctypes.c_uint * n_in)(*(self._vars[n].valueReference for n in self._inputs))
+        self._out_vr = (ctypes.c_uint * n_out)(
+            *(self._vars[n].valueReference for n in self._outputs)
+        )
+        self._in_buf = (ctypes.c_double * n_in)()
+        self._out_buf = (ctypes.c_double * n_out)()
+        # NumPy views of the same memory
+        self._in_np = np.ctypeslib.as_array(self._in_buf) if n_in else np.zeros(0)
+        self._out_np = np.ctypeslib.as_array(self._out_buf) if n_out else np.zeros(0)
+        self._n_in_c = ctypes.c_size_t(n_in)
+        self._n_out_c = ctypes.c_size_t(n_out)
+        self._h_c = ctypes.c_double(self._step_size)
+
+        res = self._res
+        res.tmpdir = tempfile.mkdtemp(prefix=f"lspi_fmu_{self._identifier}_")
+        try:
+            fmpy.extract(str(path), res.tmpdir)
+        except Exception as exc:
+            raise PlantError(f"{path}: could not extract the FMU: {exc}") from exc
+        try:
+            res.slave = FMU2Slave(
+                guid=md.guid,
+                unzipDirectory=res.tmpdir,
+                modelIdentifier=self._identifier,
+                instanceName=instance_name or self._identifier,
+            )
+        except Exception as exc:
+            raise PlantError(f"{path}: could not load the FMU's binary: {exc}") from exc
+        # The per-step calls go through a private handle of the same loaded library: its function
+        # objects have no argtypes (every argument below is a ctypes object of the exact C type, or
+        # the int fmi2True), which skips ctypes' argument conversion, and fmpy's own function
+        # objects stay untouched.
+        dll = ctypes.CDLL(res.slave.dll._name, handle=res.slave.dll._handle)
+        self._set_real = dll.fmi2SetReal
+        self._get_real = dll.fmi2GetReal
+        self._do_step = dll.fmi2DoStep
+
+        callbacks = fmi2CallbackFunctions()
+        callbacks.logger = _make_logger(res.messages)
+        callbacks.allocateMemory = fmi2CallbackAllocateMemoryTYPE(fmpy.calloc)
+        callbacks.freeMemory = fmi2CallbackFreeMemoryTYPE(fmpy.free)
+        res.callbacks = callbacks
+        try:
+            res.slave.instantiate(callbacks=callbacks)
+        except Exception as exc:
+            raise PlantError(self._describe("fmi2Instantiate", "failed (returned NULL)")) from exc
+        res.instantiated = True
+        self._component = ctypes.c_void_p(res.slave.component)
+        self._initialize(dict(self._parameters))
+
+    def _resolve(
+        self, names: Optional[Sequence[str]], causality: str, what: str
+    ) -> Tuple[str, ...]:
+        if names is None:
+            return tuple(
+                v.name
+                for v in self._md.modelVariables
+                if v.causality == causality and v.type == "Real"
+            )
+        if isinstance(names, str):
+            names = [names]
+        names = list(names)
+        if len(set(names)) != len(names):
+            raise PlantValueError(f"{self._path}: {what} {names} contain a name twice")
+        for name in names:
+            var = self._variable(name, what)
+            if var.causality != causality:
+                raise PlantValueError(
+                    f"{self._path}: {what}: variable {name!r} has causality {var.causality!r}, "
+                    f"expected {causality!r}"
+                )
+            if var.type != "Real":
+                raise PlantValueError(
+                    f"{self._path}: {what}: variable {name!r} is of type {var.type}; only Real "
+                    f"{causality}s are supported"
+                )
+        return tuple(names)
+
+    def _variable(self, name: str, what: str) -> Any:
+        try:
+            return self._vars[name]
+        except (KeyError, TypeError):
+            known = ", ".join(sorted(self._vars))
+            raise PlantValueError(
+                f"{self._path}: {what}: the FMU has no variable named {name!r} (variables: {known})"
+            ) from None
+
+    @staticmethod
+    def _finite(value: Any, what: str) -> float:
+        try:
+            x = float(value)
+        except (TypeError, ValueError):
+            raise PlantValueError(f"{what}: expected a number, got {value!r}") from None
+        if not math.isfinite(x):
+            raise PlantValueError(f"{what}: expected a finite number, got {x}")
+        return x
+
+    def _finite_positive(self, value: Any, what: str) -> float:
+        x = self._finite(value, what)
+        if x <= 0.0:
+            raise PlantValueError(f"{what}: expected a positive number, got {x}")
+        return x
+
+    def _check_settable(
+        self, values: Mapping[str, Any], what: str, allow_inputs: bool
+    ) -> Dict[str, Union[float, int]]:
+        """Validate names and values for set_parameters / reset; return them converted."""
+        if not isinstance(values, Mapping):
+            raise PlantValueError(
+                f"{what}: expected a mapping of variable names to values, got {type(values).__name__}"
+            )
+        out: Dict[str, Union[float, int]] = {}
+        allowed = ("parameter", "input") if allow_inputs else ("parameter",)
+        for name, value in values.items():
+            var = self._variable(name, what)
+            if var.causality not in allowed:
+                raise PlantValueError(
+                    f"{self._path}: {what}: variable {name!r} has causality {var.causality!r}; "
+                    f"only {' or '.join(allowed)} variables can be set here"
+                )
+            x = self._finite(value, f"{self._path.name}: {what}[{name!r}]")
+            lo = None if var.min is None else float(var.min)
+            hi = None if var.max is None else float(var.max)
+            if (lo is not None and x < lo) or (hi is not None and x > hi):
+                raise PlantValueError(
+                    f"{self._path.name}: {what}[{name!r}]: {x:g} is outside the range "
+                    f"[{'-inf' if lo is None else f'{lo:g}'}, {'inf' if hi is None else f'{hi:g}'}] "
+                    "declared in the model description"
+                )
+            if var.type == "Real":
+                out[name] = x
+            elif var.type == "Integer":
+                if x != int(x):
+                    raise PlantValueError(
+                        f"{self._path.name}: {what}[{name!r}]: {name} is an Integer, got {value!r}"
+                    )
+                out[name] = int(x)
+            else:
+                raise PlantValueError(
+                    f"{self._path}: {what}: variable {name!r} is of type {var.type}; only Real and "
+                    "Integer variables can be set"
+                )
+        return out
+
+    # ------------------------------------------------------------------------------------------
+    # FMU calls
+
+    def _describe(self, call: str, what: str, detail: str = "") -> str:
+        msgs = [
+            m.strip().rstrip(".")
+            for (status, _, m) in self._res.messages
+            if status >= _FMI2_WARNING
+        ]
+        self._res.messages.clear()
+        text = f"{self._path.name}: {call} {what} at t = {self._time:.9g} s"
+        if detail:
+            text += f" ({detail})"
+        if msgs:
+            text += ". The FMU logged: " + " | ".join(msgs)
+        return text
+
+    def _fail(self, call: str, status: int, detail: str = "") -> PlantError:
+        self._res.in_step_mode = False
+        return PlantError(
+            self._describe(call, f"returned {_status_label(status)}", detail)
+            + ". Call reset() to start a new episode."
+        )
+
+    def _call(self, call: str, fn: Any, *args: Any, detail: str = "") -> Any:
+        """Run an fmpy call; translate FMICallException into PlantError."""
+        try:
+            return fn(*args)
+        except FMICallException as exc:
+            raise self._fail(call, exc.status, detail) from exc
+
+    def _set_values(self, values: Mapping[str, Union[float, int]]) -> None:
+        slave = self._res.slave
+        assert slave is not None
+        reals = [
+            (self._vars[n].valueReference, v, n)
+            for n, v in values.items()
+            if self._vars[n].type == "Real"
+        ]
+        ints = [
+            (self._vars[n].valueReference, v, n)
+            for n, v in values.items()
+            if self._vars[n].type == "Integer"
+        ]
+        if reals:
+            self._call(
+                "fmi2SetReal",
+                slave.setReal,
+                [r[0] for r in reals],
+                [r[1] for r in reals],
+                detail="setting " + ", ".join(r[2] for r in reals),
+            )
+        if ints:
+            self._call(
+                "fmi2SetInteger",
+                slave.setInteger,
+                [i[0] for i in ints],
+                [i[1] for i in ints],
+                detail="setting " + ", ".join(i[2] for i in ints),
+            )
+
+    def _initialize(self, values: Mapping[str, Union[float, int]]) -> np.ndarray:
+        slave = self._res.slave
+        assert slave is not None
+        self._time = self._start_time
+        self._call("fmi2SetupExperiment", slave.setupExperiment, None, self._start_time, None)
+        self._set_values(values)
+        self._call("fmi2EnterInitializationMode", slave.enterInitializationMode)
+        self._call("fmi2ExitInitializationMode", slave.exitInitializationMode)
+        self._res.in_step_mode = True
+        return self._read_outputs()
+
+    def _read_outputs(self) -> np.ndarray:
+        if self._out_np.size:
+            status = self._get_real(self._component, self._out_vr, self._n_out_c, self._out_buf)
+            if status > _FMI2_WARNING:
+                raise self._fail(
+                    "fmi2GetReal", status, detail="reading " + ", ".join(self._outputs)
+                )
+        return self._out_np.copy()
+
+    def _require_open(self) -> None:
+        if self._res.closed:
+            raise PlantError(f"{self._path.name}: the plant is closed")
+
+    def _require_step_mode(self, what: str) -> None:
+        self._require_open()
+        if not self._res.in_step_mode:
+            raise PlantError(
+                f"{self._path.name}: {what} at t = {self._time:.9g} s is not possible after a failed "
+                "FMU call; call reset() first"
+            )
+
+    # ------------------------------------------------------------------------------------------
+    # public interface
+
+    @property
+    def path(self) -> pathlib.Path:
+        """The FMU file."""
+        return self._path
+
+    @property
+    def model_description(self) -> Any:
+        """The FMU's model description, as read by :func:`fmpy.read_model_description`."""
+        return self._md
+
+    @property
+    def inputs(self) -> Tuple[str, ...]:
+        """Names of the inputs :meth:`step` sets, in the order of its argument."""
+        return self._inputs
+
+    @property
+    def outputs(self) -> Tuple[str, ...]:
+        """Names of the outputs :meth:`step` and :meth:`reset` return, in that order."""
+        return self._outputs
+
+    @property
+    def step_size(self) -> float:
+        """Communication step (sampling period) in seconds."""
+        return self._step_size
+
+    @property
+    def time(self) -> float:
+        """Simulation time of the current communication point, in seconds."""
+        return self._time
+
+    @property
+    def closed(self) -> bool:
+        """Whether :meth:`close` has run."""
+        return self._res.closed
+
+    def step(self, u: Union[float, Sequence[float], np.ndarray] = ()) -> np.ndarray:
+        """Apply ``u`` for one step of :attr:`step_size` and return the outputs after it.
+
+        Parameters
+        ----------
+        u : float or array_like
+            Values of :attr:`inputs`, in that order; a plain number for a single input.
+
+        Returns
+        -------
+        numpy.ndarray
+            A new array with the values of :attr:`outputs` at the end of the step.
+
+        Raises
+        ------
+        PlantValueError
+            ``u`` has the wrong length or a NaN or infinite element.
+        PlantError
+            An FMU call failed (the message says which and when), or an earlier one did and
+            :meth:`reset` has not been called since.
+        """
+        res = self._res
+        if not res.in_step_mode:
+            self._require_step_mode("step()")
+        n_in = len(self._inputs)
+        if isinstance(u, (float, int)) and n_in == 1:
+            x = float(u)
+            if not math.isfinite(x):
+                raise PlantValueError(
+                    f"{self._path.name}: step(u): input {self._inputs[0]!r} is {x} at t = {self._time:.9g} s; "
+                    "inputs must be finite"
+                )
+            self._in_buf[0] = x
+        else:
+            a = np.asarray(u, dtype=np.float64).reshape(-1)
+            if a.size != n_in:
+                raise PlantValueError(
+                    f"{self._path.name}: step(u): expected {n_in} value(s) for the inputs "
+                    f"{list(self._inputs)}, got {a.size}"
+                )
+            if n_in:
+                finite = np.isfinite(a)
+                if not finite.all():
+                    bad = self._inputs[int(np.argmin(finite))]
+                    raise PlantValueError(
+                        f"{self._path.name}: step(u): input {bad!r} is {a[int(np.argmin(finite))]} at "
+                        f"t = {self._time:.9g} s; inputs must be finite"
+                    )
+                self._in_np[:] = a
+        c = self._component
+        if n_in:
+            status = self._set_real(c, self._in_vr, self._n_in_c, self._in_buf)
+            if status > _FMI2_WARNING:
+                raise self._fail("fmi2SetReal", status, detail="setting " + ", ".join(self._inputs))
+        t = self._time
+        status = self._do_step(c, ctypes.c_double(t), self._h_c, 1)
+        if status > _FMI2_WARNING:
+            raise self._fail("fmi2DoStep", status, detail=f"step size {self._step_size:g} s")
+        self._time = t + self._step_size
+        if self._out_np.size:
+            status = self._get_real(c, self._out_vr, self._n_out_c, self._out_buf)
+            if status > _FMI2_WARNING:
+                raise self._fail(
+                    "fmi2GetReal", status, detail="reading " + ", ".join(self._outputs)
+                )
+        return self._out_np.copy()
+
+    def reset(self, initial: Optional[Mapping[str, float]] = None) -> np.ndarray:
+        """Start a new episode: ``fmi2Reset``, then initialize again.
+
+        Every variable returns to its start value; the parameters given to the constructor or to
+        :meth:`set_parameters` are set again, then ``initial``, and the FMU is initialized at
+        ``start_time``. The FMU is neither re-extracted nor re-loaded.
+
+        Parameters
+        ----------
+        initial : mapping of str to float, optional
+            Values of parameters (or inputs) for this episode only, typically the initial-state
+            parameters, e.g. ``{"alpha0": -math.pi, "alpha_dot0": 0.0}``.
+
+        Returns
+        -------
+        numpy.ndarray
+            The values of :attr:`outputs` after initialization (the initial state).
+
+        Raises
+        ------
+        PlantValueError
+            A name in ``initial`` is unknown, is not a parameter or input, or a value is not finite.
+        PlantError
+            An FMU call failed (for example a value the FMU rejects).
+        """
+        self._require_open()
+        values: Dict[str, Union[float, int]] = dict(self._parameters)
+        if initial:
+            values.update(self._check_settable(initial, "reset(initial)", allow_inputs=True))
+        slave = self._res.slave
+        assert slave is not None
+        self._res.in_step_mode = False
+        self._res.messages.clear()
+        self._call("fmi2Reset", slave.reset)
+        return self._initialize(values)
+
+    def set_parameters(self, values: Mapping[str, float]) -> None:
+        """Set parameter values, kept for every later episode.
+
+        Tunable parameters take effect at once (from the next :meth:`step` on). Fixed ones (for
+        our plants: the initial-state parameters and ``n_substeps``) can change only before
+        initialization, so they take effect at the next :meth:`reset`; so does every value while
+        a failed FMU call leaves the plant waiting for :meth:`reset`. Names, finiteness and the
+        ranges declared in the model description are checked here; whatever else the FMU
+        refuses raises :class:`PlantError` when the value reaches it (now, or at that reset).
+
+        Parameters
+        ----------
+        values : mapping of str to float
+            Parameter names and values; Integer parameters need integral values.
+
+        Raises
+        ------
+        PlantValueError
+            An unknown name, a variable that is not a parameter, or a value that is not finite.
+        PlantError
+            The FMU rejected a value (for example outside the parameter's range).
+        """
+        self._require_open()
+        checked = self._check_settable(values, "set_parameters", allow_inputs=False)
+        if self._res.in_step_mode:
+            now = {n: v for n, v in checked.items() if self._vars[n].variability == "tunable"}
+            if now:
+                self._set_values(now)
+        self._parameters.update(checked)
+
+    def get(self, name: str) -> float:
+        """Current value of the Real or Integer variable ``name``.
+
+        Raises
+        ------
+        PlantValueError
+            Unknown name, or a type other than Real or Integer.
+        PlantError
+            The FMU call failed.
+        """
+        self._require_open()
+        var = self._variable(name, "get")
+        slave = self._res.slave
+        assert slave is not None
+        if var.type == "Real":
+            return float(
+                self._call(
+                    "fmi2GetReal", slave.getReal, [var.valueReference], detail=f"reading {name}"
+                )[0]
+            )
+        if var.type == "Integer":
+            return float(
+                self._call(
+                    "fmi2GetInteger",
+                    slave.getInteger,
+                    [var.valueReference],
+                    detail=f"reading {name}",
+                )[0]
+            )
+        raise PlantValueError(
+            f"{self._path}: get: variable {name!r} is of type {var.type}; only Real and Integer"
+        )
+
+    def close(self) -> None:
+        """Free the FMU instance, unload its library and delete the extracted files (idempotent)."""
+        self._finalizer()
+
+    def __enter__(self) -> "FmuPlant":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        state = "closed" if self._res.closed else f"t={self._time:g}"
+        name = getattr(self, "_identifier", self._path.name)
+        return f"<FmuPlant {name} inputs={list(getattr(self, '_inputs', ()))} outputs={list(getattr(self, '_outputs', ()))} {state}>"

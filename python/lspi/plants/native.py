@@ -1,0 +1,160 @@
+"""Run an FMI 2.0 co-simulation FMU with the native C++ host (:class:`lspi._core.FmuSimulator`).
+
+The native host loads the FMU's shared library itself and steps it through the FMI C API, so a
+learning loop in C++ (``_core.learn``, ``_core.evaluate``, ``_core.score``) runs the plant with no
+Python and no GIL in between: about ten times cheaper per step than :class:`lspi.plants.FmuPlant`
+through fmpy, and with the same numbers (the same binary makes the same calls).
+
+>>> from lspi.plants.native import pendulum_simulator     # doctest: +SKIP
+>>> sim = pendulum_simulator()
+>>> sim.set_state([-3.14159, 0.0])
+>>> sim.step(3.0)
+array([-3.14048..., 0.44111...])
+
+An episode starts with :meth:`set_state` (``fmi2Reset``, the state-start parameters set to the
+state, initialisation); :meth:`step` holds the input for one sampling period and returns the
+state outputs. Errors of the FMU raise :class:`lspi._core.FmuError` (a :class:`RuntimeError`);
+bad names or values raise :class:`ValueError`.
+"""
+
+from __future__ import annotations
+
+import os
+import pathlib
+import shutil
+import tempfile
+import weakref
+from typing import Any, Mapping, Optional, Sequence, Union
+
+from .. import _core
+
+__all__ = ["NativeFmuPlant", "native_simulator", "pendulum_simulator", "car_simulator", "FmuError"]
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+#: Raised by the native host for everything that is wrong with the FMU or an FMI call.
+FmuError = _core.FmuError
+
+
+class NativeFmuPlant(_core.FmuSimulator):
+    """An FMU file run by the native host; a :class:`lspi._core.Simulator` for any task.
+
+    The ``.fmu`` is extracted once into a temporary folder, which is deleted by :meth:`close`,
+    by leaving a ``with`` block, or when the object is garbage-collected.
+
+    Parameters
+    ----------
+    fmu_path : path
+        An FMI 2.0 co-simulation ``.fmu`` with a binary for this platform.
+    input : str
+        The Real input that carries the action.
+    outputs : sequence of str
+        The Real outputs that make up the state, in the agent's order.
+    start_parameters : sequence of str
+        The Real parameters that set the initial state, one per output, same order.
+    step_size : float, optional
+        Sampling period in seconds; default the FMU's ``DefaultExperiment/stepSize``.
+    parameters : mapping of str to float, optional
+        Real parameters to set, kept for every episode (see :meth:`set_parameter`).
+
+    Raises
+    ------
+    FileNotFoundError
+        ``fmu_path`` does not exist (:class:`lspi.plants.PlantNotFoundError`).
+    lspi._core.FmuError
+        The file is not an FMI 2.0 co-simulation FMU for this platform, or an FMI call failed.
+    ValueError
+        A name is not a variable of the FMU, or has the wrong causality or type.
+
+    Notes
+    -----
+    The loaded library and the FMU instance belong to the C++ object and are released with it;
+    :meth:`close` deletes the extracted files (the library stays mapped until then, which Linux
+    allows).
+    """
+
+    def __init__(
+        self,
+        fmu_path: PathLike,
+        input: str,
+        outputs: Sequence[str],
+        start_parameters: Sequence[str],
+        step_size: Optional[float] = None,
+        *,
+        parameters: Optional[Mapping[str, float]] = None,
+    ) -> None:
+        path = pathlib.Path(os.fspath(fmu_path))
+        if not path.is_file():
+            from .fmu import PlantNotFoundError
+
+            raise PlantNotFoundError(f"{path}: no such FMU file")
+        import fmpy  # only for the extraction; imported late because it is slow to import
+
+        tmpdir = tempfile.mkdtemp(prefix=f"lspi_native_{path.stem}_")
+        try:
+            try:
+                fmpy.extract(str(path), tmpdir)
+            except Exception as exc:  # fmpy raises plain exceptions (BadZipFile, ...)
+                raise FmuError(f"{path}: could not extract the FMU: {exc}") from exc
+            super().__init__(tmpdir, input, list(outputs), list(start_parameters), step_size)
+        except BaseException:
+            shutil.rmtree(tmpdir, ignore_errors=True)
+            raise
+        self._path = path
+        # The finalizer holds the folder name, not the object, so that it can run at collection.
+        self._finalizer = weakref.finalize(self, shutil.rmtree, tmpdir, True)
+        for name, value in (parameters or {}).items():
+            self.set_parameter(name, float(value))
+
+    @property
+    def path(self) -> pathlib.Path:
+        """The FMU file."""
+        return self._path
+
+    @property
+    def closed(self) -> bool:
+        """Whether the extracted files have been deleted."""
+        return not self._finalizer.alive
+
+    def close(self) -> None:
+        """Delete the extracted files (idempotent)."""
+        self._finalizer()
+
+    def __enter__(self) -> "NativeFmuPlant":
+        return self
+
+    def __exit__(self, *exc: Any) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        if not hasattr(self, "_finalizer"):  # __init__ failed (a traceback may still show the object)
+            return "<NativeFmuPlant (not opened)>"
+        return (f"<NativeFmuPlant {self.model_name} input={self.input} outputs={list(self.state_outputs)} "
+                f"step_size={self.step_size:g} t={self.time:g}{' closed' if self.closed else ''}>")
+
+
+def native_simulator(
+    fmu_path: PathLike,
+    input: str,
+    outputs: Sequence[str],
+    start_parameters: Sequence[str],
+    step_size: Optional[float] = None,
+    **kwargs: Any,
+) -> NativeFmuPlant:
+    """The FMU at ``fmu_path`` on the native host; see :class:`NativeFmuPlant` for the arguments."""
+    return NativeFmuPlant(fmu_path, input, outputs, start_parameters, step_size, **kwargs)
+
+
+def pendulum_simulator(step_size: Optional[float] = None, **kwargs: Any) -> NativeFmuPlant:
+    """The shipped DC-motor pendulum: input ``u``, state (``alpha``, ``alpha_dot``), step 0.005 s."""
+    from . import path
+
+    return NativeFmuPlant(path("dc_motor_pendulum"), "u", ("alpha", "alpha_dot"), ("alpha0", "alpha_dot0"),
+                          step_size, **kwargs)
+
+
+def car_simulator(step_size: Optional[float] = None, **kwargs: Any) -> NativeFmuPlant:
+    """The shipped car on the hill: input ``u``, state (``p``, ``p_dot``), step 0.1 s."""
+    from . import path
+
+    return NativeFmuPlant(path("car_on_hill"), "u", ("p", "p_dot"), ("p0", "p_dot0"), step_size, **kwargs)

@@ -1,0 +1,463 @@
+// The native FMI 2.0 host (fmi_host.hpp) and its model-description reader, against the plant
+// FMUs of plants/ (extracted into the build tree by tests/cpp/CMakeLists.txt) and against an RK4
+// of the pendulum written here from eq. (36). Without the plants the FMU tests skip themselves.
+#include "lspi/agents.hpp"
+#include "lspi/fmi_host.hpp"
+#include "lspi/learning.hpp"
+#include "lspi/model_description.hpp"
+#include "lspi/task.hpp"
+
+#include <gtest/gtest.h>
+
+#include "allocation_counter.hpp"
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include <unistd.h>
+
+using namespace lspi;
+namespace fs = std::filesystem;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+std::string fmu_dir(const char* name) {
+#ifdef LSPI_TEST_FMU_DIR
+  const std::string dir = std::string(LSPI_TEST_FMU_DIR) + "/" + name;
+  if (fs::is_regular_file(dir + "/modelDescription.xml")) return dir;
+#endif
+  (void)name;
+  return {};
+}
+
+#define REQUIRE_FMU(variable, name)                                                              \
+  const std::string variable = fmu_dir(name);                                                    \
+  if (variable.empty())                                                                          \
+  GTEST_SKIP() << "the plant FMU " name " is not built (configure with fmpy installed so that " \
+                  "plants/ builds, or LSPI_FMI_HEADERS_DIR set)"
+
+std::unique_ptr<FmuSimulator> pendulum(const std::string& dir, double step_size = 0.0) {
+  return std::make_unique<FmuSimulator>(dir, "u", std::vector<std::string>{"alpha", "alpha_dot"},
+                                        std::vector<std::string>{"alpha0", "alpha_dot0"}, step_size);
+}
+
+Vector vec2(double a, double b) {
+  Vector v(2);
+  v << a, b;
+  return v;
+}
+
+// Eq. (36) with the ipsetup constants (GUIDE 3), one RK4 step, then the FMU's wrap and clip.
+Vector pendulum_derivative(const Vector& x, double u) {
+  const double J = 1.91e-4, m = 0.055, g = 9.81, l = 0.042, b = 3e-6, K = 0.0536, R = 9.5;
+  return vec2(x[1], (m * g * l * std::sin(x[0]) - b * x[1] - K * K / R * x[1] + K / R * u) / J);
+}
+
+Vector pendulum_rk4(const Vector& x, double u, double h) {
+  u = std::clamp(u, -3.0, 3.0);
+  const Vector k1 = pendulum_derivative(x, u);
+  const Vector k2 = pendulum_derivative(x + 0.5 * h * k1, u);
+  const Vector k3 = pendulum_derivative(x + 0.5 * h * k2, u);
+  const Vector k4 = pendulum_derivative(x + h * k3, u);
+  Vector next = x + h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  next[0] = std::fmod(next[0] + kPi, 2.0 * kPi);
+  if (next[0] < 0.0) next[0] += 2.0 * kPi;
+  next[0] -= kPi;
+  next[1] = std::clamp(next[1], -15.0 * kPi, 15.0 * kPi);
+  return next;
+}
+
+template <typename F>
+std::string message_of(F&& f) {
+  try {
+    f();
+  } catch (const std::exception& e) {
+    return e.what();
+  }
+  return "(nothing thrown)";
+}
+
+// A fresh folder under the test's temporary directory.
+fs::path scratch(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("lspi_fmi_test_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+void write(const fs::path& file, const std::string& text) {
+  fs::create_directories(file.parent_path());
+  std::ofstream(file) << text;
+}
+
+}  // namespace
+
+// --- model description reader -------------------------------------------------------------
+
+TEST(ModelDescription, ReadsTheElementsTheHostNeedsAndNothingElse) {
+  const std::string xml = R"(<?xml version="1.0" encoding="UTF-8"?>
+<!-- a comment with <ScalarVariable name="fake" valueReference="9"> inside -->
+<fmiModelDescription fmiVersion="2.0" modelName="a &amp; b" guid='{x&lt;y}' numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="ab" canHandleVariableCommunicationStepSize="true"/>
+  <TypeDefinitions><SimpleType name="T"><Real unit="m"/></SimpleType></TypeDefinitions>
+  <DefaultExperiment startTime="0" stepSize=" +2.5e-3 "/>
+  <VendorAnnotations><Tool name="t"><ModelVariables><ScalarVariable name="no"/></ModelVariables></Tool></VendorAnnotations>
+  <ModelVariables>
+    <ScalarVariable name="x" valueReference="4294967295" causality="parameter" variability="fixed">
+      <Real start="-1.5&#10;"/>
+      <Annotations><Tool name="t"><Integer start="3"/></Tool></Annotations>
+    </ScalarVariable>
+    <ScalarVariable name="n&#x41;" valueReference="1"><Integer/></ScalarVariable>
+    <ScalarVariable name="s" valueReference="2" causality="input"><String start="&quot;hi&quot;"/></ScalarVariable>
+  </ModelVariables>
+  <![CDATA[ <ScalarVariable> ]]>
+</fmiModelDescription>
+)";
+  const ModelDescription md = parse_model_description(xml, "test.xml");
+  EXPECT_EQ(md.fmi_version, "2.0");
+  EXPECT_EQ(md.model_name, "a & b");
+  EXPECT_EQ(md.guid, "{x<y}");
+  EXPECT_TRUE(md.has_co_simulation);
+  EXPECT_FALSE(md.has_model_exchange);
+  EXPECT_EQ(md.model_identifier, "ab");
+  ASSERT_TRUE(md.default_step_size.has_value());
+  EXPECT_DOUBLE_EQ(*md.default_step_size, 2.5e-3);
+  ASSERT_EQ(md.variables.size(), 3u);
+  const ScalarVariable& x = md.variables[0];
+  EXPECT_EQ(x.name, "x");
+  EXPECT_EQ(x.value_reference, 4294967295u);
+  EXPECT_EQ(x.causality, "parameter");
+  EXPECT_EQ(x.variability, "fixed");
+  EXPECT_EQ(x.type, VariableType::Real);  // the Integer inside Annotations is not its type
+  ASSERT_TRUE(x.start.has_value());
+  EXPECT_EQ(*x.start, "-1.5\n");  // a character reference survives attribute normalisation
+  const ScalarVariable* n = md.find("nA");
+  ASSERT_NE(n, nullptr);
+  EXPECT_EQ(n->type, VariableType::Integer);
+  EXPECT_EQ(n->causality, "local");  // FMI 2.0 defaults
+  EXPECT_EQ(n->variability, "continuous");
+  EXPECT_FALSE(n->start.has_value());
+  EXPECT_EQ(*md.find("s")->start, "\"hi\"");
+  EXPECT_EQ(md.find("fake"), nullptr);
+  EXPECT_EQ(md.find("no"), nullptr);
+}
+
+TEST(ModelDescription, RejectsMalformedDocumentsWithFileAndLine) {
+  const auto error = [](const std::string& xml) {
+    return message_of([&] { parse_model_description(xml, "bad.xml"); });
+  };
+  const std::string root = R"(<fmiModelDescription fmiVersion="2.0" modelName="m" guid="g">)";
+  EXPECT_NE(error(root + "\n<ModelVariables>\n</fmiModelDescription>").find("bad.xml:3: end tag </fmiModelDescription> does not match <ModelVariables>"), std::string::npos);
+  EXPECT_NE(error(root).find("ends inside <fmiModelDescription>"), std::string::npos);
+  EXPECT_NE(error(R"(<fmiModelDescription modelName="m" guid="g"/>)").find("no fmiVersion attribute"), std::string::npos);
+  EXPECT_NE(error("<other/>").find("expected <fmiModelDescription>"), std::string::npos);
+  EXPECT_NE(error(root + "<!-- open").find("unterminated comment"), std::string::npos);
+  EXPECT_NE(error(root + "<CoSimulation modelIdentifier=x/>").find("quoted value"), std::string::npos);
+  EXPECT_NE(error(root + "<CoSimulation a=\"1\" a=\"2\"/>").find("given twice"), std::string::npos);
+  EXPECT_NE(error(root + "<CoSimulation modelIdentifier=\"&nbsp;\"/>").find("unknown entity &nbsp;"), std::string::npos);
+  const std::string vars = root + "<ModelVariables>";
+  EXPECT_NE(error(vars + R"(<ScalarVariable name="a"><Real/></ScalarVariable>)").find("no valueReference"), std::string::npos);
+  EXPECT_NE(error(vars + R"(<ScalarVariable name="a" valueReference="-1"><Real/></ScalarVariable>)").find("not an unsigned 32-bit integer"), std::string::npos);
+  EXPECT_NE(error(vars + R"(<ScalarVariable name="a" valueReference="1"/>)").find("'a' has no type element"), std::string::npos);
+  EXPECT_NE(error(vars + R"(<ScalarVariable name="a" valueReference="1"><Real/><Real/></ScalarVariable>)").find("two type elements"), std::string::npos);
+  EXPECT_NE(error(vars + R"(<ScalarVariable name="a" valueReference="1"><Real/></ScalarVariable><ScalarVariable name="a" valueReference="2"><Real/></ScalarVariable>)").find("two ScalarVariables are called 'a'"), std::string::npos);
+  EXPECT_NE(error(root + R"(<DefaultExperiment stepSize="fast"/>)").find("stepSize 'fast'"), std::string::npos);
+  EXPECT_THROW(read_model_description("/nonexistent/modelDescription.xml"), ModelDescriptionError);
+}
+
+TEST(ModelDescription, ReadsThePendulumFmu) {
+  REQUIRE_FMU(dir, "dc_motor_pendulum");
+  const ModelDescription md = read_model_description(dir + "/modelDescription.xml");
+  EXPECT_EQ(md.model_identifier, "dc_motor_pendulum");
+  EXPECT_EQ(md.variables.size(), 15u);
+  EXPECT_DOUBLE_EQ(md.default_step_size.value_or(0.0), 0.005);
+  const ScalarVariable* alpha0 = md.find("alpha0");
+  ASSERT_NE(alpha0, nullptr);
+  EXPECT_EQ(alpha0->value_reference, 9u);
+  EXPECT_EQ(alpha0->variability, "fixed");
+  EXPECT_EQ(md.find("n_substeps")->type, VariableType::Integer);
+  EXPECT_EQ(md.find("alpha")->causality, "output");
+}
+
+// --- the host on the pendulum ---------------------------------------------------------------
+
+TEST(FmuHost, OneStepMatchesRk4OfEquation36) {
+  REQUIRE_FMU(dir, "dc_motor_pendulum");
+  auto sim = pendulum(dir);
+  EXPECT_EQ(sim->state_dim(), 2);
+  EXPECT_DOUBLE_EQ(sim->step_size(), 0.005);
+  EXPECT_EQ(sim->model_name(), "dc_motor_pendulum");
+  Vector next(2);
+  for (const Vector& x : {vec2(-kPi, 0.0), vec2(0.3, -2.0), vec2(3.1, 40.0), vec2(-1.0, -47.0)})
+    for (double u : {-3.0, 0.0, 1.7, 5.0}) {
+      sim->set_state(x);
+      EXPECT_EQ(sim->time(), 0.0);
+      sim->step(u, next);
+      const Vector expected = pendulum_rk4(x, u, 0.005);
+      EXPECT_NEAR(next[0], expected[0], 1e-13 * (1.0 + std::abs(expected[0]))) << x.transpose() << " u " << u;
+      EXPECT_NEAR(next[1], expected[1], 1e-12 * (1.0 + std::abs(expected[1]))) << x.transpose() << " u " << u;
+      EXPECT_DOUBLE_EQ(sim->time(), 0.005);
+    }
+}
+
+TEST(FmuHost, KnownPhysics) {
+  REQUIRE_FMU(dir, "dc_motor_pendulum");
+  auto sim = pendulum(dir);
+  Vector next(2);
+  // Upright at rest with no voltage is an equilibrium: sin(0) = 0 exactly.
+  sim->set_state(vec2(0.0, 0.0));
+  for (int i = 0; i < 200; ++i) {
+    sim->step(0.0, next);
+    ASSERT_EQ(next[0], 0.0);
+    ASSERT_EQ(next[1], 0.0);
+  }
+  EXPECT_NEAR(sim->time(), 1.0, 1e-12);
+  // From rest at alpha = 0.1, the Taylor series in h: alpha'' = a = m g l sin(0.1) / J and
+  // alpha''' = -c a / J with the damping c = b + K^2 / R, so alpha(h) = 0.1 + a h^2 / 2 + O(h^3)
+  // (next term about 4e-7) and alpha'(h) = a h (1 - c h / (2 J)) + O(h^3) (about 5e-4 relative).
+  const double h = 0.005, a = 0.055 * 9.81 * 0.042 * std::sin(0.1) / 1.91e-4;
+  const double c = 3e-6 + 0.0536 * 0.0536 / 9.5;
+  sim->set_state(vec2(0.1, 0.0));
+  sim->step(0.0, next);
+  EXPECT_NEAR(next[0], 0.1 + 0.5 * a * h * h, 1e-6);
+  EXPECT_NEAR(next[1], a * h * (1.0 - c * h / (2.0 * 1.91e-4)), 1e-3 * a * h);
+  // The input saturates at 3 V, and a positive voltage accelerates alpha.
+  Vector at3(2), at9(2);
+  sim->set_state(vec2(-kPi, 0.0));
+  sim->step(3.0, at3);
+  sim->set_state(vec2(-kPi, 0.0));
+  sim->step(9.0, at9);
+  EXPECT_EQ(at3, at9);
+  EXPECT_GT(at3[1], 0.0);
+}
+
+TEST(FmuHost, ResetGivesTheSameTrajectoryBitForBit) {
+  REQUIRE_FMU(dir, "dc_motor_pendulum");
+  auto sim = pendulum(dir);
+  const auto run = [&](Matrix& out) {
+    sim->set_state(vec2(-kPi + 0.2, 1.0));
+    Vector next(2);
+    for (Index i = 0; i < out.cols(); ++i) {
+      sim->step(3.0 * std::sin(0.05 * static_cast<double>(i)), next);
+      out.col(i) = next;
+    }
+  };
+  Matrix first(2, 300), second(2, 300);
+  run(first);
+  EXPECT_NEAR(sim->time(), 1.5, 1e-12);
+  run(second);
+  EXPECT_EQ(first, second);
+  // A second instance of the same FMU (same library, two instances) agrees as well.
+  auto other = pendulum(dir);
+  std::swap(sim, other);
+  run(second);
+  EXPECT_EQ(first, second);
+}
+
+TEST(FmuHost, StepAllocatesNothing) {
+  REQUIRE_FMU(dir, "dc_motor_pendulum");
+  auto sim = pendulum(dir);
+  sim->set_state(vec2(1.0, 0.0));
+  Vector next(2);
+  const long long before = lspi_test::heap_allocations();
+  for (int i = 0; i < 1000; ++i) sim->step(i % 2 ? 3.0 : -3.0, next);
+  EXPECT_EQ(lspi_test::heap_allocations() - before, 0);
+}
+
+TEST(FmuHost, ParametersAreKeptAcrossEpisodes) {
+  REQUIRE_FMU(dir, "dc_motor_pendulum");
+  auto sim = pendulum(dir);
+  Vector base(2), heavy(2), again(2);
+  sim->set_state(vec2(0.5, 0.0));
+  sim->step(0.0, base);
+  sim->set_parameter("J", 2 * 1.91e-4);  // tunable: now, and again after every fmi2Reset
+  sim->set_state(vec2(0.5, 0.0));
+  sim->step(0.0, heavy);
+  sim->set_state(vec2(0.5, 0.0));
+  sim->step(0.0, again);
+  EXPECT_EQ(heavy, again);
+  EXPECT_NEAR(heavy[1], 0.5 * base[1], 5e-3 * base[1]);  // alpha'' is proportional to 1/J
+}
+
+TEST(FmuHost, CarOnTheHill) {
+  REQUIRE_FMU(dir, "car_on_hill");
+  FmuSimulator car(dir, "u", {"p", "p_dot"}, {"p0", "p_dot0"});
+  EXPECT_DOUBLE_EQ(car.step_size(), 0.1);
+  Vector next(2);
+  car.set_state(vec2(-0.5, 0.0));  // the bottom of the valley: H'(-0.5) = 0
+  car.step(0.0, next);
+  EXPECT_EQ(next, vec2(-0.5, 0.0));
+  car.step(4.0, next);
+  EXPECT_GT(next[0], -0.5);
+  EXPECT_GT(next[1], 0.0);
+}
+
+// --- errors ----------------------------------------------------------------------------------
+
+TEST(FmuHost, BadNamesAreInvalidArguments) {
+  REQUIRE_FMU(dir, "dc_motor_pendulum");
+  using Names = std::vector<std::string>;
+  const Names outs{"alpha", "alpha_dot"}, starts{"alpha0", "alpha_dot0"};
+  const auto invalid = [&](const std::string& input, const Names& o, const Names& s, double h = 0.0) {
+    try {
+      FmuSimulator sim(dir, input, o, s, h);
+    } catch (const InvalidArgument& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no InvalidArgument)");
+  };
+  std::string m = invalid("v", outs, starts);
+  EXPECT_NE(m.find("'v'"), std::string::npos) << m;
+  EXPECT_NE(m.find("dc_motor_pendulum"), std::string::npos) << m;
+  EXPECT_NE(m.find("Real inputs: u"), std::string::npos) << m;
+  m = invalid("alpha", outs, starts);
+  EXPECT_NE(m.find("'alpha' has causality output"), std::string::npos) << m;
+  m = invalid("u", {"alpha", "u"}, starts);
+  EXPECT_NE(m.find("'u' has causality input"), std::string::npos) << m;
+  m = invalid("u", outs, {"alpha0", "n_substeps"});
+  EXPECT_NE(m.find("'n_substeps' is of type Integer"), std::string::npos) << m;
+  m = invalid("u", outs, {"alpha0"});
+  EXPECT_NE(m.find("one start parameter per state output"), std::string::npos) << m;
+  m = invalid("u", {"alpha", "alpha"}, starts);
+  EXPECT_NE(m.find("twice"), std::string::npos) << m;
+  m = invalid("u", outs, starts, -0.005);
+  EXPECT_NE(m.find("step_size"), std::string::npos) << m;
+
+  auto sim = pendulum(dir);
+  EXPECT_THROW(sim->set_parameter("alpha", 1.0), InvalidArgument);
+  EXPECT_THROW(sim->set_parameter("nope", 1.0), InvalidArgument);
+  EXPECT_THROW(sim->set_parameter("R", std::nan("")), InvalidArgument);
+  EXPECT_THROW(sim->set_state(Vector::Zero(3)), InvalidArgument);
+  sim->set_state(vec2(0.0, 0.0));
+  Vector next(2), wrong(3);
+  EXPECT_THROW(sim->step(0.0, wrong), InvalidArgument);
+  EXPECT_THROW(sim->step(std::nan(""), next), InvalidArgument);
+}
+
+TEST(FmuHost, RejectedCallsAreFmuErrorsNamingCallAndTime) {
+  REQUIRE_FMU(dir, "dc_motor_pendulum");
+  auto sim = pendulum(dir);
+  Vector next(2);
+  std::string m = message_of([&] { sim->step(0.0, next); });
+  EXPECT_NE(m.find("call set_state first"), std::string::npos) << m;
+
+  // R must be > 0: the FMU refuses the value in fmi2SetReal and logs why.
+  try {
+    sim->set_parameter("R", 0.0);
+    ADD_FAILURE() << "no FmuError";
+  } catch (const FmuError& e) {
+    m = e.what();
+  }
+  EXPECT_NE(m.find("FMU 'dc_motor_pendulum'"), std::string::npos) << m;
+  EXPECT_NE(m.find("fmi2SetReal returned fmi2Error at t = 0 s"), std::string::npos) << m;
+  EXPECT_NE(m.find("setting R = 0"), std::string::npos) << m;
+  EXPECT_NE(m.find("The FMU logged: fmi2SetReal: value 0 for 'R' is outside its range"), std::string::npos) << m;
+
+  // The instance recovers with set_state (fmi2Reset); the refused value was not kept.
+  sim->set_state(vec2(0.2, 0.0));
+  sim->step(0.0, next);
+  EXPECT_TRUE(next.isApprox(pendulum_rk4(vec2(0.2, 0.0), 0.0, 0.005), 1e-12)) << next.transpose();
+
+  // A step whose state is no longer finite: fmi2DoStep fails at t = 0.005 s.
+  sim->set_parameter("J", 1e-320);
+  try {
+    sim->step(0.0, next);
+    ADD_FAILURE() << "no FmuError";
+  } catch (const FmuError& e) {
+    m = e.what();
+  }
+  EXPECT_NE(m.find("fmi2DoStep returned fmi2Error at t = 0.005 s (step size 0.005 s)"), std::string::npos) << m;
+  EXPECT_NE(m.find("not finite"), std::string::npos) << m;
+  EXPECT_FALSE(sim->initialized());
+  m = message_of([&] { sim->step(0.0, next); });
+  EXPECT_NE(m.find("an FMI call failed"), std::string::npos) << m;
+  sim->set_parameter("J", 1.91e-4);
+  sim->set_state(vec2(0.2, 0.0));
+  sim->step(0.0, next);
+  EXPECT_TRUE(next.isApprox(pendulum_rk4(vec2(0.2, 0.0), 0.0, 0.005), 1e-12)) << next.transpose();
+}
+
+TEST(FmuHost, BrokenFmuFoldersAreFmuErrors) {
+  REQUIRE_FMU(dir, "dc_motor_pendulum");
+  const auto open = [](const fs::path& folder) {
+    try {
+      FmuSimulator sim(folder.string(), "u", {"alpha", "alpha_dot"}, {"alpha0", "alpha_dot0"});
+    } catch (const FmuError& e) {
+      return std::string(e.what());
+    }
+    return std::string("(no FmuError)");
+  };
+  std::string m = open("/nonexistent/fmu");
+  EXPECT_NE(m.find("no such directory"), std::string::npos) << m;
+
+  const fs::path root = scratch("broken");
+  m = open(root);
+  EXPECT_NE(m.find("no modelDescription.xml"), std::string::npos) << m;
+
+  std::ifstream in(dir + "/modelDescription.xml");
+  const std::string xml((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  write(root / "modelDescription.xml", xml);
+  m = open(root);
+  EXPECT_NE(m.find("no binary"), std::string::npos) << m;
+  EXPECT_NE(m.find("binaries/linux64/dc_motor_pendulum.so"), std::string::npos) << m;
+
+  std::string v3 = xml;
+  v3.replace(v3.find("fmiVersion=\"2.0\""), 16, "fmiVersion=\"3.0\"");
+  write(root / "modelDescription.xml", v3);
+  m = open(root);
+  EXPECT_NE(m.find("FMI version '3.0' is not supported"), std::string::npos) << m;
+
+  std::string me = xml;
+  const auto cs = me.find("<CoSimulation");
+  me.replace(cs, 13, "<ModelExchange");
+  write(root / "modelDescription.xml", me);
+  m = open(root);
+  EXPECT_NE(m.find("no CoSimulation element (the FMU is Model Exchange only)"), std::string::npos) << m;
+
+  write(root / "modelDescription.xml", xml.substr(0, xml.size() / 2));
+  m = open(root);
+  EXPECT_NE(m.find("invalid model description"), std::string::npos) << m;
+
+#ifdef LSPI_TEST_NOT_AN_FMU
+  // A shared library that exports fmi2GetVersion and nothing else of FMI.
+  write(root / "modelDescription.xml", xml);
+  fs::create_directories(root / "binaries/linux64");
+  fs::copy_file(LSPI_TEST_NOT_AN_FMU, root / "binaries/linux64/dc_motor_pendulum.so");
+  m = open(root);
+  EXPECT_NE(m.find("does not export fmi2Instantiate"), std::string::npos) << m;
+#endif
+  fs::remove_all(root);
+}
+
+// --- the learning loop on the FMU ------------------------------------------------------------
+
+TEST(FmuHost, AolspiLearnsThroughTaskEnvironment) {
+  REQUIRE_FMU(dir, "dc_motor_pendulum");
+  auto sim = pendulum(dir);
+  const PendulumSwingup task;
+  TaskEnvironment env(task, *sim);
+  LearningParameters p;
+  p.gamma = 0.98;
+  p.seed = 1;
+  Aolspi agent(2, std::make_unique<ChebyshevActions>(-3.0, 3.0, 2), vec2(0.2, 50.0), p,
+               DictionaryParameters{"coherence", 0.5, 1.0});
+  const auto records = learn(agent, env, 20, 150, ExplorationSchedule(0.95, 0.05, 150));
+  ASSERT_EQ(records.size(), 20u);
+  for (const TrialRecord& r : records) {
+    EXPECT_EQ(r.steps, 150);
+    EXPECT_FALSE(r.terminated);
+    EXPECT_TRUE(std::isfinite(r.total_reward));
+  }
+  EXPECT_GT(agent.dictionary().size(), 10);
+  EXPECT_TRUE(agent.td().theta().allFinite());
+  EXPECT_NEAR(sim->time(), 150 * 0.005, 1e-9);  // the last trial ran its 150 steps
+  const double s = score(agent, env, task);
+  EXPECT_TRUE(std::isfinite(s));
+  EXPECT_LT(s, 0.0);  // every reward of the pendulum task is <= 0
+}
