@@ -79,7 +79,9 @@ void TdSystem::grow(ConstVectorRef similarities, double trust_radius) {
   ensure_capacity(n + p);
 
   // Trust radius: the ceil(p_e * n) entries most similar to the new point (ties: lower index).
-  const auto chosen = static_cast<Index>(std::ceil(trust_radius * static_cast<double>(entries_before)));
+  // ceil(p_e * n), forgiving the rounding of the product (0.28 * 25 = 7.000000000000001 -> 7).
+  const auto chosen = std::min(
+      entries_before, static_cast<Index>(std::ceil(trust_radius * static_cast<double>(entries_before) - 1e-9)));
   order_.resize(static_cast<std::size_t>(entries_before));
   std::iota(order_.begin(), order_.end(), Index{0});
   std::stable_sort(order_.begin(), order_.end(),

@@ -8,9 +8,11 @@ continuous, and automatic":
 - :class:`Aolspi` -- automated online LSPI (Table 3), state-kernel dictionary x Chebyshev actions.
 
 The numerics live in a C++17/Eigen core (:mod:`lspi._core`); this package is its Python face.
+:mod:`lspi.tasks` holds the paper's tasks on its plant FMUs (:mod:`lspi.plants`), :mod:`lspi.envs`
+their gymnasium environments.
 """
 
-from . import _core
+from . import _core, tasks
 from .agents import Aolspi, Oklspi, Olspi, load
 from .environments import Environment, FunctionEnvironment, GymEnvironment, as_environment
 
@@ -25,5 +27,6 @@ __all__ = [
     "GymEnvironment",
     "FunctionEnvironment",
     "as_environment",
+    "tasks",
     "__version__",
 ]

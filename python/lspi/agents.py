@@ -53,7 +53,7 @@ class _Agent:
     """Behaviour shared by all agents: acting, learning, inspection, saving."""
 
     _config: Dict[str, Any]
-    _agent: _core.OnlineAgent
+    _agent: Any  # the _core agent: OnlineAgent, with KernelAgent's extras for the kernel agents
 
     def __init__(self) -> None:
         self.history: List[Dict[str, Any]] = []
@@ -389,7 +389,7 @@ class Olspi(_Agent):
 
 
 class _KernelAgentMixin:
-    _agent: _core.KernelAgent
+    _agent: Any
 
     @property
     def dictionary(self) -> np.ndarray:
@@ -442,6 +442,7 @@ class Oklspi(_KernelAgentMixin, _Agent):
         if sigma_v.size < 2:
             raise ValueError("sigma: expected state_dim + 1 >= 2 variances (the last for the action)")
         space = _action_space(None, None, actions)
+        assert isinstance(space, _core.DiscreteActions)
         self._agent = _core.Oklspi(
             sigma_v.size - 1, space, sigma_v, _core.LearningParameters(gamma, beta, k_theta, seed, solver),
             _core.DictionaryParameters(sparsification, mu0, p_e),
@@ -521,7 +522,8 @@ def load(path: PathLike) -> _Agent:
         if meta.get("format") != _FORMAT or meta.get("class") not in _CLASSES:
             raise ValueError(f"path: {os.fspath(path)!r} is not an {_FORMAT} file")
         arrays = {k: data[k] for k in data.files if k != "meta"}
-    agent = _CLASSES[meta["class"]].__new__(_CLASSES[meta["class"]])
+    cls: Any = _CLASSES[meta["class"]]
+    agent = cls.__new__(cls)
     agent.__setstate__({"format": _FORMAT, "class": meta["class"], "config": meta["config"],
                         "arrays": arrays, "history": meta.get("history", [])})
     return agent

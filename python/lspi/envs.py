@@ -29,7 +29,9 @@ _SPACES = {
     # observation bounds, action space
     "pendulum_swingup": ((np.array([-_PI, -15 * _PI]), np.array([_PI, 15 * _PI])),
                          spaces.Box(-3.0, 3.0, shape=(1,), dtype=np.float64), None),
-    "car_on_hill": ((np.array([-np.inf, -np.inf]), np.array([np.inf, np.inf])),
+    # The car leaves [-1, 1] x [-3, 3] only in its terminal step, by less than 0.1 s times its
+    # largest speed (|p'| < 5) or acceleration (|p''| < 20): inside this box.
+    "car_on_hill": ((np.array([-2.0, -6.0]), np.array([2.0, 6.0])),
                     spaces.Discrete(2), np.array([-4.0, 4.0])),
 }
 
@@ -77,7 +79,7 @@ class FmuEnv(gym.Env):
     def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
         if self._action_values is not None:
             if not self.action_space.contains(action):
-                raise ValueError(f"action: expected an integer in [0, {self.action_space.n}), got {action!r}")
+                raise ValueError(f"action: expected an integer in [0, {len(self._action_values)}), got {action!r}")
             u = float(self._action_values[int(action)])
         else:
             u = float(np.clip(np.asarray(action, dtype=np.float64).reshape(-1)[0], -3.0, 3.0))

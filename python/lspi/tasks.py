@@ -65,7 +65,7 @@ class FmuPlantSimulator(_core.Simulator):
     def set_state(self, state: np.ndarray) -> None:
         self.plant.reset({name: float(x) for name, x in zip(self._start, state)})
 
-    def step(self, action: float) -> np.ndarray:
+    def step(self, action: Any) -> np.ndarray:
         return self.plant.step(float(action))
 
 

@@ -67,6 +67,19 @@ TEST(TdSystem, GrowthExtrapolatesDiagonalAndB) {
   EXPECT_EQ(underflow.A()(4, 4), 0.1);
 }
 
+// ceil(p_e * n) forgives the rounding of the product: 0.28 * 25 = 7.000000000000001 is 7 entries.
+TEST(TdSystem, TrustRadiusCountsWithoutRoundingSurprises) {
+  TdSystem td(1, 1.0);
+  Matrix a = Matrix::Identity(25, 25);
+  Vector b = Vector::Zero(25), theta = Vector::Zero(25);
+  for (int k = 0; k < 25; ++k) a(k, k) = k < 7 ? 1.0 : 100.0;  // the 7 most similar have A_kk = 1
+  td.assign(a, b, theta);
+  Vector w(25);
+  for (int k = 0; k < 25; ++k) w[k] = 1.0 - 0.01 * k;
+  td.grow(w, 0.28);
+  EXPECT_DOUBLE_EQ(td.A()(25, 25), 1.0);  // an 8th entry would pull it towards 100
+}
+
 TEST(TdSystem, CapacityGrowsGeometrically) {
   TdSystem td(3, 1e-3);
   std::set<Eigen::Index> capacities;

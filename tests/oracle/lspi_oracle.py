@@ -249,7 +249,8 @@ def trust_region(w, p_e):
     up to rounding, and the oracle sums in this order."""
     w = np.asarray(w, dtype=float)
     n = w.size
-    m = min(n, int(math.ceil(p_e * n)))  # ceil in double arithmetic, capped at n
+    # ceil(p_e * n), forgiving the rounding of the product (0.28 * 25 = 7.000000000000001 -> 7)
+    m = min(n, int(math.ceil(p_e * n - 1e-9)))
     order = np.argsort(-w, kind="stable")
     return order[:m]
 

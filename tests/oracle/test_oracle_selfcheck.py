@@ -247,6 +247,7 @@ def test_trust_region_and_extrapolation():
     assert trust_region(w, 0.5).tolist() == [1, 2]
     assert trust_region(w, 0.51).tolist() == [1, 2, 0]
     assert trust_region(w, 1.0).tolist() == [1, 2, 0, 3]
+    assert len(trust_region(np.ones(25), 0.28)) == 7    # 0.28 * 25 = 7.000000000000001 in doubles
 
     # P = 2, n = 2: A diag blocks [1, 2] and [3, 4], b = [10, 20, 30, 40]
     A = np.diag([1.0, 2.0, 3.0, 4.0]) + 7.0 * (1 - np.eye(4))  # off-diagonals must be ignored

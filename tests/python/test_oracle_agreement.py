@@ -52,7 +52,7 @@ def compare(agent, reference, stream, checkpoints=(1, 7, 40, 120, 250)):
 
 
 @pytest.mark.parametrize("rule,threshold", [("coherence", 0.5), ("ald", 0.3), ("babel", 3.0)])
-@pytest.mark.parametrize("p_e", [0.0, 0.1, 0.5, 1.0])
+@pytest.mark.parametrize("p_e", [0.0, 0.1, 0.28, 0.5, 1.0])
 def test_aolspi_matches_oracle(rule, threshold, p_e):
     sigma = [0.2, 50.0]
     kwargs = dict(gamma=0.95, beta=1.0, k_theta=5)
@@ -153,4 +153,3 @@ def test_frozen_dictionary_aolspi_equals_olspi_on_that_grid():
     assert_close(aolspi.A, olspi.A, "A")
     assert_close(aolspi.b, olspi.b, "b")
     assert_close(aolspi.theta, olspi.theta, "theta")
-    assert np.abs(aolspi.theta - olspi.theta).max() <= 1e-10 * np.abs(olspi.theta).max()

@@ -129,3 +129,17 @@ def test_make_environment_errors():
         tasks.make_environment("pendulum_swingup", backend="modelica")
     with pytest.raises(Exception, match="nope.fmu"):
         tasks.make_environment("pendulum_swingup", fmu="/tmp/nope.fmu")
+
+
+@pytest.mark.parametrize("env_id,make_agent", [
+    ("Pendulum-v1", lambda: lspi.Aolspi([0.2, 0.2, 5.0], action_range=(-2, 2), M=2, mu0=0.5, seed=2)),
+    ("MountainCar-v0", lambda: lspi.Oklspi([0.05, 0.001, 0.5], actions=[0, 1, 2], mu0=0.5, seed=2)),
+])
+def test_agents_run_on_gymnasium_builtin_envs(env_id, make_agent):
+    """Any gymnasium Env with a Box observation and a 1-D Box or Discrete action space."""
+    env = gym.make(env_id)
+    agent = make_agent()
+    agent.learn(env, 3, 60)
+    assert len(agent.history) == 3 and agent.steps == sum(h["steps"] for h in agent.history)
+    action, _ = agent.predict(env.reset(seed=0)[0])
+    assert env.action_space.contains(int(action) if agent.is_discrete else np.array([action], dtype=np.float32))
