@@ -29,7 +29,8 @@ target_link_libraries(lspi PUBLIC Eigen3::Eigen)
 # passes it on to whatever links lspi, and nothing of it appears in the headers.
 target_link_libraries(lspi PRIVATE ${CMAKE_DL_LIBS})
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
-  target_compile_options(lspi PRIVATE -Wall -Wextra -Wpedantic)
+  # -fopenmp-simd: honour the `omp simd` loops (no OpenMP runtime is used or linked).
+  target_compile_options(lspi PRIVATE -Wall -Wextra -Wpedantic -fopenmp-simd)
 endif()
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   # GCC 12 reports false positives inside Eigen 3.4's vectorised kernels (uninitialised __m256d,

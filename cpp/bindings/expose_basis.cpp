@@ -24,9 +24,9 @@ void expose_basis(py::module_& m) {
              return k(x, y);
            }, py::arg("x"), py::arg("y"))
       .def("similarities", [](const GaussianKernel& k, ConstMatrixRef points, ConstVectorRef x) {
-             if (points.rows() != k.dimension()) throw_invalid("points", "a d x n array (one point per column)");
+             if (points.cols() != k.dimension()) throw_invalid("points", "an (n, d) array (one point per row)");
              require_size(x, k.dimension(), "x");
-             Vector out(points.cols());
+             Vector out(points.rows());
              k.similarities(points, x, out);
              return out;
            }, py::arg("points"), py::arg("x"));

@@ -1,5 +1,7 @@
 #include "lspi/agents.hpp"
 
+#include <algorithm>
+
 namespace lspi {
 
 namespace {
@@ -85,14 +87,12 @@ void OnlineAgent::update(ConstVectorRef state, double action, double reward,
   const Index n = td_.size();
   auto u = u_.head(n);
   auto v = v_.head(n);
-  features(state, action, u);
-  if (terminal) {
+  auto next = next_features_.head(n);
+  step_features(action, next_state, terminal, u, next);
+  if (terminal)
     v = u;  // a terminal next state has zero features: no bootstrap
-  } else {
-    auto next = next_features_.head(n);
-    features(next_state, greedy_unchecked(next_state), next);
+  else
     v = u - parameters_.gamma * next;
-  }
   td_.update(u, v, reward);  // lines 13-14, (4)-(5)
   ++steps_;
   if (steps_ % parameters_.k_theta == 0) td_.solve();  // lines 15-19
@@ -112,23 +112,29 @@ Olspi::Olspi(const RbfFeatures& basis, std::unique_ptr<ActionSpace> actions,
              const LearningParameters& parameters)
     : OnlineAgent(basis.state_dim(), std::move(actions), parameters, /*block=*/0),
       basis_(basis),
+      product_(*actions_),
       state_basis_(basis.size()),
-      action_basis_(actions_->basis_size()),
-      coefficients_(actions_->basis_size()) {
+      next_basis_(basis.size()) {
   td_.reset_identity(basis.size() * actions_->basis_size());  // A = beta I
   ensure_workspace();
 }
 
+void Olspi::observe(ConstVectorRef state, double) { basis_.evaluate(state, state_basis_); }
+
+void Olspi::step_features(double action, ConstVectorRef next_state, bool terminal, VectorRef u,
+                          VectorRef next) const {
+  if (!terminal) basis_.evaluate(next_state, next_basis_);
+  product_.transition(state_basis_, action, next_basis_, terminal, td_.theta_by_term(), u, next);
+}
+
 void Olspi::features(ConstVectorRef state, double action, VectorRef out) const {
-  basis_.evaluate(state, state_basis_);
-  actions_->basis(action, action_basis_);
-  product_features(state_basis_, action_basis_, out);
+  basis_.evaluate(state, next_basis_);
+  product_.features(next_basis_, action, out);
 }
 
 double Olspi::greedy_unchecked(ConstVectorRef state) const {
-  basis_.evaluate(state, state_basis_);
-  action_coefficients(td_.theta(), state_basis_, coefficients_);
-  return actions_->greedy(coefficients_);
+  basis_.evaluate(state, next_basis_);
+  return product_.greedy(next_basis_, td_.theta_by_term());
 }
 
 // ---------------------------------------------------------------------------------- KernelAgent
@@ -153,23 +159,32 @@ void KernelAgent::consider(ConstVectorRef point) {
   td_.grow(w, dictionary_parameters_.trust_radius);  // (20)/(25)-(28) with (29)-(32)
   rule_->added(w);
   dictionary_.append(point);
+  similarities_[n] = 1.0;  // kappa(x, x) of a unit-norm kernel: the new entry's own similarity
+  resize_workspace();
+}
+
+void KernelAgent::fit(Vector& scratch) const {
+  if (scratch.size() < dictionary_.size()) scratch.resize(std::max(dictionary_.capacity(), dictionary_.size()));
 }
 
 void KernelAgent::restore_dictionary(ConstMatrixRef points) {
-  if (points.rows() != dictionary_.dimension())
-    throw_invalid("dictionary", "points with " + std::to_string(dictionary_.dimension()) + " rows");
+  if (points.cols() != dictionary_.dimension())
+    throw_invalid("dictionary", "points with " + std::to_string(dictionary_.dimension()) + " columns (one point per row)");
   if (!points.allFinite()) throw_invalid("dictionary", "finite points");
   dictionary_.clear();
   rule_->clear();
-  dictionary_.reserve(points.cols());
-  similarities_.resize(points.cols() + 1);
-  for (Index i = 0; i < points.cols(); ++i) {
+  dictionary_.reserve(points.rows());
+  similarities_.resize(points.rows() + 1);
+  Vector point(points.cols());
+  for (Index i = 0; i < points.rows(); ++i) {
+    point = points.row(i).transpose();
     auto w = similarities_.head(i);
-    kernel_.similarities(dictionary_.points(), points.col(i), w);
+    kernel_.similarities(dictionary_.points(), point, w);
     rule_->admits(w);
     rule_->added(w);
-    dictionary_.append(points.col(i));
+    dictionary_.append(point);
   }
+  resize_workspace();
 }
 
 // --------------------------------------------------------------------------------------- Oklspi
@@ -183,7 +198,13 @@ Oklspi::Oklspi(Index state_dim, const DiscreteActions& actions, ConstVectorRef s
 void Oklspi::observe(ConstVectorRef state, double action) {
   joint_.head(state_dim_) = state;
   joint_[state_dim_] = action;
-  consider(joint_);
+  consider(joint_);  // leaves k(s, a) (8) over the grown dictionary in point_similarities()
+}
+
+void Oklspi::step_features(double, ConstVectorRef next_state, bool terminal, VectorRef u,
+                           VectorRef next) const {
+  u = point_similarities();
+  if (!terminal) best_action(next_state, next);
 }
 
 void Oklspi::features(ConstVectorRef state, double action, VectorRef out) const {
@@ -192,11 +213,14 @@ void Oklspi::features(ConstVectorRef state, double action, VectorRef out) const 
   kernel_.similarities(dictionary_.points(), joint_, out);  // k(s, a) (8)
 }
 
-double Oklspi::greedy_unchecked(ConstVectorRef state) const {
+void Oklspi::resize_workspace() {
+  fit(candidate_);
+  fit(scratch_);
+}
+
+double Oklspi::best_action(ConstVectorRef state, VectorRef best) const {
   const auto& values = static_cast<const DiscreteActions&>(*actions_).values();
-  const Index n = dictionary_.size();
-  if (similarities_.size() < n) similarities_.resize(td_.capacity());  // only after restore
-  auto k = similarities_.head(n);
+  auto k = candidate_.head(dictionary_.size());
   joint_.head(state_dim_) = state;
   double best_action = values.front();
   double best_value = 0.0;
@@ -204,12 +228,17 @@ double Oklspi::greedy_unchecked(ConstVectorRef state) const {
     joint_[state_dim_] = values[j];
     kernel_.similarities(dictionary_.points(), joint_, k);
     const double value = k.dot(td_.theta());
-    if (j == 0 || value > best_value) {
+    if (j == 0 || value > best_value) {  // ties: the first action
       best_value = value;
       best_action = values[j];
+      best = k;
     }
   }
   return best_action;
+}
+
+double Oklspi::greedy_unchecked(ConstVectorRef state) const {
+  return best_action(state, scratch_.head(dictionary_.size()));
 }
 
 // --------------------------------------------------------------------------------------- Aolspi
@@ -217,29 +246,32 @@ double Oklspi::greedy_unchecked(ConstVectorRef state) const {
 Aolspi::Aolspi(Index state_dim, std::unique_ptr<ActionSpace> actions, ConstVectorRef sigma,
                const LearningParameters& parameters, const DictionaryParameters& dictionary_parameters)
     : KernelAgent(state_dim, state_dim, std::move(actions), parameters, /*block=*/0, sigma,
-                  dictionary_parameters) {
-  action_basis_.resize(actions_->basis_size());
-  coefficients_.resize(actions_->basis_size());
+                  dictionary_parameters),
+      product_(*actions_) {}
+
+void Aolspi::observe(ConstVectorRef state, double) {
+  consider(state);  // leaves k_S(s) (23) over the grown dictionary in point_similarities()
 }
 
-void Aolspi::observe(ConstVectorRef state, double) { consider(state); }
+void Aolspi::resize_workspace() { fit(next_basis_); }
+
+void Aolspi::step_features(double action, ConstVectorRef next_state, bool terminal, VectorRef u,
+                           VectorRef next) const {
+  auto next_basis = next_basis_.head(dictionary_.size());
+  if (!terminal) kernel_.similarities(dictionary_.points(), next_state, next_basis);
+  product_.transition(point_similarities(), action, next_basis, terminal, td_.theta_by_term(), u, next);
+}
 
 void Aolspi::features(ConstVectorRef state, double action, VectorRef out) const {
-  const Index n = dictionary_.size();
-  if (similarities_.size() < n) similarities_.resize(td_.capacity());  // only after restore
-  auto k = similarities_.head(n);
+  auto k = next_basis_.head(dictionary_.size());
   kernel_.similarities(dictionary_.points(), state, k);  // k_S(s) (23)
-  actions_->basis(action, action_basis_);
-  product_features(k, action_basis_, out);  // (24)
+  product_.features(k, action, out);                     // (24)
 }
 
 double Aolspi::greedy_unchecked(ConstVectorRef state) const {
-  const Index n = dictionary_.size();
-  if (similarities_.size() < n) similarities_.resize(td_.capacity());
-  auto k = similarities_.head(n);
+  auto k = next_basis_.head(dictionary_.size());
   kernel_.similarities(dictionary_.points(), state, k);
-  action_coefficients(td_.theta(), k, coefficients_);  // c_j of (7)
-  return actions_->greedy(coefficients_);
+  return product_.greedy(k, td_.theta_by_term());  // c_j of (7), exact argmax
 }
 
 }  // namespace lspi

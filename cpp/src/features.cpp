@@ -16,7 +16,7 @@ Matrix rbf_grid(ConstVectorRef lo, ConstVectorRef hi, const std::vector<int>& co
     if (!(hi[k] >= lo[k])) throw_invalid("hi", "hi >= lo in every dimension");
     total *= counts[k];
   }
-  Matrix centers(d, total);
+  Matrix centers(total, d);
   for (Index i = 0; i < total; ++i) {
     Index rest = i;
     for (Index k = d - 1; k >= 0; --k) {
@@ -25,7 +25,7 @@ Matrix rbf_grid(ConstVectorRef lo, ConstVectorRef hi, const std::vector<int>& co
       rest /= n;
       // As numpy.linspace computes it: start + position * step, the last point exactly hi.
       const double step = n == 1 ? 0.0 : (hi[k] - lo[k]) / static_cast<double>(n - 1);
-      centers(k, i) = n == 1 ? lo[k] : (position == n - 1 ? hi[k] : lo[k] + static_cast<double>(position) * step);
+      centers(i, k) = n == 1 ? lo[k] : (position == n - 1 ? hi[k] : lo[k] + static_cast<double>(position) * step);
     }
   }
   return centers;
@@ -33,9 +33,9 @@ Matrix rbf_grid(ConstVectorRef lo, ConstVectorRef hi, const std::vector<int>& co
 
 RbfFeatures::RbfFeatures(ConstMatrixRef centers, ConstVectorRef sigma)
     : centers_(centers), kernel_(sigma) {
-  if (centers.cols() < 1) throw_invalid("centers", "at least one RBF centre");
-  if (sigma.size() != centers.rows())
-    throw_invalid("sigma", "one variance per state dimension (" + std::to_string(centers.rows()) + ")");
+  if (centers.rows() < 1) throw_invalid("centers", "at least one RBF centre (one per row)");
+  if (sigma.size() != centers.cols())
+    throw_invalid("sigma", "one variance per state dimension (" + std::to_string(centers.cols()) + ")");
   if (!centers.allFinite()) throw_invalid("centers", "finite centres");
 }
 
@@ -45,12 +45,29 @@ void product_features(ConstVectorRef state_basis, ConstVectorRef action_basis, V
     out.segment(i * p, p) = state_basis[i] * action_basis;
 }
 
-void action_coefficients(ConstVectorRef theta, ConstVectorRef state_basis, VectorRef out) noexcept {
-  const Index p = out.size();
-  const Index n = state_basis.size();
-  // theta viewed as a P x N column-major matrix: column i holds entry i's P action terms.
-  Eigen::Map<const Matrix> blocks(theta.data(), p, n);
-  out.noalias() = blocks * state_basis;
+void action_coefficients(ConstMatrixRef theta_by_term, ConstVectorRef state_basis, VectorRef out) noexcept {
+  // P dot products over contiguous columns (a P x N view of theta would run Eigen's scalar path).
+  out.noalias() = theta_by_term.transpose() * state_basis;
+}
+
+ProductFeatures::ProductFeatures(const ActionSpace& actions)
+    : actions_(&actions), psi_(actions.basis_size()), coefficients_(actions.basis_size()) {}
+
+void ProductFeatures::features(ConstVectorRef state_basis, double action, VectorRef out) const noexcept {
+  actions_->basis(action, psi_);
+  product_features(state_basis, psi_, out);
+}
+
+double ProductFeatures::greedy(ConstVectorRef state_basis, ConstMatrixRef theta_by_term) const noexcept {
+  action_coefficients(theta_by_term, state_basis, coefficients_);
+  return actions_->greedy(coefficients_);
+}
+
+void ProductFeatures::transition(ConstVectorRef basis, double action, ConstVectorRef next_basis,
+                                 bool terminal, ConstMatrixRef theta_by_term, VectorRef u,
+                                 VectorRef next) const noexcept {
+  features(basis, action, u);
+  if (!terminal) features(next_basis, greedy(next_basis, theta_by_term), next);
 }
 
 }  // namespace lspi

@@ -7,7 +7,7 @@
 namespace lspi {
 
 TdSystem::TdSystem(Index block, double beta, Solver solver)
-    : block_(block), beta_(beta), solver_(solver) {
+    : block_(block), beta_(beta), solver_(solver), theta_by_term_(0, block > 0 ? block : 1) {
   if (block < 1) throw_invalid("block", "at least one feature per dictionary entry");
   if (!std::isfinite(beta) || beta <= 0.0) throw_invalid("beta", "a positive, finite beta");
 }
@@ -24,12 +24,20 @@ void TdSystem::ensure_capacity(Index n) {
   b_.swap(b);
   theta_.swap(theta);
   solution_.resize(capacity);
+  theta_by_term_.resize(capacity / block_, block_);
+  sync_theta_by_term();
   if (solver_ == Solver::ShermanMorrison) {
     Vector diagonal(capacity);
     diagonal.head(size_) = diagonal_.head(size_);
     diagonal_.swap(diagonal);
     recursive_.reserve(capacity);
   }
+}
+
+void TdSystem::sync_theta_by_term() noexcept {
+  const Index entries = size_ / block_;
+  for (Index l = 0; l < entries; ++l)
+    for (Index j = 0; j < block_; ++j) theta_by_term_(l, j) = theta_[l * block_ + j];
 }
 
 void TdSystem::flush() const noexcept {
@@ -67,6 +75,7 @@ void TdSystem::reset_identity(Index n) {
   }
   b_.head(n).setZero();
   theta_.head(n).setZero();
+  sync_theta_by_term();
 }
 
 void TdSystem::grow(ConstVectorRef similarities, double trust_radius) {
@@ -119,6 +128,7 @@ void TdSystem::grow(ConstVectorRef similarities, double trust_radius) {
     b_[n + j] = b_new;
   }
   size_ = n + p;
+  theta_by_term_.row(entries() - 1).setZero();
 }
 
 void TdSystem::update(ConstVectorRef u, ConstVectorRef v, double reward) noexcept {
@@ -146,6 +156,7 @@ bool TdSystem::solve() {
     return false;
   }
   theta_.head(size_) = solution_.head(size_);
+  sync_theta_by_term();
   return true;
 }
 
@@ -176,6 +187,7 @@ void TdSystem::assign(ConstMatrixRef matrix, ConstVectorRef b, ConstVectorRef th
   }
   b_.head(n) = b;
   theta_.head(n) = theta;
+  sync_theta_by_term();
 }
 
 Vector TdSystem::diagonal_of_A() const {

@@ -365,13 +365,13 @@ class Olspi(_Agent):
             raise ValueError("centers: give exactly one of `centers` or `grid`")
         if grid is not None:
             low, high, counts = grid
-            c = _core.rbf_grid(_vector(low, "grid low"), _vector(high, "grid high"), [int(n) for n in counts]).T
+            c = _core.rbf_grid(_vector(low, "grid low"), _vector(high, "grid high"), [int(n) for n in counts])
         else:
             c = np.asarray(centers, dtype=np.float64)
             if c.ndim != 2 or c.shape[1] != sigma_v.size:
                 raise ValueError(f"centers: expected shape (N, {sigma_v.size}), got {c.shape}")
         self._agent = _core.Olspi(
-            np.ascontiguousarray(c.T), sigma_v, _action_space(action_range, M, actions),
+            c, sigma_v, _action_space(action_range, M, actions),
             _core.LearningParameters(gamma, beta, k_theta, seed, solver),
         )
         _core.ExplorationSchedule(epsilon, epsilon_min, 1)  # validates the exploration parameters
@@ -385,7 +385,7 @@ class Olspi(_Agent):
     @property
     def centers(self) -> np.ndarray:
         """RBF centres, shape ``(N, state_dim)``."""
-        return np.asarray(self._agent.centers).T.copy()
+        return np.array(self._agent.centers)
 
 
 class _KernelAgentMixin:
@@ -394,7 +394,7 @@ class _KernelAgentMixin:
     @property
     def dictionary(self) -> np.ndarray:
         """Dictionary points in insertion order, shape ``(|D|, point_dim)`` (a copy)."""
-        return np.asarray(self._agent.dictionary).T.copy()
+        return np.asarray(self._agent.dictionary)
 
     @property
     def dictionary_size(self) -> int:

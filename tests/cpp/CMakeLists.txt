@@ -12,7 +12,7 @@ target_link_libraries(lspi_checked PUBLIC Eigen3::Eigen)
 target_compile_features(lspi_checked PUBLIC cxx_std_17)
 target_compile_definitions(lspi_checked PUBLIC EIGEN_RUNTIME_NO_MALLOC)
 # Eigen reports a forbidden allocation through eigen_assert, which NDEBUG (Release) disables.
-target_compile_options(lspi_checked PUBLIC -UNDEBUG)
+target_compile_options(lspi_checked PUBLIC -UNDEBUG -fopenmp-simd)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(lspi_checked PUBLIC -Wno-maybe-uninitialized -Wno-stringop-overflow -Wno-stringop-overread)
 endif()

@@ -98,14 +98,14 @@ TEST(Agents, TerminalTransitionDoesNotBootstrap) {
   // update on a fresh OLSPI adds u u^T to A.
   LearningParameters p;
   p.beta = 1.0;
-  Matrix centers(2, 2);
-  centers << 0.0, 1.0, 0.0, 1.0;
+  Matrix centers(2, 2);  // one centre per row: (0, 0) and (1, 1)
+  centers << 0.0, 0.0, 1.0, 1.0;
   Olspi agent(RbfFeatures(centers, vec2(1.0, 1.0)), std::make_unique<DiscreteActions>(std::vector<double>{-1.0, 1.0}), p);
   const Vector s = vec2(0.2, 0.3);
   agent.update(s, 1.0, 1.0, vec2(0.25, 0.3), true);
   Vector u(4);
   GaussianKernel k(vec2(1.0, 1.0));
-  u << 0.0, k(s, centers.col(0)), 0.0, k(s, centers.col(1));
+  u << 0.0, k(s, centers.row(0).transpose()), 0.0, k(s, centers.row(1).transpose());
   EXPECT_LT((Matrix(agent.td().A()) - (Matrix::Identity(4, 4) + u * u.transpose())).norm(), 1e-14);
 }
 

@@ -91,7 +91,7 @@ TEST(Allocation, AolspiStepWithoutGrowthDoesNotAllocate) {
   run_steps(agent, rng, 3000, s, s2);  // the box is covered: coherence admits (almost) nothing more
   const auto size = agent.dictionary().size();
   // Find a window of steps without growth and check it allocates nothing.
-  const Vector probe = agent.dictionary().points().col(0);
+  const Vector probe = agent.dictionary().points().row(0).transpose();
   s2 = probe;
   NoAllocation guard;
   for (int i = 0; i < 25; ++i) {

@@ -19,8 +19,8 @@ TEST(GaussianKernel, MatchesDefinition34) {
   EXPECT_NEAR(k(x, y), expected, 1e-15);
   EXPECT_DOUBLE_EQ(k(x, x), 1.0);  // unit norm
   Matrix points(2, 2);
-  points.col(0) = x;
-  points.col(1) = y;
+  points.row(0) = x.transpose();
+  points.row(1) = y.transpose();
   Vector out(2);
   k.similarities(points, y, out);
   EXPECT_NEAR(out[0], expected, 1e-15);
@@ -42,16 +42,16 @@ TEST(RbfGrid, LinspaceInCOrder) {
   lo << -1.0, 0.0;
   hi << 1.0, 10.0;
   const Matrix c = lspi::rbf_grid(lo, hi, {3, 2});
-  ASSERT_EQ(c.rows(), 2);
-  ASSERT_EQ(c.cols(), 6);
-  // Last dimension fastest.
+  ASSERT_EQ(c.rows(), 6);
+  ASSERT_EQ(c.cols(), 2);
+  // One centre per row, last dimension fastest.
   EXPECT_EQ(c(0, 0), -1.0);
-  EXPECT_EQ(c(1, 0), 0.0);
-  EXPECT_EQ(c(0, 1), -1.0);
+  EXPECT_EQ(c(0, 1), 0.0);
+  EXPECT_EQ(c(1, 0), -1.0);
   EXPECT_EQ(c(1, 1), 10.0);
-  EXPECT_EQ(c(0, 2), 0.0);
-  EXPECT_EQ(c(0, 5), 1.0);
-  EXPECT_EQ(c(1, 5), 10.0);
+  EXPECT_EQ(c(2, 0), 0.0);
+  EXPECT_EQ(c(5, 0), 1.0);
+  EXPECT_EQ(c(5, 1), 10.0);
   EXPECT_THROW(lspi::rbf_grid(lo, hi, {3}), std::invalid_argument);
   EXPECT_THROW(lspi::rbf_grid(lo, hi, {3, 0}), std::invalid_argument);
 }
@@ -65,7 +65,9 @@ TEST(ProductFeatures, StateMajorLayoutAndCoefficients) {
   expected << 10.0, 100.0, 20.0, 200.0, 30.0, 300.0;
   EXPECT_EQ(out, expected);
   theta << 1.0, 2.0, 3.0, 4.0, 5.0, 6.0;
-  lspi::action_coefficients(theta, phi_s, c);
+  Matrix by_term(3, 2);  // column j: theta[i * 2 + j]
+  by_term << 1.0, 2.0, 3.0, 4.0, 5.0, 6.0;
+  lspi::action_coefficients(by_term, phi_s, c);
   EXPECT_DOUBLE_EQ(c[0], 1.0 * 1 + 2.0 * 3 + 3.0 * 5);
   EXPECT_DOUBLE_EQ(c[1], 1.0 * 2 + 2.0 * 4 + 3.0 * 6);
   // Q = phi^T theta = c^T psi.

@@ -53,7 +53,7 @@ TEST(Ald, DeltaAndRecursiveInverseMatchDirectComputation) {
     if (dict.size() > 0) {
       Matrix gram(dict.size(), dict.size());
       for (Eigen::Index a = 0; a < dict.size(); ++a)
-        for (Eigen::Index b = 0; b < dict.size(); ++b) gram(a, b) = kernel(dict.points().col(a), dict.points().col(b));
+        for (Eigen::Index b = 0; b < dict.size(); ++b) gram(a, b) = kernel(dict.points().row(a).transpose(), dict.points().row(b).transpose());
       const double delta = 1.0 - w.dot(gram.ldlt().solve(w));  // (10) directly
       EXPECT_NEAR(rule.last_score(), delta, 1e-8);
       EXPECT_EQ(add, delta > 1e-3);
@@ -68,7 +68,7 @@ TEST(Ald, DeltaAndRecursiveInverseMatchDirectComputation) {
   EXPECT_GT(dict.size(), 10);
   // A point already in the dictionary is linearly dependent: delta ~ 0, refused.
   Vector w(dict.size());
-  kernel.similarities(dict.points(), dict.points().col(3), w);
+  kernel.similarities(dict.points(), dict.points().row(3).transpose(), w);
   EXPECT_FALSE(rule.admits(w));
   EXPECT_NEAR(rule.last_score(), 0.0, 1e-9);
 }

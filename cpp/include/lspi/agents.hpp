@@ -77,8 +77,12 @@ class OnlineAgent {
   OnlineAgent(Index state_dim, std::unique_ptr<ActionSpace> actions, const LearningParameters& parameters,
               Index block);
 
-  // Lines 8-12 for the kernel agents; nothing for a fixed basis.
+  // Lines 8-12 for the kernel agents (sparsification and growth), and the state basis of (s, a) for
+  // this step, kept for step_features() so that no kernel vector is computed twice.
   virtual void observe(ConstVectorRef state, double action) = 0;
+  // After observe(): u = phi(s, a) and, unless `terminal`, next = phi(s', pi(s')) (lines 13-14).
+  virtual void step_features(double action, ConstVectorRef next_state, bool terminal, VectorRef u,
+                             VectorRef next) const = 0;
   // phi(s, a), feature_count() entries. `action` is valid.
   virtual void features(ConstVectorRef state, double action, VectorRef out) const = 0;
   // argmax_a phi(s, a)^T theta, without argument checks.
@@ -105,12 +109,15 @@ class Olspi final : public OnlineAgent {
   const RbfFeatures& basis() const noexcept { return basis_; }
 
  private:
-  void observe(ConstVectorRef, double) override {}
+  void observe(ConstVectorRef state, double action) override;
+  void step_features(double action, ConstVectorRef next_state, bool terminal, VectorRef u,
+                     VectorRef next) const override;
   void features(ConstVectorRef state, double action, VectorRef out) const override;
   double greedy_unchecked(ConstVectorRef state) const override;
 
   RbfFeatures basis_;
-  mutable Vector state_basis_, action_basis_, coefficients_;
+  ProductFeatures product_;
+  mutable Vector state_basis_, next_basis_;
 };
 
 // Shared machinery of the two kernel agents: a dictionary of points in R^p with a unit-norm
@@ -122,7 +129,7 @@ class KernelAgent : public OnlineAgent {
   const SparsificationRule& rule() const noexcept { return *rule_; }
   const DictionaryParameters& dictionary_parameters() const noexcept { return dictionary_parameters_; }
 
-  // Rebuilds a saved dictionary (points as columns, in insertion order) before restore_system();
+  // Rebuilds a saved dictionary (one point per row, in insertion order) before restore_system();
   // replays the insertions through the sparsification rule so that its state (ALD's K^{-1}) is the
   // one the learning run had.
   void restore_dictionary(ConstMatrixRef points);
@@ -133,13 +140,20 @@ class KernelAgent : public OnlineAgent {
               const DictionaryParameters& dictionary_parameters);
 
   // The sparsification test on `point` and, if it passes, the growth (20)/(25)-(28) with (29)-(32).
+  // Leaves kappa(x_l, point) for the dictionary as it is afterwards in point_similarities().
   void consider(ConstVectorRef point);
+  auto point_similarities() const noexcept { return similarities_.head(dictionary_.size()); }
+  // Called after every growth: derived agents size their kernel-vector scratch to the dictionary
+  // here, so that the step itself never allocates.
+  virtual void resize_workspace() = 0;
+  // Room for a kernel vector over the current dictionary in `scratch`, growing with the capacity.
+  void fit(Vector& scratch) const;
 
   GaussianKernel kernel_;
   Dictionary dictionary_;
   std::unique_ptr<SparsificationRule> rule_;
   DictionaryParameters dictionary_parameters_;
-  mutable Vector similarities_;
+  Vector similarities_;
 };
 
 // Online KLSPI (Table 2): kernel over the joint point x = [s; a], discrete actions.
@@ -152,10 +166,15 @@ class Oklspi final : public KernelAgent {
 
  private:
   void observe(ConstVectorRef state, double action) override;
+  void step_features(double action, ConstVectorRef next_state, bool terminal, VectorRef u,
+                     VectorRef next) const override;
   void features(ConstVectorRef state, double action, VectorRef out) const override;
   double greedy_unchecked(ConstVectorRef state) const override;
+  // argmax_u k([s; u])^T theta over the action set; the winner's k([s; u]) is left in `best`.
+  double best_action(ConstVectorRef state, VectorRef best) const;
+  void resize_workspace() override;
 
-  mutable Vector joint_;
+  mutable Vector joint_, candidate_, scratch_;
 };
 
 // Automated OLSPI (Table 3): kernel dictionary over states times an action basis (Chebyshev (24),
@@ -169,10 +188,14 @@ class Aolspi final : public KernelAgent {
 
  private:
   void observe(ConstVectorRef state, double action) override;
+  void step_features(double action, ConstVectorRef next_state, bool terminal, VectorRef u,
+                     VectorRef next) const override;
   void features(ConstVectorRef state, double action, VectorRef out) const override;
   double greedy_unchecked(ConstVectorRef state) const override;
+  void resize_workspace() override;
 
-  mutable Vector action_basis_, coefficients_;
+  ProductFeatures product_;
+  mutable Vector next_basis_;
 };
 
 }  // namespace lspi

@@ -1,5 +1,6 @@
-// A growing set of points (the paper's D or D_S), stored one per column with capacity kept apart
-// from size, so that appending does not reallocate on every insertion.
+// A growing set of points (the paper's D or D_S), stored one per row of a capacity x d matrix:
+// capacity is kept apart from size, so that appending does not reallocate on every insertion, and
+// each coordinate of all points is contiguous, so that kernel vectors vectorise across points.
 #pragma once
 
 #include "lspi/types.hpp"
@@ -10,15 +11,13 @@ class Dictionary {
  public:
   explicit Dictionary(Index dimension, Index initial_capacity = 0);
 
-  Index dimension() const noexcept { return points_.rows(); }
+  Index dimension() const noexcept { return points_.cols(); }
   Index size() const noexcept { return size_; }
-  Index capacity() const noexcept { return points_.cols(); }
+  Index capacity() const noexcept { return points_.rows(); }
   bool empty() const noexcept { return size_ == 0; }
 
-  // The stored points, d x size(), in insertion order.
-  Eigen::Block<const Matrix, Eigen::Dynamic, Eigen::Dynamic, true> points() const noexcept {
-    return points_.leftCols(size_);
-  }
+  // The stored points, size() x d, one per row in insertion order.
+  Eigen::Block<const Matrix> points() const noexcept { return points_.topRows(size_); }
 
   // Makes room for `capacity` points without changing the contents.
   void reserve(Index capacity);

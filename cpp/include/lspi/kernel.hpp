@@ -15,7 +15,8 @@ class Kernel {
   virtual Index dimension() const noexcept = 0;
   // kappa(x, y) for two points of dimension().
   virtual double operator()(ConstVectorRef x, ConstVectorRef y) const noexcept = 0;
-  // out[i] = kappa(points.col(i), x) for every column of `points` (d x n). Allocation-free.
+  // out[i] = kappa(points.row(i), x) for every row of `points` (n x d, one point per row, so that
+  // each coordinate of all points is contiguous). Allocation-free.
   virtual void similarities(ConstMatrixRef points, ConstVectorRef x, VectorRef out) const noexcept = 0;
 };
 

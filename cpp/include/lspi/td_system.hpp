@@ -43,6 +43,9 @@ class TdSystem {
   Vector diagonal_of_A() const;
   auto b() const noexcept { return b_.head(size_); }
   auto theta() const noexcept { return theta_.head(size_); }
+  // theta by action term: entries() x P, column j holds theta[l*P + j] over the entries l, so that
+  // the coefficients of (7) are P contiguous dot products. Kept in step with theta().
+  auto theta_by_term() const noexcept { return theta_by_term_.topRows(entries()); }
 
   // A = beta I (n features, a multiple of P), b = theta = 0. For a fixed basis (OLSPI).
   void reset_identity(Index n);
@@ -78,6 +81,7 @@ class TdSystem {
 
  private:
   void ensure_capacity(Index n);
+  void sync_theta_by_term() noexcept;
 
   Index block_;
   double beta_;
@@ -90,6 +94,7 @@ class TdSystem {
   mutable ShermanMorrison recursive_;  // its pending term is flushed by const inspection too
   Vector b_;
   Vector theta_;
+  Matrix theta_by_term_;  // capacity/P x P
   Vector solution_;  // workspace for the solve, so a failed solve leaves theta untouched
   Eigen::PartialPivLU<Matrix> lu_;
   std::vector<Index> order_;  // workspace for the trust-radius ranking
