@@ -101,7 +101,8 @@ void expose_agents(py::module_& m) {
       .def_property_readonly("sigma", [](const KernelAgent& a) { return a.kernel().sigma(); })
       .def_property_readonly("dictionary_parameters", &KernelAgent::dictionary_parameters)
       .def_property_readonly("last_score", [](const KernelAgent& a) { return a.rule().last_score(); })
-      .def("restore_dictionary", &KernelAgent::restore_dictionary, py::arg("points"));
+      .def("restore_dictionary", &KernelAgent::restore_dictionary, py::arg("points"))
+      .def("reserve", &KernelAgent::reserve, py::arg("entries"));
 
   py::class_<Oklspi, KernelAgent>(m, "Oklspi")
       .def(py::init([](Index state_dim, const DiscreteActions& actions, ConstVectorRef sigma,

@@ -163,8 +163,22 @@ void KernelAgent::consider(ConstVectorRef point) {
   resize_workspace();
 }
 
+void KernelAgent::reserve(Index entries) {
+  if (entries < 0) throw_invalid("entries", "a non-negative number of dictionary entries");
+  dictionary_.reserve(entries);
+  rule_->reserve(entries);
+  td_.reserve(entries * td_.block_size());
+  if (similarities_.size() < entries + 1) {
+    Vector grown(entries + 1);
+    grown.head(similarities_.size()) = similarities_;
+    similarities_.swap(grown);
+  }
+  ensure_workspace();
+  resize_workspace();
+}
+
 void KernelAgent::fit(Vector& scratch) const {
-  if (scratch.size() < dictionary_.size()) scratch.resize(std::max(dictionary_.capacity(), dictionary_.size()));
+  if (scratch.size() < dictionary_.capacity()) scratch.resize(dictionary_.capacity());
 }
 
 void KernelAgent::restore_dictionary(ConstMatrixRef points) {

@@ -51,18 +51,21 @@ bool AldRule::admits(ConstVectorRef similarities) noexcept {
   return delta_ > delta0_;
 }
 
+void AldRule::reserve(Index entries) {
+  if (entries <= inverse_gram_.rows()) return;
+  const Index n = size_;
+  Matrix grown(entries, entries);
+  grown.topLeftCorner(n, n) = inverse_gram_.topLeftCorner(n, n);
+  inverse_gram_.swap(grown);
+  Vector grown_projection(entries);
+  grown_projection.head(n) = projection_.head(n);
+  projection_.swap(grown_projection);
+}
+
 void AldRule::added(ConstVectorRef similarities) {
   const Index n = size_;
   if (similarities.size() != n) throw_invalid("similarities", "one entry per dictionary point");
-  if (n + 1 > inverse_gram_.rows()) {
-    const Index capacity = grown_capacity(inverse_gram_.rows(), n + 1);
-    Matrix grown(capacity, capacity);
-    grown.topLeftCorner(n, n) = inverse_gram_.topLeftCorner(n, n);
-    inverse_gram_.swap(grown);
-    Vector grown_projection(capacity);
-    grown_projection.head(n) = projection_.head(n);
-    projection_.swap(grown_projection);
-  }
+  if (n + 1 > inverse_gram_.rows()) reserve(grown_capacity(inverse_gram_.rows(), n + 1));
   // Block inverse of [[K, w], [w^T, 1]] with a = K^{-1} w and Schur complement delta (10):
   // [[K^{-1} + a a^T / delta, -a / delta], [-a^T / delta, 1 / delta]]. Only the lower triangle is
   // kept (K^{-1} is symmetric).

@@ -401,6 +401,16 @@ class _KernelAgentMixin:
         """Number of dictionary entries |D|."""
         return self._agent.dictionary_size
 
+    def reserve(self, entries: int) -> None:
+        """Make room for ``entries`` dictionary entries up front.
+
+        Growth up to that size then never reallocates, so a control loop sees no reallocation
+        spike when the dictionary grows (capacity otherwise grows by a factor of 1.5 when full).
+        """
+        if int(entries) < 0:
+            raise ValueError(f"entries: expected a non-negative integer, got {entries}")
+        self._agent.reserve(int(entries))
+
 
 class Oklspi(_KernelAgentMixin, _Agent):
     """Online kernel LSPI (Table 2): a kernel over (s, a), discrete actions.

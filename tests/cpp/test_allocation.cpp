@@ -116,3 +116,20 @@ TEST(Allocation, OklspiStepWithoutGrowthDoesNotAllocate) {
   EXPECT_EQ(guard.news(), 0);
   EXPECT_EQ(agent.dictionary().size(), 3);
 }
+
+// With reserve(), even the dictionary growth of a kernel agent does not reallocate: the only heap
+// use left is the trust-radius ranking's index buffer, sized once by the first growth.
+TEST(Allocation, ReservedAolspiGrowsWithoutEigenAllocation) {
+  LearningParameters p;
+  p.solver = Solver::ShermanMorrison;
+  Aolspi agent(2, std::make_unique<ChebyshevActions>(-3.0, 3.0, 2), vec2(0.2, 50.0), p, {"ald", 0.1, 1.0});
+  agent.reserve(400);
+  const auto capacity = agent.td().capacity();
+  Rng rng(4);
+  Vector s(2), s2(2);
+  Eigen::internal::set_is_malloc_allowed(false);
+  run_steps(agent, rng, 400, s, s2);
+  Eigen::internal::set_is_malloc_allowed(true);
+  EXPECT_GT(agent.dictionary().size(), 30);
+  EXPECT_EQ(agent.td().capacity(), capacity);
+}

@@ -248,3 +248,15 @@ def test_learn_callback_can_stop_and_argument_errors():
     wrong = lspi.FunctionEnvironment(lambda x, u: (x, 0.0, False), lambda rng: np.zeros(3), 3)
     with pytest.raises(ValueError, match="env"):
         agent.learn(wrong, 1, 5)
+
+
+def test_reserve_keeps_results_and_capacity():
+    reserved, plain = make("aolspi", seed=2), make("aolspi", seed=2)
+    reserved.reserve(300)
+    capacity = reserved._agent.capacity
+    feed(reserved, 200, 6)
+    feed(plain, 200, 6)
+    assert reserved._agent.capacity == capacity >= 3 * 300
+    np.testing.assert_array_equal(reserved.theta, plain.theta)
+    with pytest.raises(ValueError, match="entries"):
+        reserved.reserve(-1)

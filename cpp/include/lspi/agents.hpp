@@ -134,6 +134,10 @@ class KernelAgent : public OnlineAgent {
   // one the learning run had.
   void restore_dictionary(ConstMatrixRef points);
 
+  // Makes room for `entries` dictionary entries, so that no growth up to that size reallocates
+  // (a control loop can then grow the dictionary without a reallocation spike).
+  void reserve(Index entries);
+
  protected:
   KernelAgent(Index state_dim, Index point_dim, std::unique_ptr<ActionSpace> actions,
               const LearningParameters& parameters, Index block, ConstVectorRef sigma,

@@ -27,6 +27,8 @@ class SparsificationRule {
   virtual void added(ConstVectorRef similarities) { (void)similarities; }
   // Forgets all state (the dictionary was emptied).
   virtual void clear() noexcept {}
+  // Makes room for a dictionary of `entries` points (ALD's inverse Gram matrix).
+  virtual void reserve(Index entries) { (void)entries; }
 
   double last_score() const noexcept { return last_score_; }
 
@@ -72,6 +74,7 @@ class AldRule final : public SparsificationRule {
   bool admits(ConstVectorRef similarities) noexcept override;
   void added(ConstVectorRef similarities) override;
   void clear() noexcept override { size_ = 0; }
+  void reserve(Index entries) override;
 
   // K^{-1} of the current dictionary, n x n.
   Eigen::Block<const Matrix> inverse_gram() const noexcept {
