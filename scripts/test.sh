@@ -18,5 +18,8 @@ cmake -S examples/cpp -B build/cpp-example -G Ninja -DCMAKE_PREFIX_PATH="$prefix
 cmake --build build/cpp-example
 ./build/cpp-example/aolspi_example
 
+# The Python package is typed (py.typed, _core.pyi): check it.
+python3 -m mypy --ignore-missing-imports python/lspi
+
 # pytest exits 5 when it collects nothing: that is a failure here too (set -e).
 python3 -m pytest tests -q -p no:cacheprovider

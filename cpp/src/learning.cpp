@@ -46,13 +46,15 @@ double evaluate(const OnlineAgent& agent, Environment& env, ConstMatrixRef initi
   require_positive_count(steps, "steps");
   require_in_range(discount, 0.0, 1.0, false, false, "discount");
   check_env(agent, env);
-  if (initial_states.rows() != agent.state_dim() || initial_states.cols() < 1)
-    throw_invalid("initial_states", "a state_dim x K matrix with K >= 1");
+  if (initial_states.cols() != agent.state_dim() || initial_states.rows() < 1)
+    throw_invalid("initial_states", "a K x state_dim matrix (one state per row) with K >= 1");
   const Index d = agent.state_dim();
   Vector state(d), next_state(d);
   double total = 0.0;
-  for (Index i = 0; i < initial_states.cols(); ++i) {
-    env.reset_to(initial_states.col(i), state);
+  Vector initial(d);
+  for (Index i = 0; i < initial_states.rows(); ++i) {
+    initial = initial_states.row(i).transpose();
+    env.reset_to(initial, state);
     double weight = discount_first_reward ? discount : 1.0;
     for (long long j = 0; j < steps; ++j) {
       const StepOutcome outcome = env.step(agent.greedy(state), next_state);
@@ -62,7 +64,7 @@ double evaluate(const OnlineAgent& agent, Environment& env, ConstMatrixRef initi
       state.swap(next_state);
     }
   }
-  return total / static_cast<double>(initial_states.cols());
+  return total / static_cast<double>(initial_states.rows());
 }
 
 }  // namespace lspi

@@ -21,12 +21,12 @@ Matrix PendulumSwingup::score_states() const {
   // S_0 = {-pi, -pi/2, 0, pi/2, pi} x {-10pi, -3pi, -pi, 0, pi, 3pi, 10pi} (section 4.2).
   const double angles[] = {-kPi, -kPi / 2, 0.0, kPi / 2, kPi};
   const double speeds[] = {-10 * kPi, -3 * kPi, -kPi, 0.0, kPi, 3 * kPi, 10 * kPi};
-  Matrix s(2, 35);
+  Matrix s(35, 2);
   Index i = 0;
   for (double a : angles)
     for (double w : speeds) {
-      s(0, i) = a;
-      s(1, i) = w;
+      s(i, 0) = a;
+      s(i, 1) = w;
       ++i;
     }
   return s;
@@ -49,9 +49,10 @@ StepOutcome CarOnHill::outcome(ConstVectorRef, double, ConstVectorRef next) cons
 }
 
 Matrix CarOnHill::score_states() const {
-  Matrix s(2, 3);
-  s << -0.8, -0.4, 0.0,  //
-      0.0, 0.0, 0.0;
+  Matrix s(3, 2);  // S_0 = {(-0.8, 0), (-0.4, 0), (0, 0)}
+  s << -0.8, 0.0,  //
+      -0.4, 0.0,   //
+      0.0, 0.0;
   return s;
 }
 

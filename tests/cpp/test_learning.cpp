@@ -8,9 +8,11 @@ using namespace lspi;
 
 namespace {
 Matrix start_states() {
-  Matrix s(2, 4);
-  s << -0.8, 0.8, -0.5, 0.5,  //
-      0.0, 0.0, 0.5, -0.5;
+  Matrix s(4, 2);
+  s << -0.8, 0.0,  //
+      0.8, 0.0,    //
+      -0.5, 0.5,   //
+      0.5, -0.5;
   return s;
 }
 }  // namespace

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import lspi
-from lspi import _core, tasks
+from lspi import tasks
 from standins import PENDULUM_S0, pendulum_step
 
 gym = pytest.importorskip("gymnasium")
@@ -23,7 +23,7 @@ def test_pendulum_task_definition():
     reward, terminal = task.outcome(s, 1.5, s2)
     assert reward == pytest.approx(-5 * 0.25 - 0.1 * 4.0 - 1.5**2)  # at the current state
     assert not terminal
-    np.testing.assert_allclose(task.score_states, PENDULUM_S0.T)
+    np.testing.assert_allclose(task.score_states, PENDULUM_S0)
     assert (task.score_steps, task.score_discount) == (50, 1.0)
     x0 = task.sample_initial_state(3)
     assert -np.pi <= x0[0] < np.pi and abs(x0[1]) <= 15 * np.pi
@@ -37,7 +37,7 @@ def test_car_task_definition(p, v, reward, terminal):
     task = tasks.make_task("car_on_hill")
     assert task.outcome(np.zeros(2), 4.0, np.array([p, v])) == (reward, terminal)
     assert task.score_discount == 0.97 and task.score_discounts_first_reward
-    np.testing.assert_array_equal(task.score_states, [[-0.8, -0.4, 0.0], [0.0, 0.0, 0.0]])
+    np.testing.assert_array_equal(task.score_states, [[-0.8, 0.0], [-0.4, 0.0], [0.0, 0.0]])
 
 
 @pytest.mark.parametrize("backend", BACKENDS)

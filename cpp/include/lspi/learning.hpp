@@ -44,7 +44,7 @@ struct TrialRecord {
 std::vector<TrialRecord> learn(OnlineAgent& agent, Environment& env, long long trials,
                                long long steps_per_trial, const ExplorationSchedule& schedule);
 
-// Mean over the initial states (columns of `initial_states`) of sum_{j=1..steps} discount^j R_j
+// Mean over the initial states (rows of `initial_states`) of sum_{j=1..steps} discount^j R_j
 // under the greedy policy, stopping at a terminal or truncated state. discount = 1 gives (37); the task's
 // gamma with `discount_first_reward` gives (35).
 double evaluate(const OnlineAgent& agent, Environment& env, ConstMatrixRef initial_states,

@@ -20,7 +20,7 @@ class Task {
   // Reward of the transition (s, a, s') and whether s' is terminal.
   virtual StepOutcome outcome(ConstVectorRef state, double action, ConstVectorRef next_state) const = 0;
 
-  // The score of the task: initial states (columns), horizon and discounting of (35) / (37).
+  // The score of the task: initial states (one per row), horizon and discounting of (35) / (37).
   virtual Matrix score_states() const = 0;
   virtual long long score_steps() const noexcept = 0;
   virtual double score_discount() const noexcept = 0;

@@ -1,0 +1,152 @@
+"""The ``lspi`` command: ``lspi study NAME [options]``, ``lspi plot DIR``, ``lspi preset NAME``.
+
+Also ``python -m lspi ...``. Exit status: 0 done, 1 some runs failed (the finished ones are
+stored; the same command again retries the rest), 2 bad options or configuration, 130 interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from typing import List, Optional, Sequence
+
+from .config import STUDIES
+
+__all__ = ["main", "build_parser"]
+
+_EPILOG = """\
+studies:
+  pendulum        Table 5: OLSPI, OKLSPI, AOLSPI with/without extrapolation, Babel (Fig. 4, 5, 6)
+  car-on-hill     Table 4: OKLSPI on the car on the hill (Fig. 3)
+  sparsification  ALD against coherence: |D| and execution time (Fig. 2)
+  trust-radius    AOLSPI with p_e in {0.1, 0.5, 0.9} (Fig. 7)
+  extrapolation   leave-one-out check of the extrapolation (31)-(32) (Fig. 8)
+
+examples:
+  lspi study pendulum --out results/pendulum          # small default, about a minute on 2 cores
+  lspi study pendulum --full --out results/pendulum-full --workers 8
+  lspi study car-on-hill --scheduler tcp://127.0.0.1:8786
+  lspi preset pendulum > my.toml   # edit, then: lspi study pendulum --config my.toml --out results/mine
+  lspi plot results/pendulum
+"""
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}")
+    return value
+
+
+def _seed(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {text!r}")
+    return value
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``lspi`` command."""
+    parser = argparse.ArgumentParser(
+        prog="lspi", description="Reproduce the studies of section 4 of 'Least-squares policy iteration "
+        "algorithms for robotics: Online, continuous, and automatic'.",
+        epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    sub.required = True
+
+    study = sub.add_parser("study", help="run (or finish) a study", epilog=_EPILOG,
+                           formatter_class=argparse.RawDescriptionHelpFormatter)
+    study.add_argument("name", metavar="NAME", help=f"one of: {', '.join(STUDIES)}")
+    study.add_argument("--runs", type=_positive_int, help="independent runs per variant (preset: a few; --full: 90)")
+    study.add_argument("--trials", type=_positive_int, help="trials per run (overrides the preset)")
+    study.add_argument("--seed", type=_seed, help="base seed; run k uses a seed derived from it and k (default 1)")
+    study.add_argument("--out", metavar="DIR", help="output folder (default results/NAME); finished runs there "
+                       "are reused")
+    study.add_argument("--workers", type=_positive_int, help="local processes (default: all cores; 1: in this "
+                       "process)")
+    study.add_argument("--scheduler", metavar="ADDRESS", help="run on a Dask distributed cluster, e.g. "
+                       "tcp://127.0.0.1:8786")
+    study.add_argument("--config", metavar="FILE", help="TOML file merged into the shipped preset "
+                       "(see `lspi preset NAME`)")
+    study.add_argument("--full", action="store_true", help="the paper's size (e.g. 90 runs x 300 trials)")
+    study.add_argument("--backend", choices=("native", "fmpy"), help="plant host (default native; falls back to "
+                       "fmpy with a warning)")
+    study.add_argument("--overwrite", action="store_true", help="recompute stored runs made with another "
+                       "configuration instead of refusing")
+    study.add_argument("--no-progress", action="store_true", help="no progress bars")
+    study.add_argument("--no-figures", action="store_true", help="skip drawing the figures")
+    study.add_argument("-q", "--quiet", action="store_true", help="only warnings and the summary")
+
+    plot = sub.add_parser("plot", help="redraw the figures of a saved study")
+    plot.add_argument("dir", metavar="DIR", help="a study's output folder")
+
+    preset = sub.add_parser("preset", help="print a study's shipped preset (a starting point for --config)")
+    preset.add_argument("name", metavar="NAME", help=f"one of: {', '.join(STUDIES)}")
+    return parser
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Entry point of the ``lspi`` console script; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    logging.basicConfig(level=logging.WARNING if getattr(args, "quiet", False) else logging.INFO,
+                        format="%(levelname)s: %(message)s")
+    from . import ResumeError, StudyError, plot, preset_text, run_study
+
+    try:
+        if args.command == "preset":
+            sys.stdout.write(preset_text(args.name))
+            return 0
+        if args.command == "plot":
+            files = plot(args.dir)
+            _print_files(files)
+            return 0
+        result = run_study(
+            args.name, config=args.config, out=args.out, runs=args.runs, seed=args.seed, trials=args.trials,
+            full=args.full, workers=args.workers, scheduler=args.scheduler, backend=args.backend,
+            overwrite=args.overwrite, progress=not args.no_progress, figures=not args.no_figures)
+    except ResumeError as exc:
+        print(f"lspi: error: {exc}", file=sys.stderr)
+        return 2
+    except StudyError as exc:
+        print(f"lspi: error: {exc}", file=sys.stderr)
+        return 1
+    except ValueError as exc:
+        print(f"lspi: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("lspi: interrupted; the runs that finished are stored, the same command continues from there",
+              file=sys.stderr)
+        return 130
+
+    cfg = result.config
+    print()
+    print(f"{cfg.title}: {cfg.runs} runs x {cfg.trials} trials x {cfg.steps_per_trial} steps per variant, "
+          f"seed {cfg.seed}, backend {result.backend}; {result.computed} runs computed, {result.reused} reused, "
+          f"{result.wall_seconds:.1f} s")
+    print()
+    print(result.summary_text)
+    print()
+    print(f"results in {result.out}/ (trials.csv, trials.parquet, manifest.json)")
+    _print_files(result.files.get("figures", []))
+    return 0
+
+
+def _print_files(files: List[str]) -> None:
+    pngs = [f for f in files if f.endswith(".png")]
+    if pngs:
+        print("figures:")
+        for f in pngs:
+            others = [o for o in files if o.rsplit(".", 1)[0] == f.rsplit(".", 1)[0] and o != f]
+            print(f"  {f}" + (f"  (+ {', '.join(o.rsplit('.', 1)[1] for o in others)})" if others else ""))
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,248 @@
+"""One run: one variant of a study, learnt from one seed on the FMU plant, scored after its trials.
+
+:func:`run_one` is what the local process pool and the Dask workers execute. It is a pure function
+of its :class:`RunJob` (the C++ agents are deterministic given their seed, and the learning loop
+draws every trial's initial state from the agent's own generator), so the same job gives the same
+numbers in any process, on any worker; only the measured times differ.
+
+Also here: the a-posteriori leave-one-out check of the extrapolation (31)-(32)
+(:func:`leave_one_out_extrapolation`, Fig. 8), which is an analysis of a learnt A and b, not part of
+the agents.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Any, Callable, Dict, List, Optional, Tuple
+
+import numpy as np
+
+from .config import Variant
+
+__all__ = ["RunJob", "make_agent", "make_environment", "resolve_backend", "run_one",
+           "leave_one_out_extrapolation", "TIMING_COLUMNS"]
+
+log = logging.getLogger(__name__)
+
+#: Columns that hold measured times: they differ between two executions of the same run.
+TIMING_COLUMNS = ("learn_seconds", "eval_seconds")
+
+
+@dataclass(frozen=True)
+class RunJob:
+    """Everything one run needs; picklable, so that it travels to a worker process or a Dask worker."""
+
+    study: str
+    task: str
+    backend: str
+    variant: Variant
+    run: int
+    seed: int
+    trials: int
+    steps_per_trial: int
+    eval_every: int
+    clock: str
+    config_hash: str
+    analysis: Dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def key(self) -> Tuple[str, int]:
+        """(variant slug, run): the run's identity inside a study."""
+        return (self.variant.slug, self.run)
+
+
+# ------------------------------------------------------------------------------ agents and plants
+def make_agent(variant: Variant, seed: int) -> Any:
+    """The agent of ``variant`` (an :class:`lspi.Olspi`, :class:`lspi.Oklspi` or :class:`lspi.Aolspi`)."""
+    import lspi
+
+    p = dict(variant.params)
+    if "action_range" in p:
+        p["action_range"] = tuple(p["action_range"])
+    if variant.agent == "olspi":
+        grid = p.pop("grid", None)
+        if grid is not None:
+            p["grid"] = (grid["low"], grid["high"], grid["counts"])
+        return lspi.Olspi(seed=int(seed), **p)
+    if variant.agent == "oklspi":
+        return lspi.Oklspi(seed=int(seed), **p)
+    if variant.agent == "aolspi":
+        return lspi.Aolspi(seed=int(seed), **p)
+    raise ValueError(f"agent: expected 'olspi', 'oklspi' or 'aolspi', got {variant.agent!r}")
+
+
+# One environment per thread and (task, backend): a plant instance is stateful, and a Dask worker
+# may run several tasks at once in threads (the C++ loop releases the GIL).
+_ENVIRONMENTS = threading.local()
+
+
+def make_environment(task: str, backend: str) -> Any:
+    """The task's environment on its shipped FMU, made once per thread and (task, backend), reused."""
+    cache: Dict[Tuple[str, str], Any] = _ENVIRONMENTS.__dict__.setdefault("cache", {})
+    key = (task, backend)
+    if key not in cache:
+        from .. import tasks
+
+        cache[key] = tasks.make_environment(task, backend=backend)
+    return cache[key]
+
+
+def resolve_backend(task: str, backend: str) -> str:
+    """``backend``, or ``"fmpy"`` with a logged warning when the native FMI host cannot run the plant."""
+    if backend != "native":
+        return backend
+    try:
+        make_environment(task, "native")
+    except Exception as exc:  # ImportError of lspi.plants.native, an FmuError, ...
+        log.warning("the native FMI host is not available (%s: %s); using the fmpy backend instead",
+                    type(exc).__name__, exc)
+        return "fmpy"
+    return "native"
+
+
+# ------------------------------------------------------------------------------------ progress
+# A worker process's channel to the parent's trial progress bar (set by the pool's initializer).
+_progress_queue: Any = None
+
+
+def set_progress_queue(queue: Any) -> None:
+    """Report every finished trial to ``queue`` (a multiprocessing queue) from this process."""
+    global _progress_queue
+    _progress_queue = queue
+
+
+def _report_trial() -> None:
+    if _progress_queue is not None:
+        try:
+            _progress_queue.put_nowait(1)
+        except Exception:  # pragma: no cover - a full or closed queue never stops a run
+            pass
+
+
+# ---------------------------------------------------------------------------------------- a run
+def run_one(job: RunJob, on_trial: Optional[Callable[[], None]] = None) -> Dict[str, Any]:
+    """Learn ``job.trials`` trials with ``job.variant`` from ``job.seed``; score after each trial.
+
+    Returns
+    -------
+    dict
+        ``rows``: one record per trial (see the study's tidy table); ``artifacts``: the final
+        dictionary (or the OLSPI centres), and for an ``analysis.leave_one_out`` study the
+        leave-one-out estimates of diag(A) and b; plus ``key``, ``config_hash``, ``seed``,
+        ``backend`` and ``wall_seconds``.
+    """
+    from .. import tasks
+
+    started = time.perf_counter()
+    env = make_environment(job.task, job.backend)
+    agent = make_agent(job.variant, job.seed)
+    horizon = job.steps_per_trial if job.clock == "per_trial" else job.trials * job.steps_per_trial
+    describe = job.variant.describe()
+    rows: List[Dict[str, Any]] = []
+    for trial in range(1, job.trials + 1):
+        t0 = time.perf_counter()
+        agent.learn(env, 1, job.steps_per_trial, clock=job.clock, horizon=horizon)
+        t1 = time.perf_counter()
+        evaluate = trial % job.eval_every == 0 or trial == job.trials
+        score = float(tasks.score(agent, env)) if evaluate else float("nan")
+        t2 = time.perf_counter()
+        record = agent.history[-1]
+        rows.append({
+            "study": job.study, **describe, "run": job.run, "seed": job.seed, "trial": trial, "score": score,
+            "dictionary_size": int(record["dictionary_size"]), "feature_count": int(agent.feature_count),
+            "steps": int(record["steps"]), "total_reward": float(record["total_reward"]),
+            "terminated": bool(record["terminated"]), "failed_solves": int(agent.failed_solves),
+            "learn_seconds": t1 - t0, "eval_seconds": (t2 - t1) if evaluate else 0.0,
+        })
+        if on_trial is not None:
+            on_trial()
+        _report_trial()
+
+    artifacts: Dict[str, Any] = {}
+    if hasattr(agent, "dictionary"):
+        artifacts["dictionary"] = agent.dictionary.tolist()
+    else:
+        artifacts["centers"] = agent.centers.tolist()
+    if job.analysis.get("leave_one_out") and hasattr(agent, "dictionary"):
+        A, b = agent.A, agent.b
+        artifacts["leave_one_out"] = leave_one_out_extrapolation(
+            agent.dictionary, job.variant.params["sigma"], np.diag(A), b, p_e=job.analysis.get("p_e", 1.0),
+            beta=job.variant.params.get("beta", 1e-3))
+    return {"key": list(job.key), "config_hash": job.config_hash, "seed": job.seed, "backend": job.backend,
+            "rows": rows, "artifacts": artifacts, "wall_seconds": time.perf_counter() - started}
+
+
+# -------------------------------------------------------------------- the a-posteriori Fig. 8 check
+def leave_one_out_extrapolation(dictionary: Any, sigma: Any, A_diagonal: Any, b: Any, p_e: float = 1.0,
+                                beta: float = 1e-3) -> Dict[str, List[float]]:
+    """Estimate each diagonal entry of A and each entry of b from the others with (31)-(32).
+
+    For dictionary entry ``i`` and action term ``j`` (row ``i * P + j`` in the state-major layout
+    of ``docs/conventions.md``), the entry is set aside and re-estimated as the similarity-weighted
+    mean over the other entries ``l != i``::
+
+        w_l       = k(d_i, d_l)                    (the Gaussian kernel (34) with variances sigma)
+        D~        = the ceil(p_e * (n - 1) - 1e-9) entries l != i with the largest w_l (ties: lower l)
+        A_est[i,j] = sum_{l in D~} w_l A[l P + j, l P + j] / sum_{l in D~} w_l      (32)
+        b_est[i,j] = sum_{l in D~} w_l b[l P + j]          / sum_{l in D~} w_l      (31)
+
+    which is what the agent would have extrapolated had entry ``i`` been added last to a dictionary
+    holding the others. With no positive weight the agent's own fallback is used: ``beta`` and 0.
+
+    Parameters
+    ----------
+    dictionary : array_like, shape (n, d)
+        The dictionary points (AOLSPI: states; OKLSPI: [s; a]).
+    sigma : array_like, shape (d,)
+        Diagonal of the kernel variance Sigma of (34).
+    A_diagonal, b : array_like, shape (n * P,)
+        diag(A) and b of the learnt TD system.
+    p_e : float
+        Trust radius in (0, 1].
+
+    Returns
+    -------
+    dict of lists
+        ``entry`` (1-based), ``term`` (action term j), ``A_true``, ``A_est``, ``b_true``, ``b_est``,
+        one element per row of A, in row order.
+    """
+    points = np.asarray(dictionary, dtype=np.float64)
+    sig = np.asarray(sigma, dtype=np.float64)
+    a_diag = np.asarray(A_diagonal, dtype=np.float64)
+    b_vec = np.asarray(b, dtype=np.float64)
+    n = points.shape[0]
+    if points.ndim != 2 or sig.shape != (points.shape[1],):
+        raise ValueError(f"sigma: expected {points.shape[1]} variances for dictionary points of that "
+                         f"dimension, got {sig.shape}")
+    if n < 2 or a_diag.size % n or a_diag.shape != b_vec.shape:
+        raise ValueError(f"A_diagonal: expected a multiple of the dictionary size {n} (>= 2) entries, matching b")
+    if not 0.0 < p_e <= 1.0:
+        raise ValueError(f"p_e: expected 0 < p_e <= 1, got {p_e}")
+    P = a_diag.size // n
+    diff = points[:, None, :] - points[None, :, :]
+    weights = np.exp(-0.5 * np.sum(diff * diff / sig, axis=-1))
+    keep = min(n - 1, int(math.ceil(p_e * (n - 1) - 1e-9)))  # the agent's rounding (docs/conventions.md)
+    out: Dict[str, List[float]] = {k: [] for k in ("entry", "term", "A_true", "A_est", "b_true", "b_est")}
+    for i in range(n):
+        others = np.array([m for m in range(n) if m != i])
+        w_all = weights[i, others]
+        order = np.argsort(-w_all, kind="stable")[:keep]  # stable: equal weights keep the lower index first
+        chosen, w = others[order], w_all[order]
+        total = float(w.sum())
+        for j in range(P):
+            if total > 0.0:
+                a_est = float(np.dot(w, a_diag[chosen * P + j]) / total)
+                b_est = float(np.dot(w, b_vec[chosen * P + j]) / total)
+            else:
+                a_est, b_est = float(beta), 0.0
+            out["entry"].append(i + 1)
+            out["term"].append(j)
+            out["A_true"].append(float(a_diag[i * P + j]))
+            out["A_est"].append(a_est)
+            out["b_true"].append(float(b_vec[i * P + j]))
+            out["b_est"].append(b_est)
+    return out
