@@ -148,12 +148,17 @@ def _loop(simulator: _core.Simulator, total_steps: int, repeats: int) -> List[fl
     task = _core.PendulumSwingup()
     env = _core.TaskEnvironment(task, simulator)
     agent = lspi.Aolspi([0.2, 50], action_range=(-3, 3), M=2, mu0=0.5, seed=1)  # untrained: |D| = 0
-    states = task.score_states[:, :5]  # 5 episodes
-    per_episode = max(1, total_steps // states.shape[1])
+    # 5 episodes. score_states and evaluate are moving from one state per column to one per row
+    # (together); take the first 5 along the axis of the 35 states, in the orientation the core has.
+    full = np.asarray(task.score_states)
+    axis = 0 if full.shape[1] == 2 and full.shape[0] != 2 else 1
+    states = np.take(full, range(5), axis=axis)
+    episodes = states.shape[axis]
+    per_episode = max(1, total_steps // episodes)
 
     def run() -> int:
         _core.evaluate(agent._agent, env, states, per_episode)
-        return per_episode * states.shape[1]
+        return per_episode * episodes
 
     return _time_per_step(run, repeats)
 

@@ -95,6 +95,25 @@ double chebyshev_argmax(ConstVectorRef c) noexcept {
   for (int j = 1; j <= m; ++j) constant = constant && c[j] == 0.0;
   if (m < 1 || constant) return 0.0;
 
+  if (m == 2) {
+    // The paper's degree, in closed form: c0 + c1 x + c2 (2x^2 - 1) has its one critical point at
+    // x = -c1 / (4 c2); same candidates, order and tie rule as the general path below.
+    double best = -1.0;
+    double best_value = chebyshev_series(c, -1.0);
+    if (c[2] != 0.0) {
+      const double critical = -c[1] / (4.0 * c[2]);
+      if (critical > -1.0 && critical < 1.0) {
+        const double value = chebyshev_series(c, critical);
+        if (value > best_value) {
+          best_value = value;
+          best = critical;
+        }
+      }
+    }
+    if (chebyshev_series(c, 1.0) > best_value) best = 1.0;
+    return best;
+  }
+
   // Derivative in the power basis. T_j in powers by the same three-term recurrence as the values.
   Poly power{};
   Poly t_prev{}, t_curr{}, t_next{};

@@ -40,14 +40,30 @@ RbfFeatures::RbfFeatures(ConstMatrixRef centers, ConstVectorRef sigma)
 }
 
 void product_features(ConstVectorRef state_basis, ConstVectorRef action_basis, VectorRef out) noexcept {
+  // Plain loops: an Eigen segment per entry costs more than its P multiplications (bench/).
   const Index p = action_basis.size();
-  for (Index i = 0; i < state_basis.size(); ++i)
-    out.segment(i * p, p) = state_basis[i] * action_basis;
+  const Index n = state_basis.size();
+  double* o = out.data();
+  const double* psi = action_basis.data();
+  if (p == 3) {
+    const double p0 = psi[0], p1 = psi[1], p2 = psi[2];
+    for (Index i = 0; i < n; ++i, o += 3) {
+      const double k = state_basis[i];
+      o[0] = k * p0;
+      o[1] = k * p1;
+      o[2] = k * p2;
+    }
+    return;
+  }
+  for (Index i = 0; i < n; ++i, o += p) {
+    const double k = state_basis[i];
+    for (Index j = 0; j < p; ++j) o[j] = k * psi[j];
+  }
 }
 
 void action_coefficients(ConstMatrixRef theta_by_term, ConstVectorRef state_basis, VectorRef out) noexcept {
-  // P dot products over contiguous columns (a P x N view of theta would run Eigen's scalar path).
-  out.noalias() = theta_by_term.transpose() * state_basis;
+  // P dot products over contiguous columns (faster here than Eigen's transposed gemv).
+  for (Index j = 0; j < out.size(); ++j) out[j] = theta_by_term.col(j).dot(state_basis);
 }
 
 ProductFeatures::ProductFeatures(const ActionSpace& actions)

@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <set>
 
 using lspi::Matrix;
@@ -172,4 +173,32 @@ TEST(TdSystem, ShermanMorrisonSolveEqualsLuSolve) {
       EXPECT_LT((Vector(recursive.theta()) - t).norm(), 1e-8 * t.norm()) << step;
     }
   }
+}
+
+// Drift: over a long stream (as long as a 300-trial pendulum run), the recursive inverse stays
+// within 1e-8 of the direct solve, so no periodic re-factorisation is needed at these sizes.
+TEST(TdSystem, ShermanMorrisonDoesNotDriftOverLongStreams) {
+  TdSystem direct(3, 1e-3, lspi::Solver::Direct), recursive(3, 1e-3, lspi::Solver::ShermanMorrison);
+  direct.reset_identity(60);
+  recursive.reset_identity(60);
+  lspi::Rng rng(17);
+  Vector u(60), v(60), next(60);
+  for (int step = 0; step < 45000; ++step) {
+    // Sparse, positive, kernel-like features of a state and of its successor.
+    const int centre = static_cast<int>(rng.below(20)), next_centre = (centre + 1 + static_cast<int>(rng.below(3))) % 20;
+    for (int k = 0; k < 60; ++k) {
+      const int entry = k / 3;
+      u[k] = std::exp(-0.5 * (entry - centre) * (entry - centre)) * (k % 3 == 0 ? 1.0 : rng.uniform(-1.0, 1.0));
+      next[k] = std::exp(-0.5 * (entry - next_centre) * (entry - next_centre)) * (k % 3 == 0 ? 1.0 : rng.uniform(-1.0, 1.0));
+    }
+    v = u - 0.99 * next;
+    const double r = -static_cast<double>(centre);
+    direct.update(u, v, r);
+    recursive.update(u, v, r);
+  }
+  ASSERT_TRUE(direct.solve());
+  ASSERT_TRUE(recursive.solve());
+  const Vector theta = direct.theta();
+  EXPECT_LT((Vector(recursive.theta()) - theta).norm(), 1e-8 * theta.norm());
+  EXPECT_EQ(recursive.failed_solves(), 0);
 }
