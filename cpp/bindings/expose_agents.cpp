@@ -84,6 +84,13 @@ void expose_agents(py::module_& m) {
            py::arg("terminals"))
       .def_property("rng_state", &rng_state, &set_rng_state)
       .def_property_readonly("A_diagonal", [](const OnlineAgent& a) { return a.td().diagonal_of_A(); })
+      .def_property_readonly("raw_system", [](const OnlineAgent& a) {
+        const TdSystem& td = a.td();
+        return py::make_tuple(td.stored(), td.pending_z(), td.pending_w(), td.pending_d(), td.pending());
+      })
+      .def("restore_raw_system", &OnlineAgent::restore_raw_system, py::arg("stored"), py::arg("b"),
+           py::arg("theta"), py::arg("steps"), py::arg("diagonal"), py::arg("z"), py::arg("w"), py::arg("d"),
+           py::arg("pending"))
       .def("restore_system", &OnlineAgent::restore_system, py::arg("matrix"), py::arg("b"), py::arg("theta"),
            py::arg("steps"), py::arg("is_inverse") = false, py::arg("diagonal") = Vector());
 

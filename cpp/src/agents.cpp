@@ -106,6 +106,15 @@ void OnlineAgent::restore_system(ConstMatrixRef matrix, ConstVectorRef b, ConstV
   ensure_workspace();
 }
 
+void OnlineAgent::restore_raw_system(ConstMatrixRef stored, ConstVectorRef b, ConstVectorRef theta,
+                                     long long steps, ConstVectorRef diagonal, ConstVectorRef z,
+                                     ConstVectorRef w, double d, bool pending) {
+  if (steps < 0) throw_invalid("steps", "a non-negative step count");
+  td_.assign_raw(stored, b, theta, diagonal, z, w, d, pending);
+  steps_ = steps;
+  ensure_workspace();
+}
+
 // ---------------------------------------------------------------------------------------- Olspi
 
 Olspi::Olspi(const RbfFeatures& basis, std::unique_ptr<ActionSpace> actions,

@@ -125,6 +125,17 @@ void ShermanMorrison::solve(ConstMatrixRef inverse, ConstVectorRef b, VectorRef 
   if (pending_) out.noalias() -= (w_.head(n).dot(b) / d_) * z_.head(n);
 }
 
+void ShermanMorrison::set_pending(ConstVectorRef z, ConstVectorRef w, double d) {
+  if (z.size() != w.size()) throw_invalid("pending", "z and w of the same length");
+  if (!z.allFinite() || !w.allFinite() || !std::isfinite(d) || d == 0.0)
+    throw_invalid("pending", "finite z, w and a finite, non-zero d");
+  reserve(z.size());
+  z_.head(z.size()) = z;
+  w_.head(w.size()) = w;
+  d_ = d;
+  pending_ = true;
+}
+
 void ShermanMorrison::flush(MatrixRef inverse) noexcept {
   if (!pending_) return;
   const Index n = inverse.rows();

@@ -40,23 +40,35 @@ void TdSystem::sync_theta_by_term() noexcept {
     for (Index j = 0; j < block_; ++j) theta_by_term_(l, j) = theta_[l * block_ + j];
 }
 
-void TdSystem::flush() const noexcept {
+void TdSystem::flush() noexcept {
   if (solver_ == Solver::ShermanMorrison)
     recursive_.flush(a_.topLeftCorner(size_, size_));
 }
 
 Matrix TdSystem::A() const {
-  flush();
-  const auto stored = a_.topLeftCorner(size_, size_);
-  if (solver_ == Solver::Direct || size_ == 0) return stored;
-  return stored.partialPivLu().inverse();
+  if (solver_ == Solver::Direct || size_ == 0) return a_.topLeftCorner(size_, size_);
+  return inverse().partialPivLu().inverse();
 }
 
 Matrix TdSystem::inverse() const {
-  flush();
   const auto stored = a_.topLeftCorner(size_, size_);
-  if (solver_ == Solver::ShermanMorrison || size_ == 0) return stored;
-  return stored.partialPivLu().inverse();
+  if (size_ == 0) return stored;
+  if (solver_ == Solver::Direct) return stored.partialPivLu().inverse();
+  Matrix copy = stored;  // the pending term applied to a copy: inspection changes nothing
+  if (recursive_.pending())
+    copy.noalias() -= (recursive_.pending_z(size_) / recursive_.pending_d()) * recursive_.pending_w(size_).transpose();
+  return copy;
+}
+
+void TdSystem::assign_raw(ConstMatrixRef stored, ConstVectorRef b, ConstVectorRef theta, ConstVectorRef diagonal,
+                          ConstVectorRef z, ConstVectorRef w, double d, bool pending) {
+  if (solver_ != Solver::ShermanMorrison) throw_invalid("solver", "a Sherman-Morrison system for a raw restore");
+  assign(stored, b, theta, true, diagonal);
+  if (pending) {
+    require_size(z, size_, "pending z");
+    require_size(w, size_, "pending w");
+    recursive_.set_pending(z, w, d);
+  }
 }
 
 void TdSystem::reserve(Index n) { ensure_capacity(n); }

@@ -10,7 +10,9 @@ exploration schedule (33) ``epsilon`` / ``epsilon_min``.
 from __future__ import annotations
 
 import json
+import numbers
 import os
+import threading
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -33,6 +35,36 @@ def _vector(value: ArrayLike, name: str) -> np.ndarray:
     return array
 
 
+def _number(value: Any, name: str, integer: bool = False) -> Any:
+    """A plain Python float (or int) from a number, NumPy scalars included; a clear error otherwise."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
+        kind = "an integer" if integer else "a number"
+        raise TypeError(f"{name}: expected {kind}, got {type(value).__name__} {value!r}")
+    if integer:
+        if not float(value).is_integer():
+            raise ValueError(f"{name}: expected an integer, got {value!r}")
+        return int(value)
+    return float(value)
+
+
+def _text(value: Any, name: str) -> str:
+    if not isinstance(value, str):
+        raise TypeError(f"{name}: expected a string, got {type(value).__name__} {value!r}")
+    return value
+
+
+def _common(gamma: Any, beta: Any, k_theta: Any, epsilon: Any, epsilon_min: Any, seed: Any,
+            solver: Any) -> Dict[str, Any]:
+    """The parameters every agent takes, checked and as plain Python values (JSON-able)."""
+    seed_value = _number(seed, "seed", integer=True)
+    if not 0 <= seed_value < 2**64:
+        raise ValueError(f"seed: expected an integer in [0, 2**64), got {seed}")
+    return {"gamma": _number(gamma, "gamma"), "beta": _number(beta, "beta"),
+            "k_theta": _number(k_theta, "k_theta", integer=True), "epsilon": _number(epsilon, "epsilon"),
+            "epsilon_min": _number(epsilon_min, "epsilon_min"), "seed": seed_value,
+            "solver": _text(solver, "solver")}
+
+
 def _action_space(
     action_range: Optional[Tuple[float, float]], M: Optional[int], actions: Optional[ArrayLike]
 ) -> _core.ActionSpace:
@@ -42,21 +74,39 @@ def _action_space(
         return _core.DiscreteActions([float(a) for a in np.asarray(actions, dtype=np.float64).ravel()])
     if action_range is None:
         raise ValueError("action_range: expected (low, high) for continuous actions, or give `actions`")
-    if len(action_range) != 2:
+    if not isinstance(action_range, (tuple, list, np.ndarray)) or len(action_range) != 2:
         raise ValueError(f"action_range: expected (low, high), got {action_range!r}")
-    if M is None or int(M) != M:
-        raise ValueError(f"M: expected an integer Chebyshev degree, got {M!r}")
-    return _core.ChebyshevActions(float(action_range[0]), float(action_range[1]), int(M))
+    if M is None:
+        raise ValueError("M: expected an integer Chebyshev degree, got None")
+    return _core.ChebyshevActions(_number(action_range[0], "action_range[0]"),
+                                  _number(action_range[1], "action_range[1]"), _number(M, "M", integer=True))
 
 
 class _Agent:
     """Behaviour shared by all agents: acting, learning, inspection, saving."""
 
     _config: Dict[str, Any]
-    _agent: Any  # the _core agent: OnlineAgent, with KernelAgent's extras for the kernel agents
+    _core_agent: Any  # the _core agent: OnlineAgent, with KernelAgent's extras for the kernel agents
 
     def __init__(self) -> None:
         self.history: List[Dict[str, Any]] = []
+        self._learning_thread: Optional[int] = None
+
+    # learn() runs in C++ with the GIL released; the C++ agent is not thread-safe. Every use of it
+    # goes through this property, which refuses other threads while a learn() is under way (the
+    # learning thread itself, e.g. a callback, may read it between trials).
+    @property
+    def _agent(self) -> Any:
+        owner = self.__dict__.get("_learning_thread")
+        if owner is not None and owner != threading.get_ident():
+            raise RuntimeError(
+                f"{type(self).__name__}: learn() is running on another thread; read the agent from a learn "
+                "callback or after learn() returns")
+        return self._core_agent
+
+    @_agent.setter
+    def _agent(self, value: Any) -> None:
+        self._core_agent = value
 
     # ----------------------------------------------------------------------------- inspection
     @property
@@ -131,6 +181,10 @@ class _Agent:
     ) -> Tuple[np.ndarray, None]:
         """Action(s) for one observation or a batch, in stable-baselines3's form.
 
+        The actions can go straight to a gymnasium ``env.step``: a continuous agent returns shape
+        ``(1,)`` (a 1-D ``Box``), a discrete agent whose actions are integers returns an integer
+        (a ``Discrete`` space), any other discrete agent its action value.
+
         Parameters
         ----------
         observation : array_like
@@ -143,19 +197,24 @@ class _Agent:
         Returns
         -------
         actions : numpy.ndarray
-            Shape ``()`` for one observation, ``(n,)`` for a batch.
+            Continuous: ``(1,)`` for one observation, ``(n, 1)`` for a batch. Discrete: ``()`` or
+            ``(n,)``, of integer type when all action values are integers.
         state : None
         """
         obs = np.asarray(observation, dtype=np.float64)
+        agent = self._agent
         if obs.ndim == 1:
-            if deterministic:
-                return np.asarray(self._agent.greedy(obs)), None
-            return np.asarray(self._agent.act(obs, self._config["epsilon_min"])), None
-        if obs.ndim != 2:
+            values = np.asarray([agent.greedy(obs) if deterministic else agent.act(obs, self._config["epsilon_min"])])
+        elif obs.ndim == 2:
+            values = (np.asarray(agent.greedy_batch(obs)) if deterministic
+                      else np.array([agent.act(row, self._config["epsilon_min"]) for row in obs]))
+        else:
             raise ValueError(f"observation: expected shape (state_dim,) or (n, state_dim), got {obs.shape}")
-        if deterministic:
-            return np.asarray(self._agent.greedy_batch(obs)), None
-        return np.array([self._agent.act(row, self._config["epsilon_min"]) for row in obs]), None
+        if not agent.actions.is_discrete:
+            return values.reshape(-1, 1) if obs.ndim == 2 else values.reshape(1), None
+        if all(float(v).is_integer() for v in agent.actions.values):
+            values = values.astype(np.int64)
+        return (values if obs.ndim == 2 else values.reshape(())), None
 
     # ------------------------------------------------------------------------------ learning
     def update(
@@ -207,9 +266,11 @@ class _Agent:
         -------
         self
         """
-        if int(trials) < 1:
+        trials = _number(trials, "trials", integer=True)
+        steps_per_trial = _number(steps_per_trial, "steps_per_trial", integer=True)
+        if trials < 1:
             raise ValueError(f"trials: expected a positive integer, got {trials}")
-        if int(steps_per_trial) < 1:
+        if steps_per_trial < 1:
             raise ValueError(f"steps_per_trial: expected a positive integer, got {steps_per_trial}")
         if clock not in ("per_trial", "total"):
             raise ValueError(f"clock: expected 'per_trial' or 'total', got {clock!r}")
@@ -222,10 +283,21 @@ class _Agent:
             _core.ExplorationClock.PER_TRIAL if clock == "per_trial" else _core.ExplorationClock.TOTAL,
         )
         environment = as_environment(env)
-        for _ in range(int(trials)):
-            (record,) = _core.learn(self._agent, environment, 1, int(steps_per_trial), schedule)
+        if hasattr(environment, "check_actions"):
+            environment.check_actions(self._agent.actions)
+        self._learning_thread = threading.get_ident()
+        try:
+            self._learn_trials(environment, int(trials), int(steps_per_trial), schedule, callback)
+        finally:
+            self._learning_thread = None
+        return self
+
+    def _learn_trials(self, environment: Any, trials: int, steps_per_trial: int, schedule: Any,
+                      callback: Any) -> None:
+        for _ in range(trials):
+            (record,) = _core.learn(self._core_agent, environment, 1, steps_per_trial, schedule)
             entry = {
-                "trial": len(self.history),
+                "trial": len(self.history) + 1,  # 1-based, as the paper and the study tables count
                 "steps": record.steps,
                 "total_reward": record.total_reward,
                 "dictionary_size": record.dictionary_size,
@@ -235,7 +307,6 @@ class _Agent:
             self.history.append(entry)
             if callback is not None and callback(self, entry) is False:
                 break
-        return self
 
     def evaluate(
         self,
@@ -253,23 +324,28 @@ class _Agent:
         states = np.asarray(initial_states, dtype=np.float64)
         if states.ndim != 2:
             raise ValueError(f"initial_states: expected shape (n, state_dim), got {states.shape}")
-        return _core.evaluate(
-            self._agent, as_environment(env), states.T, int(steps), float(discount), bool(discount_first_reward)
-        )
+        environment = as_environment(env)
+        if hasattr(environment, "check_actions"):
+            environment.check_actions(self._agent.actions)
+        return _core.evaluate(self._agent, environment, states, _number(steps, "steps", integer=True),
+                              _number(discount, "discount"), bool(discount_first_reward))
 
     # -------------------------------------------------------------------------------- saving
     def _arrays(self) -> Dict[str, np.ndarray]:
-        sherman_morrison = self._agent.parameters.solver == "sherman-morrison"
         arrays = {
-            # The stored matrix, so that a restore is exact: A, or A^{-1} with diag(A).
-            "A_inverse" if sherman_morrison else "A": self._agent.A_inverse if sherman_morrison else self._agent.A,
             "b": self._agent.b,
             "theta": self._agent.theta,
             "steps": np.asarray(self._agent.steps, dtype=np.int64),
             "rng_state": np.asarray(self._agent.rng_state, dtype=np.uint64),
         }
-        if sherman_morrison:
-            arrays["A_diagonal"] = self._agent.A_diagonal
+        if self._agent.parameters.solver == "sherman-morrison":
+            # The raw representation (stored matrix and pending rank-one term), so that a restored
+            # agent goes on learning bit for bit as the saved one would have.
+            stored, z, w, d, pending = self._agent.raw_system
+            arrays.update(A_stored=stored, A_diagonal=self._agent.A_diagonal, sm_z=z, sm_w=w,
+                          sm_d=np.asarray(d), sm_pending=np.asarray(bool(pending)))
+        else:
+            arrays["A"] = self._agent.A
         if isinstance(self._agent, _core.KernelAgent):
             arrays["dictionary"] = self._agent.dictionary
         return arrays
@@ -285,9 +361,10 @@ class _Agent:
         arrays = state["arrays"]
         if "dictionary" in arrays:
             self._agent.restore_dictionary(np.asarray(arrays["dictionary"], dtype=np.float64))
-        if "A_inverse" in arrays:
-            self._agent.restore_system(arrays["A_inverse"], arrays["b"], arrays["theta"], int(arrays["steps"]),
-                                       True, arrays["A_diagonal"])
+        if "A_stored" in arrays:
+            self._agent.restore_raw_system(arrays["A_stored"], arrays["b"], arrays["theta"], int(arrays["steps"]),
+                                           arrays["A_diagonal"], arrays["sm_z"], arrays["sm_w"],
+                                           float(arrays["sm_d"]), bool(arrays["sm_pending"]))
         else:
             self._agent.restore_system(arrays["A"], arrays["b"], arrays["theta"], int(arrays["steps"]))
         self._agent.rng_state = [int(x) for x in np.asarray(arrays["rng_state"], dtype=np.uint64)]
@@ -360,26 +437,26 @@ class Olspi(_Agent):
         solver: str = "direct",
     ) -> None:
         super().__init__()
+        c = _common(gamma, beta, k_theta, epsilon, epsilon_min, seed, solver)
         sigma_v = _vector(sigma, "sigma")
         if (centers is None) == (grid is None):
             raise ValueError("centers: give exactly one of `centers` or `grid`")
         if grid is not None:
             low, high, counts = grid
-            c = _core.rbf_grid(_vector(low, "grid low"), _vector(high, "grid high"), [int(n) for n in counts])
+            centers_v = _core.rbf_grid(_vector(low, "grid low"), _vector(high, "grid high"), [int(n) for n in counts])
         else:
-            c = np.asarray(centers, dtype=np.float64)
-            if c.ndim != 2 or c.shape[1] != sigma_v.size:
-                raise ValueError(f"centers: expected shape (N, {sigma_v.size}), got {c.shape}")
+            centers_v = np.asarray(centers, dtype=np.float64)
+            if centers_v.ndim != 2 or centers_v.shape[1] != sigma_v.size:
+                raise ValueError(f"centers: expected shape (N, {sigma_v.size}), got {centers_v.shape}")
         self._agent = _core.Olspi(
-            c, sigma_v, _action_space(action_range, M, actions),
-            _core.LearningParameters(gamma, beta, k_theta, seed, solver),
+            centers_v, sigma_v, _action_space(action_range, M, actions),
+            _core.LearningParameters(c["gamma"], c["beta"], c["k_theta"], c["seed"], c["solver"]),
         )
-        _core.ExplorationSchedule(epsilon, epsilon_min, 1)  # validates the exploration parameters
+        _core.ExplorationSchedule(c["epsilon"], c["epsilon_min"], 1)  # validates the exploration parameters
         self._config = {
-            "sigma": sigma_v.tolist(), "centers": c.tolist(), "action_range": None if action_range is None else
-            [float(action_range[0]), float(action_range[1])], "M": M, "actions": None if actions is None else
-            np.asarray(actions, dtype=np.float64).ravel().tolist(), "gamma": gamma, "beta": beta,
-            "k_theta": k_theta, "epsilon": epsilon, "epsilon_min": epsilon_min, "seed": seed, "solver": solver,
+            "sigma": sigma_v.tolist(), "centers": centers_v.tolist(), "action_range": None if action_range is None else
+            [float(action_range[0]), float(action_range[1])], "M": None if M is None else int(M), "actions": None if actions is None else
+            np.asarray(actions, dtype=np.float64).ravel().tolist(), **c,
         }
 
     @property
@@ -448,20 +525,20 @@ class Oklspi(_KernelAgentMixin, _Agent):
         solver: str = "direct",
     ) -> None:
         super().__init__()
+        c = _common(gamma, beta, k_theta, epsilon, epsilon_min, seed, solver)
         sigma_v = _vector(sigma, "sigma")
         if sigma_v.size < 2:
             raise ValueError("sigma: expected state_dim + 1 >= 2 variances (the last for the action)")
         space = _action_space(None, None, actions)
         assert isinstance(space, _core.DiscreteActions)
         self._agent = _core.Oklspi(
-            sigma_v.size - 1, space, sigma_v, _core.LearningParameters(gamma, beta, k_theta, seed, solver),
-            _core.DictionaryParameters(sparsification, mu0, p_e),
+            sigma_v.size - 1, space, sigma_v, _core.LearningParameters(c["gamma"], c["beta"], c["k_theta"], c["seed"], c["solver"]),
+            _core.DictionaryParameters(_text(sparsification, "sparsification"), _number(mu0, "mu0"), _number(p_e, "p_e")),
         )
-        _core.ExplorationSchedule(epsilon, epsilon_min, 1)
+        _core.ExplorationSchedule(c["epsilon"], c["epsilon_min"], 1)
         self._config = {
-            "sigma": sigma_v.tolist(), "actions": list(space.values), "mu0": mu0,
-            "sparsification": sparsification, "p_e": p_e, "gamma": gamma, "beta": beta, "k_theta": k_theta,
-            "epsilon": epsilon, "epsilon_min": epsilon_min, "seed": seed, "solver": solver,
+            "sigma": sigma_v.tolist(), "actions": list(space.values), "mu0": float(mu0),
+            "sparsification": sparsification, "p_e": float(p_e), **c,
         }
 
 
@@ -503,19 +580,19 @@ class Aolspi(_KernelAgentMixin, _Agent):
         solver: str = "direct",
     ) -> None:
         super().__init__()
+        c = _common(gamma, beta, k_theta, epsilon, epsilon_min, seed, solver)
         sigma_v = _vector(sigma, "sigma")
         self._agent = _core.Aolspi(
             sigma_v.size, _action_space(action_range, M, actions), sigma_v,
-            _core.LearningParameters(gamma, beta, k_theta, seed, solver),
-            _core.DictionaryParameters(sparsification, mu0, p_e),
+            _core.LearningParameters(c["gamma"], c["beta"], c["k_theta"], c["seed"], c["solver"]),
+            _core.DictionaryParameters(_text(sparsification, "sparsification"), _number(mu0, "mu0"), _number(p_e, "p_e")),
         )
-        _core.ExplorationSchedule(epsilon, epsilon_min, 1)
+        _core.ExplorationSchedule(c["epsilon"], c["epsilon_min"], 1)
         self._config = {
             "sigma": sigma_v.tolist(), "action_range": None if action_range is None else
-            [float(action_range[0]), float(action_range[1])], "M": M, "actions": None if actions is None else
-            np.asarray(actions, dtype=np.float64).ravel().tolist(), "mu0": mu0,
-            "sparsification": sparsification, "p_e": p_e, "gamma": gamma, "beta": beta, "k_theta": k_theta,
-            "epsilon": epsilon, "epsilon_min": epsilon_min, "seed": seed, "solver": solver,
+            [float(action_range[0]), float(action_range[1])], "M": None if M is None else int(M), "actions": None if actions is None else
+            np.asarray(actions, dtype=np.float64).ravel().tolist(), "mu0": float(mu0),
+            "sparsification": sparsification, "p_e": float(p_e), **c,
         }
 
 
@@ -523,17 +600,26 @@ _CLASSES = {"Olspi": Olspi, "Oklspi": Oklspi, "Aolspi": Aolspi}
 
 
 def load(path: PathLike) -> _Agent:
-    """Load any agent saved with ``save``."""
-    with np.load(os.fspath(path), allow_pickle=False) as data:
-        try:
+    """Load any agent saved with ``save``.
+
+    Raises
+    ------
+    ValueError
+        ``path`` is not a readable lspi agent file (naming the reason).
+    """
+    name = os.fspath(path)
+    try:
+        with open(name, "rb") as handle, np.load(handle, allow_pickle=False) as data:
             meta = json.loads(str(data["meta"]))
-        except KeyError:
-            raise ValueError(f"path: {os.fspath(path)!r} is not an lspi agent file") from None
+            arrays = {k: data[k] for k in data.files if k != "meta"}
         if meta.get("format") != _FORMAT or meta.get("class") not in _CLASSES:
-            raise ValueError(f"path: {os.fspath(path)!r} is not an {_FORMAT} file")
-        arrays = {k: data[k] for k in data.files if k != "meta"}
-    cls: Any = _CLASSES[meta["class"]]
-    agent = cls.__new__(cls)
-    agent.__setstate__({"format": _FORMAT, "class": meta["class"], "config": meta["config"],
-                        "arrays": arrays, "history": meta.get("history", [])})
+            raise ValueError(f"not an {_FORMAT} file")
+        cls: Any = _CLASSES[meta["class"]]
+        agent = cls.__new__(cls)
+        agent.__setstate__({"format": _FORMAT, "class": meta["class"], "config": meta["config"],
+                            "arrays": arrays, "history": meta.get("history", [])})
+    except FileNotFoundError:
+        raise
+    except Exception as error:  # a corrupt, truncated or foreign file: say so, naming the path
+        raise ValueError(f"path: {name!r} is not a valid lspi agent file ({type(error).__name__}: {error})") from None
     return agent

@@ -118,6 +118,15 @@ def make_environment(task: str = "pendulum_swingup", backend: str = "native",
     return env
 
 
-def score(agent: Any, env: _core.TaskEnvironment) -> float:
-    """The task's score of the agent's greedy policy: (37) for the pendulum, (35) for the car."""
-    return _core.score(getattr(agent, "_agent", agent), env, env.task)  # type: ignore[attr-defined]
+def score(agent: Any, env: Any) -> float:
+    """The task's score of the agent's greedy policy: (37) for the pendulum, (35) for the car.
+
+    ``env`` is an environment from :func:`make_environment`, or a gymnasium env made from
+    ``lspi/DcMotorPendulum-v0`` / ``lspi/CarOnHill-v0`` (its task environment is used).
+    """
+    inner = getattr(getattr(env, "unwrapped", env), "environment", env)
+    task = getattr(inner, "task", None)
+    if not isinstance(inner, _core.TaskEnvironment) or task is None:
+        raise TypeError(f"env: expected an environment from lspi.tasks.make_environment or lspi.envs, "
+                        f"got {type(env).__name__}")
+    return _core.score(getattr(agent, "_agent", agent), inner, task)

@@ -161,15 +161,20 @@ def test_predict_follows_stable_baselines_convention():
     agent = make("aolspi")
     feed(agent, 100, 3)
     action, state = agent.predict(np.array([0.1, 0.2]))
-    assert state is None and action.shape == ()
-    assert float(action) == agent.greedy([0.1, 0.2])
+    assert state is None and action.shape == (1,)  # a 1-D Box action, ready for env.step
+    assert action[0] == agent.greedy([0.1, 0.2])
     batch, _ = agent.predict(np.array([[0.1, 0.2], [1.0, -3.0]]))
-    assert batch.shape == (2,)
-    assert batch[1] == agent.greedy([1.0, -3.0])
+    assert batch.shape == (2, 1)
+    assert batch[1, 0] == agent.greedy([1.0, -3.0])
     noisy, _ = agent.predict(np.array([0.1, 0.2]), deterministic=False)
-    assert -3 <= float(noisy) <= 3
+    assert -3 <= noisy[0] <= 3
     with pytest.raises(ValueError, match="observation"):
         agent.predict(np.zeros((2, 2, 2)))
+    indexed = lspi.Aolspi(SIGMA, actions=[0, 1, 2])  # a Discrete(3) agent returns integers
+    choice, _ = indexed.predict(np.array([0.1, 0.2]))
+    assert choice.shape == () and choice.dtype.kind == "i"
+    valued = lspi.Oklspi(SIGMA + [0.1], actions=[-0.5, 0.5])  # non-integer action values stay floats
+    assert valued.predict(np.array([0.1, 0.2]))[0].dtype.kind == "f"
 
 
 class _Walk:
@@ -237,14 +242,18 @@ def test_learn_keeps_history_when_the_environment_fails():
 def test_learn_callback_can_stop_and_argument_errors():
     env = lspi.FunctionEnvironment(lambda x, u: (x * 0.5, 0.0, False), lambda rng: np.zeros(2), 2)
     agent = lspi.Aolspi([0.1, 0.1], action_range=(-1, 1))
-    agent.learn(env, 10, 5, callback=lambda a, rec: rec["trial"] < 2)
-    assert len(agent.history) == 3
+    agent.learn(env, 10, 5, callback=lambda a, rec: rec["trial"] < 3)  # trials count from 1
+    assert [h["trial"] for h in agent.history] == [1, 2, 3]
     with pytest.raises(ValueError, match="trials"):
         agent.learn(env, 0, 5)
     with pytest.raises(ValueError, match="clock"):
         agent.learn(env, 1, 5, clock="wall")
     with pytest.raises(TypeError, match="env"):
         agent.learn(object(), 1, 5)
+    with pytest.raises(TypeError, match="trials"):
+        agent.learn(env, "2", 5)
+    with pytest.raises(ValueError, match="steps_per_trial"):
+        agent.learn(env, 1, 2.5)
     wrong = lspi.FunctionEnvironment(lambda x, u: (x, 0.0, False), lambda rng: np.zeros(3), 3)
     with pytest.raises(ValueError, match="env"):
         agent.learn(wrong, 1, 5)
@@ -260,3 +269,68 @@ def test_reserve_keeps_results_and_capacity():
     np.testing.assert_array_equal(reserved.theta, plain.theta)
     with pytest.raises(ValueError, match="entries"):
         reserved.reserve(-1)
+
+
+@pytest.mark.parametrize("kwargs,error,argument", [
+    (dict(gamma="0.9"), TypeError, "gamma"), (dict(seed=-1), ValueError, "seed"), (dict(seed=1.5), ValueError, "seed"),
+    (dict(k_theta=2.5), ValueError, "k_theta"), (dict(k_theta=None), TypeError, "k_theta"),
+    (dict(solver=None), TypeError, "solver"), (dict(mu0=None), TypeError, "mu0"),
+    (dict(sparsification=None), TypeError, "sparsification"), (dict(p_e="1"), TypeError, "p_e"),
+])
+def test_wrong_parameter_types_are_named(kwargs, error, argument):
+    with pytest.raises(error, match=argument):
+        lspi.Aolspi(SIGMA, action_range=(-3, 3), **kwargs)
+
+
+def test_numpy_scalar_parameters_save(tmp_path):
+    agent = lspi.Aolspi(SIGMA, action_range=(np.float32(-3), np.float64(3)), M=np.int64(2), gamma=np.float32(0.9),
+                        k_theta=np.int64(3), seed=np.int64(3), mu0=np.float64(0.5))
+    feed(agent, 20, 1)
+    agent.save(tmp_path / "a.npz")
+    assert lspi.load(tmp_path / "a.npz").config == agent.config
+
+
+@pytest.mark.parametrize("content", [b"garbage", b"PK\x03\x04truncated"])
+def test_load_rejects_corrupt_files(tmp_path, content):
+    path = tmp_path / "bad.npz"
+    path.write_bytes(content)
+    with pytest.raises(ValueError, match="not a valid lspi agent file"):
+        lspi.load(path)
+
+
+def test_reading_a_sherman_morrison_agent_changes_nothing():
+    """Inspection works on copies: reading A or A^{-1} mid-run leaves the run bit for bit as it was."""
+    watched, quiet = make("aolspi", solver="sherman-morrison", beta=1.0), make("aolspi", solver="sherman-morrison", beta=1.0)
+    for k in range(6):
+        feed(watched, 37, k)
+        feed(quiet, 37, k)
+        _ = watched.A, watched.A_inverse
+    np.testing.assert_array_equal(watched.theta, quiet.theta)
+    np.testing.assert_array_equal(watched.A_inverse, quiet.A_inverse)
+
+
+def test_other_threads_cannot_touch_an_agent_while_it_learns():
+    import threading
+
+    started, errors = threading.Event(), []
+
+    def step(x, u):
+        started.set()
+        return x * 0.9, -float(x @ x), False
+
+    env = lspi.FunctionEnvironment(step, lambda rng: rng.uniform(-1, 1, size=2), 2)
+    agent = lspi.Aolspi([0.1, 0.1], action_range=(-1, 1), seed=1, solver="sherman-morrison")
+
+    def reader():
+        started.wait(10)
+        try:
+            _ = agent.A_inverse
+        except RuntimeError as error:
+            errors.append(str(error))
+
+    thread = threading.Thread(target=reader)
+    thread.start()
+    agent.learn(env, 30, 100, callback=lambda a, rec: (thread.join(0.001), a.theta)[0] is None)
+    thread.join(10)
+    assert errors and "another thread" in errors[0]
+    _ = agent.A_inverse  # fine again once learn() has returned

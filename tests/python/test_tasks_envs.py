@@ -142,4 +142,6 @@ def test_agents_run_on_gymnasium_builtin_envs(env_id, make_agent):
     agent.learn(env, 3, 60)
     assert len(agent.history) == 3 and agent.steps == sum(h["steps"] for h in agent.history)
     action, _ = agent.predict(env.reset(seed=0)[0])
-    assert env.action_space.contains(int(action) if agent.is_discrete else np.array([action], dtype=np.float32))
+    # predict's actions go straight into env.step: an int for Discrete, shape (1,) for a Box.
+    assert env.action_space.contains(action.item() if agent.is_discrete else action.astype(np.float32))
+    env.step(action.item() if agent.is_discrete else action)

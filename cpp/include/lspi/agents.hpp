@@ -71,6 +71,10 @@ class OnlineAgent {
   // `matrix` is A, or A^{-1} with `is_inverse` (Sherman-Morrison agents; `diagonal` = diag(A)).
   void restore_system(ConstMatrixRef matrix, ConstVectorRef b, ConstVectorRef theta, long long steps,
                       bool is_inverse = false, ConstVectorRef diagonal = Vector());
+  // The exact restore of a Sherman-Morrison agent: its raw stored matrix and pending term
+  // (TdSystem::stored(), pending_z(), ...), so that learning goes on bit for bit as it would have.
+  void restore_raw_system(ConstMatrixRef stored, ConstVectorRef b, ConstVectorRef theta, long long steps,
+                          ConstVectorRef diagonal, ConstVectorRef z, ConstVectorRef w, double d, bool pending);
 
  protected:
   // block: features per dictionary entry / state basis function; 0 means the action basis size P.

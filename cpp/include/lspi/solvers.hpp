@@ -44,6 +44,12 @@ class ShermanMorrison {
   void solve(ConstMatrixRef inverse, ConstVectorRef b, VectorRef out) const noexcept;
   // Applies the pending term to the stored matrix, which then is A^{-1} exactly.
   void flush(MatrixRef inverse) noexcept;
+  // The pending term z w^T / d (n entries of z and w), for inspection and exact save/restore.
+  Vector pending_z(Index n) const { return pending_ ? Vector(z_.head(n)) : Vector::Zero(n); }
+  Vector pending_w(Index n) const { return pending_ ? Vector(w_.head(n)) : Vector::Zero(n); }
+  double pending_d() const noexcept { return pending_ ? d_ : 1.0; }
+  // Sets the pending term (restoring a saved system whose stored matrix is the raw one).
+  void set_pending(ConstVectorRef z, ConstVectorRef w, double d);
 
  private:
   Vector z_, w_;          // the pending term z w^T / d

@@ -72,7 +72,20 @@ class TdSystem {
   long long failed_solves() const noexcept { return failed_solves_; }
 
   // Makes the stored matrix exactly A (direct) or A^{-1} (Sherman-Morrison, pending term applied).
-  void flush() const noexcept;
+  // Changes the rounding of later updates, so it is done only where the algorithm needs it
+  // (growth); inspection works on copies.
+  void flush() noexcept;
+
+  // The raw Sherman-Morrison representation, for an exact save: the stored matrix S and the
+  // pending term, A^{-1} = S - z w^T / d. (Under the direct solver: A, zeros, 1.)
+  Matrix stored() const { return a_.topLeftCorner(size_, size_); }
+  Vector pending_z() const { return recursive_.pending_z(size_); }
+  Vector pending_w() const { return recursive_.pending_w(size_); }
+  double pending_d() const noexcept { return recursive_.pending_d(); }
+  bool pending() const noexcept { return solver_ == Solver::ShermanMorrison && recursive_.pending(); }
+  // Restores that raw representation exactly (Sherman-Morrison systems).
+  void assign_raw(ConstMatrixRef stored, ConstVectorRef b, ConstVectorRef theta, ConstVectorRef diagonal,
+                  ConstVectorRef z, ConstVectorRef w, double d, bool pending);
 
   // Restores a saved system (size n; matrix n x n, b and theta n). `matrix` is A, or A^{-1} when
   // `is_inverse` (exact restore of a Sherman-Morrison system; then `diagonal` must hold diag(A)).
@@ -87,11 +100,9 @@ class TdSystem {
   double beta_;
   Solver solver_;
   Index size_ = 0;
-  // A (direct) or A^{-1} (Sherman-Morrison), top-left size_ x size_. Mutable because flushing the
-  // pending Sherman-Morrison term changes its representation, not its value.
-  mutable Matrix a_;
+  Matrix a_;  // A (direct) or A^{-1} up to the pending term (Sherman-Morrison), top-left size_ x size_
   Vector diagonal_;  // diag(A), kept under Sherman-Morrison only
-  mutable ShermanMorrison recursive_;  // its pending term is flushed by const inspection too
+  ShermanMorrison recursive_;
   Vector b_;
   Vector theta_;
   Matrix theta_by_term_;  // capacity/P x P

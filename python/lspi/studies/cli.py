@@ -58,6 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="lspi", description="Reproduce the studies of section 4 of 'Least-squares policy iteration "
         "algorithms for robotics: Online, continuous, and automatic'.",
         epilog=_EPILOG, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=f"lspi {_lspi_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
 
@@ -90,6 +91,12 @@ def build_parser() -> argparse.ArgumentParser:
     preset = sub.add_parser("preset", help="print a study's shipped preset (a starting point for --config)")
     preset.add_argument("name", metavar="NAME", help=f"one of: {', '.join(STUDIES)}")
     return parser
+
+
+def _lspi_version() -> str:
+    from .. import __version__
+
+    return __version__
 
 
 def main(argv: Optional[Sequence[str]] = None) -> int:

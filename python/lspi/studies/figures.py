@@ -83,6 +83,10 @@ def learning_curves(table: Mapping[str, np.ndarray], label: str, column: str = "
         m, h = results.mean_ci(values[:, j], ci)
         mean.append(m)
         half.append(h)
+    if runs.size < 3:
+        # With fewer than 3 runs a 95 % interval says nothing (Student t with 1 degree of freedom
+        # spans thousands of score points and flattens the curves): draw the mean alone.
+        half = [np.nan] * len(half)
     return trials[keep], np.asarray(mean), np.asarray(half), int(runs.size)
 
 

@@ -315,10 +315,7 @@ def git_revision() -> Optional[Dict[str, Any]]:
     when that is an lspi checkout.
     """
     here = pathlib.Path(__file__).resolve().parent
-    candidates = [here]
-    cwd = pathlib.Path.cwd()
-    if (cwd / "pyproject.toml").is_file() and (cwd / "python" / "lspi").is_dir():
-        candidates.append(cwd)
+    candidates = [here, pathlib.Path.cwd()]
     for folder in candidates:
         try:
             rev = subprocess.run(["git", "-C", str(folder), "rev-parse", "HEAD"], capture_output=True, text=True,
@@ -329,6 +326,10 @@ def git_revision() -> Optional[Dict[str, Any]]:
                                     capture_output=True, text=True, timeout=10)
             top = subprocess.run(["git", "-C", str(folder), "rev-parse", "--show-toplevel"], capture_output=True,
                                  text=True, timeout=10)
+            root = pathlib.Path(top.stdout.strip())
+            # Only an lspi checkout counts (not, say, the repository that holds site-packages).
+            if not ((root / "pyproject.toml").is_file() and (root / "python" / "lspi" / "__init__.py").is_file()):
+                continue
             return {"revision": rev.stdout.strip(), "dirty": bool(status.stdout.strip()),
                     "worktree": top.stdout.strip()}
         except (OSError, subprocess.SubprocessError):
