@@ -43,7 +43,7 @@ def _number(value: Any, name: str, integer: bool = False) -> Any:
     if integer:
         if not float(value).is_integer():
             raise ValueError(f"{name}: expected an integer, got {value!r}")
-        return int(value)
+        return int(value) if isinstance(value, (int, np.integer)) else int(float(value))  # exact for big seeds
     return float(value)
 
 
