@@ -17,6 +17,7 @@ cmake --install build/cpp >/dev/null
 cmake -S examples/cpp -B build/cpp-example -G Ninja -DCMAKE_PREFIX_PATH="$prefix" >/dev/null
 cmake --build build/cpp-example
 ./build/cpp-example/aolspi_example
+./build/cpp-example/minimal
 
 # The Python package is typed (py.typed, _core.pyi): check it.
 python3 -m mypy --ignore-missing-imports python/lspi

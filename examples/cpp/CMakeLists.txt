@@ -5,3 +5,6 @@ project(lspi_example LANGUAGES CXX)
 find_package(lspi 0.1 REQUIRED)
 add_executable(aolspi_example aolspi_example.cpp)
 target_link_libraries(aolspi_example PRIVATE lspi::lspi)
+# The README's 15-line example, kept compiling (tests/python/test_readme.py checks they are the same).
+add_executable(minimal minimal.cpp)
+target_link_libraries(minimal PRIVATE lspi::lspi)
