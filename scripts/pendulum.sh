@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job: set up (scripts/setup.sh), then reproduce the pendulum study of section 4.2 at its
 # small default size (OLSPI, OKLSPI, AOLSPI with and without extrapolation, AOLSPI with Babel;
-# 5 runs of 80 trials, about a minute on 2 cores). Prints the summary table and where the figures are.
+# 10 runs of 150 trials, about half a minute on 2 cores). Prints the summary table and where the figures are.
 #
 #   bash scripts/pendulum.sh                 # small default into results/pendulum
 #   bash scripts/pendulum.sh --full          # the paper's 90 runs x 300 trials (hours on 2 cores)
