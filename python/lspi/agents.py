@@ -59,10 +59,29 @@ def _common(gamma: Any, beta: Any, k_theta: Any, epsilon: Any, epsilon_min: Any,
     seed_value = _number(seed, "seed", integer=True)
     if not 0 <= seed_value < 2**64:
         raise ValueError(f"seed: expected an integer in [0, 2**64), got {seed}")
-    return {"gamma": _number(gamma, "gamma"), "beta": _number(beta, "beta"),
-            "k_theta": _number(k_theta, "k_theta", integer=True), "epsilon": _number(epsilon, "epsilon"),
-            "epsilon_min": _number(epsilon_min, "epsilon_min"), "seed": seed_value,
-            "solver": _text(solver, "solver")}
+    common = {"gamma": _number(gamma, "gamma"), "beta": _number(beta, "beta"),
+              "k_theta": _number(k_theta, "k_theta", integer=True), "epsilon": _number(epsilon, "epsilon"),
+              "epsilon_min": _number(epsilon_min, "epsilon_min"), "seed": seed_value,
+              "solver": _text(solver, "solver")}
+    _core.ExplorationSchedule(common["epsilon"], common["epsilon_min"], 1)  # validates the schedule (33)
+    return common
+
+
+def _learning(c: Dict[str, Any]) -> Any:
+    return _core.LearningParameters(c["gamma"], c["beta"], c["k_theta"], c["seed"], c["solver"])
+
+
+def _dictionary(sparsification: Any, mu0: Any, p_e: Any) -> Tuple[Any, Dict[str, Any]]:
+    """The kernel agents' sparsification and extrapolation parameters, and their config entries."""
+    config = {"mu0": _number(mu0, "mu0"), "sparsification": _text(sparsification, "sparsification"),
+              "p_e": _number(p_e, "p_e")}
+    return _core.DictionaryParameters(config["sparsification"], config["mu0"], config["p_e"]), config
+
+
+def _action_config(action_range: Any, M: Any, actions: Any) -> Dict[str, Any]:
+    return {"action_range": None if action_range is None else [float(action_range[0]), float(action_range[1])],
+            "M": None if M is None else int(M),
+            "actions": None if actions is None else np.asarray(actions, dtype=np.float64).ravel().tolist()}
 
 
 def _action_space(
@@ -450,14 +469,10 @@ class Olspi(_Agent):
                 raise ValueError(f"centers: expected shape (N, {sigma_v.size}), got {centers_v.shape}")
         self._agent = _core.Olspi(
             centers_v, sigma_v, _action_space(action_range, M, actions),
-            _core.LearningParameters(c["gamma"], c["beta"], c["k_theta"], c["seed"], c["solver"]),
+            _learning(c),
         )
-        _core.ExplorationSchedule(c["epsilon"], c["epsilon_min"], 1)  # validates the exploration parameters
-        self._config = {
-            "sigma": sigma_v.tolist(), "centers": centers_v.tolist(), "action_range": None if action_range is None else
-            [float(action_range[0]), float(action_range[1])], "M": None if M is None else int(M), "actions": None if actions is None else
-            np.asarray(actions, dtype=np.float64).ravel().tolist(), **c,
-        }
+        self._config = {"sigma": sigma_v.tolist(), "centers": centers_v.tolist(),
+                        **_action_config(action_range, M, actions), **c}
 
     @property
     def centers(self) -> np.ndarray:
@@ -531,15 +546,9 @@ class Oklspi(_KernelAgentMixin, _Agent):
             raise ValueError("sigma: expected state_dim + 1 >= 2 variances (the last for the action)")
         space = _action_space(None, None, actions)
         assert isinstance(space, _core.DiscreteActions)
-        self._agent = _core.Oklspi(
-            sigma_v.size - 1, space, sigma_v, _core.LearningParameters(c["gamma"], c["beta"], c["k_theta"], c["seed"], c["solver"]),
-            _core.DictionaryParameters(_text(sparsification, "sparsification"), _number(mu0, "mu0"), _number(p_e, "p_e")),
-        )
-        _core.ExplorationSchedule(c["epsilon"], c["epsilon_min"], 1)
-        self._config = {
-            "sigma": sigma_v.tolist(), "actions": list(space.values), "mu0": float(mu0),
-            "sparsification": sparsification, "p_e": float(p_e), **c,
-        }
+        dictionary, dictionary_config = _dictionary(sparsification, mu0, p_e)
+        self._agent = _core.Oklspi(sigma_v.size - 1, space, sigma_v, _learning(c), dictionary)
+        self._config = {"sigma": sigma_v.tolist(), "actions": list(space.values), **dictionary_config, **c}
 
 
 class Aolspi(_KernelAgentMixin, _Agent):
@@ -582,18 +591,11 @@ class Aolspi(_KernelAgentMixin, _Agent):
         super().__init__()
         c = _common(gamma, beta, k_theta, epsilon, epsilon_min, seed, solver)
         sigma_v = _vector(sigma, "sigma")
-        self._agent = _core.Aolspi(
-            sigma_v.size, _action_space(action_range, M, actions), sigma_v,
-            _core.LearningParameters(c["gamma"], c["beta"], c["k_theta"], c["seed"], c["solver"]),
-            _core.DictionaryParameters(_text(sparsification, "sparsification"), _number(mu0, "mu0"), _number(p_e, "p_e")),
-        )
-        _core.ExplorationSchedule(c["epsilon"], c["epsilon_min"], 1)
-        self._config = {
-            "sigma": sigma_v.tolist(), "action_range": None if action_range is None else
-            [float(action_range[0]), float(action_range[1])], "M": None if M is None else int(M), "actions": None if actions is None else
-            np.asarray(actions, dtype=np.float64).ravel().tolist(), "mu0": float(mu0),
-            "sparsification": sparsification, "p_e": float(p_e), **c,
-        }
+        dictionary, dictionary_config = _dictionary(sparsification, mu0, p_e)
+        self._agent = _core.Aolspi(sigma_v.size, _action_space(action_range, M, actions), sigma_v, _learning(c),
+                                   dictionary)
+        self._config = {"sigma": sigma_v.tolist(), **_action_config(action_range, M, actions),
+                        **dictionary_config, **c}
 
 
 _CLASSES = {"Olspi": Olspi, "Oklspi": Oklspi, "Aolspi": Aolspi}
