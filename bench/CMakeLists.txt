@@ -18,23 +18,10 @@ target_compile_definitions(lspi_bench PRIVATE
   "LSPI_BENCH_CXX_FLAGS=\"${_lspi_bench_flags} (${CMAKE_BUILD_TYPE})\"")
 
 # The pendulum FMU for the study run: when the plants are built (plants/CMakeLists.txt defines
-# lspi_fmu_dc_motor_pendulum only if it found the FMI headers), extract the packed .fmu into the
-# build tree, as a user would, and tell lspi_bench where it is. Without it lspi_bench falls back to
+# lspi_extracted_fmus only if it found the FMI headers, and extracts the packed .fmu there as a
+# user would), tell lspi_bench where it is. Without it lspi_bench falls back to
 # the C++ model (bench/pendulum_model.hpp) and says so.
-if(TARGET lspi_fmu_dc_motor_pendulum)
-  get_target_property(_lspi_bench_plants_dir lspi_fmu_dc_motor_pendulum BINARY_DIR)
-  set(_lspi_bench_fmu ${_lspi_bench_plants_dir}/dc_motor_pendulum.fmu)
-  set(_lspi_bench_fmu_dir ${CMAKE_CURRENT_BINARY_DIR}/fmus/dc_motor_pendulum)
-  add_custom_command(
-    OUTPUT ${_lspi_bench_fmu_dir}/modelDescription.xml
-    COMMAND ${CMAKE_COMMAND} -E rm -rf ${_lspi_bench_fmu_dir}
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${_lspi_bench_fmu_dir}
-    COMMAND ${CMAKE_COMMAND} -E chdir ${_lspi_bench_fmu_dir} ${CMAKE_COMMAND} -E tar xf ${_lspi_bench_fmu}
-    COMMAND ${CMAKE_COMMAND} -E touch ${_lspi_bench_fmu_dir}/modelDescription.xml
-    DEPENDS ${_lspi_bench_fmu} lspi_fmu_dc_motor_pendulum
-    COMMENT "Extracting dc_motor_pendulum.fmu for lspi_bench"
-    VERBATIM)
-  add_custom_target(lspi_bench_fmu DEPENDS ${_lspi_bench_fmu_dir}/modelDescription.xml)
-  add_dependencies(lspi_bench lspi_bench_fmu)
-  target_compile_definitions(lspi_bench PRIVATE "LSPI_BENCH_FMU_DIR=\"${_lspi_bench_fmu_dir}\"")
+if(TARGET lspi_extracted_fmus)
+  add_dependencies(lspi_bench lspi_extracted_fmus)
+  target_compile_definitions(lspi_bench PRIVATE "LSPI_BENCH_FMU_DIR=\"${LSPI_EXTRACTED_FMU_DIR}/dc_motor_pendulum\"")
 endif()

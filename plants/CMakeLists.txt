@@ -147,6 +147,25 @@ endforeach()
 
 add_custom_target(lspi_fmus DEPENDS ${_lspi_fmu_targets})
 
+# The packed FMUs extracted again in the build tree, exactly as a user (or fmpy) would, for the C++
+# FMU host's tests and benchmarks: LSPI_EXTRACTED_FMU_DIR/<name>/modelDescription.xml.
+set(LSPI_EXTRACTED_FMU_DIR "${CMAKE_CURRENT_BINARY_DIR}/extracted" CACHE INTERNAL "extracted plant FMUs")
+set(_lspi_extracted_files "")
+foreach(_name IN LISTS LSPI_PLANT_NAMES)
+  set(_out "${LSPI_EXTRACTED_FMU_DIR}/${_name}")
+  add_custom_command(
+    OUTPUT "${_out}/modelDescription.xml"
+    COMMAND "${CMAKE_COMMAND}" -E rm -rf "${_out}"
+    COMMAND "${CMAKE_COMMAND}" -E make_directory "${_out}"
+    COMMAND "${CMAKE_COMMAND}" -E chdir "${_out}" "${CMAKE_COMMAND}" -E tar xf "${CMAKE_CURRENT_BINARY_DIR}/${_name}.fmu"
+    COMMAND "${CMAKE_COMMAND}" -E touch "${_out}/modelDescription.xml"
+    DEPENDS "${CMAKE_CURRENT_BINARY_DIR}/${_name}.fmu" lspi_fmu_${_name}
+    COMMENT "Extracting ${_name}.fmu"
+    VERBATIM)
+  list(APPEND _lspi_extracted_files "${_out}/modelDescription.xml")
+endforeach()
+add_custom_target(lspi_extracted_fmus DEPENDS ${_lspi_extracted_files})
+
 install(FILES ${_lspi_fmu_files}
         DESTINATION "${LSPI_PLANTS_INSTALL_DIR}"
         COMPONENT "${LSPI_PLANTS_INSTALL_COMPONENT}")

@@ -36,36 +36,18 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 gtest_discover_tests(lspi_tests DISCOVERY_TIMEOUT 60)
 
-# The native FMU host (fmi_host.cpp) in its own executable: it needs the plant FMUs, extracted into the build tree here so that the tests read the packed .fmu
-# exactly as a user would. Without the plants (no FMI headers at configure time) the FMU tests
-# skip themselves.
+# The native FMU host (fmi_host.cpp) in its own executable: it needs the plant FMUs, which
+# plants/CMakeLists.txt extracts from the packed .fmu exactly as a user would. Without the plants
+# (no FMI headers at configure time) the FMU tests skip themselves.
 target_link_libraries(lspi_checked PUBLIC ${CMAKE_DL_LIBS})
 add_executable(lspi_fmi_tests test_fmi_host.cpp $<TARGET_OBJECTS:lspi_allocation_counter>)
 target_link_libraries(lspi_fmi_tests PRIVATE lspi_checked GTest::gtest GTest::gtest_main)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(lspi_fmi_tests PRIVATE -Wall -Wextra)
 endif()
-if(TARGET lspi_fmus)
-  get_target_property(_lspi_plants_dir lspi_fmus BINARY_DIR)
-  set(_lspi_test_fmus ${CMAKE_CURRENT_BINARY_DIR}/fmus)
-  set(_lspi_test_fmu_files "")
-  foreach(_name IN ITEMS dc_motor_pendulum car_on_hill)
-    set(_fmu ${_lspi_plants_dir}/${_name}.fmu)
-    set(_out ${_lspi_test_fmus}/${_name})
-    add_custom_command(
-      OUTPUT ${_out}/modelDescription.xml
-      COMMAND ${CMAKE_COMMAND} -E rm -rf ${_out}
-      COMMAND ${CMAKE_COMMAND} -E make_directory ${_out}
-      COMMAND ${CMAKE_COMMAND} -E chdir ${_out} ${CMAKE_COMMAND} -E tar xf ${_fmu}
-      COMMAND ${CMAKE_COMMAND} -E touch ${_out}/modelDescription.xml
-      DEPENDS ${_fmu} lspi_fmus
-      COMMENT "Extracting ${_name}.fmu for the FMU host tests"
-      VERBATIM)
-    list(APPEND _lspi_test_fmu_files ${_out}/modelDescription.xml)
-  endforeach()
-  add_custom_target(lspi_test_fmus DEPENDS ${_lspi_test_fmu_files})
-  add_dependencies(lspi_fmi_tests lspi_test_fmus)
-  target_compile_definitions(lspi_fmi_tests PRIVATE LSPI_TEST_FMU_DIR="${_lspi_test_fmus}")
+if(TARGET lspi_extracted_fmus)  # the plants were built (FMI headers found at configure time)
+  add_dependencies(lspi_fmi_tests lspi_extracted_fmus)
+  target_compile_definitions(lspi_fmi_tests PRIVATE LSPI_TEST_FMU_DIR="${LSPI_EXTRACTED_FMU_DIR}")
 endif()
 # A shared library that exports fmi2GetVersion and nothing else of FMI: the host must say which
 # function is missing.
