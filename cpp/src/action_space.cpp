@@ -73,6 +73,7 @@ double DiscreteActions::sample(Rng& rng) const noexcept {
 void DiscreteActions::validate(double a, const char* argument) const {
   if (index_of(a) >= 0) return;
   std::ostringstream os;
+  os.precision(17);  // show the digits that made an almost-equal value miss
   os << "one of the action set {";
   for (std::size_t i = 0; i < values_.size(); ++i) os << (i ? ", " : "") << values_[i];
   os << "}, got " << a;

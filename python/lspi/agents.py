@@ -394,10 +394,18 @@ class _Agent:
         state = self.__getstate__()
         meta = json.dumps({"format": _FORMAT, "class": state["class"], "config": state["config"],
                            "history": state["history"]})
-        tmp = os.fspath(path) + ".tmp"
-        with open(tmp, "wb") as handle:
-            np.savez(handle, meta=np.asarray(meta), **state["arrays"])
-        os.replace(tmp, os.fspath(path))  # never leaves a half-written file behind
+        target = os.fspath(path)
+        if os.path.isdir(target):
+            raise ValueError(f"path: {target!r} is a directory; give a file name such as agent.npz")
+        tmp = target + ".tmp"
+        try:
+            with open(tmp, "wb") as handle:
+                np.savez(handle, meta=np.asarray(meta), **state["arrays"])
+            os.replace(tmp, target)  # never leaves a half-written file in place of the old one
+        except BaseException:
+            if os.path.exists(tmp):
+                os.remove(tmp)
+            raise
 
     @classmethod
     def load(cls, path: PathLike) -> "_Agent":

@@ -63,6 +63,8 @@ class FmuPlantSimulator(_core.Simulator):
         return len(self.plant.outputs)
 
     def set_state(self, state: np.ndarray) -> None:
+        if len(state) != len(self._start):
+            raise ValueError(f"state: expected {len(self._start)} values ({', '.join(self._start)}), got {len(state)}")
         self.plant.reset({name: float(x) for name, x in zip(self._start, state)})
 
     def step(self, action: Any) -> np.ndarray:

@@ -394,3 +394,12 @@ def test_cli_study_prints_the_summary_and_rejects_bad_input(tmp_path, capsys):
     assert info.value.code == 2
     assert cli.main(["preset", "car-on-hill"]) == 0
     assert "[study]" in capsys.readouterr().out
+
+
+def test_cli_refuses_bad_scheduler_and_unwritable_out(capsys):
+    from lspi.studies import cli
+
+    assert cli.main(["study", "extrapolation", "--scheduler", "notanaddress", "--no-progress"]) == 2
+    assert "--scheduler" in capsys.readouterr().err
+    assert cli.main(["study", "extrapolation", "--out", "/proc/lspi-cannot-write", "--no-progress", "-q"]) == 2
+    assert "/proc/lspi-cannot-write" in capsys.readouterr().err

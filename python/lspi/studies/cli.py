@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import re
 import sys
 from typing import List, Optional, Sequence
 
@@ -107,6 +108,10 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
                         format="%(levelname)s: %(message)s")
     from . import ResumeError, StudyError, plot, preset_text, run_study
 
+    scheduler = getattr(args, "scheduler", None)
+    if scheduler is not None and not re.fullmatch(r"(tcp|tls|inproc|ucx)://[^\s:/]+(:\d+)?", scheduler):
+        print(f"lspi: error: --scheduler: expected an address like tcp://HOST:PORT, got {scheduler!r}", file=sys.stderr)
+        return 2
     try:
         if args.command == "preset":
             sys.stdout.write(preset_text(args.name))
@@ -127,6 +132,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         return 1
     except ValueError as exc:
         print(f"lspi: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # e.g. an --out folder that cannot be created, a results file that cannot be read
+        print(f"lspi: error: {exc.filename or ''}: {exc.strerror or exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("lspi: interrupted; the runs that finished are stored, the same command continues from there",
