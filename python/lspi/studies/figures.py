@@ -199,10 +199,12 @@ def _pendulum(out: pathlib.Path, cfg: Mapping[str, Any], table: Mapping[str, np.
     fig, axes = _figure(size=(6.4, 5.4))
     ax = axes[0][0]
     seen = set()
-    styles = {"olspi": dict(marker="x", color="goldenrod", s=40, lw=1.5),
-              "coherence": dict(marker="o", facecolors="none", edgecolors="tab:blue", s=30, lw=1.2),
-              "babel": dict(marker="^", color="tab:red", s=22),
-              "ald": dict(marker="s", facecolors="none", edgecolors="tab:green", s=26, lw=1.2)}
+    # The colours of the same algorithms in Fig. 6 (the pendulum preset's order: OLSPI, OKLSPI,
+    # AOLSPI, AOLSPI without extrapolation, AOLSPI Babel).
+    styles = {"olspi": dict(marker="x", color=_COLORS[0], s=40, lw=1.5),
+              "coherence": dict(marker="o", facecolors="none", edgecolors=_COLORS[2], s=30, lw=1.2),
+              "babel": dict(marker="^", color=_COLORS[4], s=22),
+              "ald": dict(marker="s", facecolors="none", edgecolors=_COLORS[5], s=26, lw=1.2)}
     for v in variants:
         kind = "olspi" if v["agent"] == "olspi" else v["params"].get("sparsification", "coherence")
         if v["agent"] == "oklspi" or kind in seen:
