@@ -278,8 +278,16 @@ class _Agent:
             The schedule's horizon in steps: ``steps_per_trial`` for ``"per_trial"``,
             ``trials * steps_per_trial`` for ``"total"`` by default.
         callback : callable, optional
-            ``callback(agent, record)`` after every trial; returning False stops learning.
-            The records gathered so far are kept in :attr:`history` even if a trial fails.
+            ``callback(agent, record)`` after every trial; returning False stops learning. It runs on
+            the learning thread and may read the agent (other threads may not while learn() runs).
+
+        Notes
+        -----
+        Every trial appends a record to :attr:`history`, kept even if a later trial fails: ``trial``
+        (counted from 1 over the agent's life), ``steps`` (transitions learnt from),
+        ``total_reward`` (undiscounted), ``dictionary_size`` (|D|, or the number of RBFs for
+        OLSPI), ``terminated`` (ended in an absorbing state) and ``truncated`` (cut short by the
+        environment).
 
         Returns
         -------
