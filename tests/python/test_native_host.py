@@ -16,28 +16,11 @@ import pytest
 import lspi
 from lspi import _core
 from lspi.plants import FmuPlant, PlantNotFoundError, path
+from lspi.tasks import FmuPlantSimulator
 from lspi.plants.native import FmuError, NativeFmuPlant, car_simulator, native_simulator, pendulum_simulator
 
 PENDULUM = ("dc_motor_pendulum", "u", ("alpha", "alpha_dot"), ("alpha0", "alpha_dot0"))
 CAR = ("car_on_hill", "u", ("p", "p_dot"), ("p0", "p_dot0"))
-
-
-class FmuPlantAdapter(_core.Simulator):
-    """An fmpy :class:`FmuPlant` as a ``_core.Simulator``: what the native host replaces."""
-
-    def __init__(self, plant: FmuPlant, start_parameters) -> None:
-        super().__init__()
-        self.plant = plant
-        self.start = tuple(start_parameters)
-
-    def state_dim(self) -> int:
-        return len(self.plant.outputs)
-
-    def set_state(self, state) -> None:
-        self.plant.reset({name: float(x) for name, x in zip(self.start, state)})
-
-    def step(self, action: float) -> np.ndarray:
-        return self.plant.step(float(action))
 
 
 @pytest.fixture(params=[PENDULUM, CAR], ids=["pendulum", "car"])
@@ -94,7 +77,7 @@ def test_learning_through_native_and_fmpy_agrees_exactly():
     native = native_simulator(path(name), u, outputs, starts)
     with FmuPlant(path(name), inputs=[u], outputs=list(outputs)) as plant:
         agent_n, rec_n = _learn(native)
-        agent_f, rec_f = _learn(FmuPlantAdapter(plant, starts))
+        agent_f, rec_f = _learn(FmuPlantSimulator(plant, starts))
     assert agent_n.dictionary_size > 5
     assert agent_n.dictionary_size == agent_f.dictionary_size
     assert np.array_equal(agent_n.dictionary, agent_f.dictionary)

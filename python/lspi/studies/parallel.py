@@ -92,6 +92,12 @@ class Progress:
                 bar.close()
 
 
+def _logged_failure(key: Any, exc: BaseException) -> "Failure":
+    """The failure record of a run, logged as it happens."""
+    log.error("run %s failed: %s: %s", key, type(exc).__name__, exc)
+    return _failure(key, exc)
+
+
 def _failure(key: Tuple[Any, ...], exc: BaseException) -> Failure:
     return Failure(key, exc, "".join(traceback.format_exception(type(exc), exc, exc.__traceback__)))
 
@@ -139,8 +145,7 @@ def _execute_serial(tasks: Sequence[Task], on_result: Callable[[Task, Any], None
             else:
                 result = task.function(task.argument)
         except Exception as exc:
-            failures.append(_failure(task.key, exc))
-            log.error("run %s failed: %s: %s", task.key, type(exc).__name__, exc)
+            failures.append(_logged_failure(task.key, exc))
             continue
         on_result(task, result)
         bar.run()
@@ -186,8 +191,7 @@ def _execute_local(tasks: Sequence[Task], on_result: Callable[[Task, Any], None]
                 failures.append(_failure(task.key, exc))
                 continue
             except Exception as exc:
-                failures.append(_failure(task.key, exc))
-                log.error("run %s failed: %s: %s", task.key, type(exc).__name__, exc)
+                failures.append(_logged_failure(task.key, exc))
                 continue
             on_result(task, result)
             bar.run()
@@ -232,8 +236,7 @@ def _execute_dask(tasks: Sequence[Task], on_result: Callable[[Task, Any], None],
             try:
                 result = future.result()
             except Exception as exc:
-                failures.append(_failure(task.key, exc))
-                log.error("run %s failed: %s: %s", task.key, type(exc).__name__, exc)
+                failures.append(_logged_failure(task.key, exc))
                 continue
             finally:
                 future.release()
