@@ -5,6 +5,7 @@
 #include "lspi/features.hpp"
 #include "lspi/kernel.hpp"
 #include "lspi/sparsification.hpp"
+#include "lspi/td_system.hpp"
 
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
@@ -81,6 +82,16 @@ void expose_basis(py::module_& m) {
              return r.admits(w);
            }, py::arg("similarities"))
       .def("added", &SparsificationRule::added, py::arg("similarities"));
+  m.def("extrapolate_new_entry", [](ConstVectorRef w, ConstVectorRef a_diagonal, ConstVectorRef b, double p_e,
+                                    double beta, Index block) {
+          require_finite(w, "similarities");
+          if (block < 1) throw_invalid("block", "at least one feature per entry");
+          Vector a_new(block), b_new(block);
+          std::vector<Index> order;
+          extrapolate_new_entry(w, a_diagonal, b, p_e, beta, a_new, b_new, order);
+          return py::make_tuple(a_new, b_new);
+        }, py::arg("similarities"), py::arg("a_diagonal"), py::arg("b"), py::arg("p_e"), py::arg("beta"),
+        py::arg("block"));
   m.def("make_sparsification_rule", &make_sparsification_rule, py::arg("rule"), py::arg("threshold"));
 }
 

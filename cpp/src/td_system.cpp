@@ -7,7 +7,8 @@
 namespace lspi {
 
 TdSystem::TdSystem(Index block, double beta, Solver solver)
-    : block_(block), beta_(beta), solver_(solver), theta_by_term_(0, block > 0 ? block : 1) {
+    : block_(block), beta_(beta), solver_(solver), theta_by_term_(0, block > 0 ? block : 1),
+      grow_a_(block > 0 ? block : 1), grow_b_(block > 0 ? block : 1) {
   if (block < 1) throw_invalid("block", "at least one feature per dictionary entry");
   if (!std::isfinite(beta) || beta <= 0.0) throw_invalid("beta", "a positive, finite beta");
 }
@@ -24,6 +25,7 @@ void TdSystem::ensure_capacity(Index n) {
   b_.swap(b);
   theta_.swap(theta);
   solution_.resize(capacity);
+  grow_diagonal_.resize(capacity);
   theta_by_term_.resize(capacity / block_, block_);
   sync_theta_by_term();
   if (solver_ == Solver::ShermanMorrison) {
@@ -90,6 +92,39 @@ void TdSystem::reset_identity(Index n) {
   sync_theta_by_term();
 }
 
+void extrapolate_new_entry(ConstVectorRef similarities, ConstVectorRef a_diagonal, ConstVectorRef b,
+                           double trust_radius, double beta, VectorRef a_new, VectorRef b_new,
+                           std::vector<Index>& order) {
+  const Index entries = similarities.size();
+  const Index p = a_new.size();
+  require_size(a_diagonal, entries * p, "a_diagonal");
+  require_size(b, entries * p, "b");
+  require_size(b_new, p, "b_new");
+  require_in_range(trust_radius, 0.0, 1.0, false, false, "p_e");
+  // Trust radius: the ceil(p_e * n) entries most similar to the new point (ties: lower index),
+  // forgiving the rounding of the product (0.28 * 25 = 7.000000000000001 -> 7).
+  const auto chosen = std::min(
+      entries, static_cast<Index>(std::ceil(trust_radius * static_cast<double>(entries) - 1e-9)));
+  order.resize(static_cast<std::size_t>(entries));
+  std::iota(order.begin(), order.end(), Index{0});
+  std::stable_sort(order.begin(), order.end(), [&](Index x, Index y) { return similarities[x] > similarities[y]; });
+  double weight_sum = 0.0;
+  for (Index r = 0; r < chosen; ++r) weight_sum += similarities[order[r]];
+  for (Index j = 0; j < p; ++j) {
+    a_new[j] = beta;
+    b_new[j] = 0.0;
+    if (chosen == 0 || !(weight_sum > 0.0)) continue;
+    double a_acc = 0.0, b_acc = 0.0;
+    for (Index r = 0; r < chosen; ++r) {
+      const Index l = order[r];
+      a_acc += similarities[l] * a_diagonal[l * p + j];
+      b_acc += similarities[l] * b[l * p + j];
+    }
+    a_new[j] = a_acc / weight_sum;
+    b_new[j] = b_acc / weight_sum;
+  }
+}
+
 void TdSystem::grow(ConstVectorRef similarities, double trust_radius) {
   const Index entries_before = entries();
   require_size(similarities, entries_before, "similarities");
@@ -97,37 +132,20 @@ void TdSystem::grow(ConstVectorRef similarities, double trust_radius) {
   const Index n = size_;
   const Index p = block_;
   flush();  // the appended block is exact for A^{-1} itself, not for a pending form of it
+
   ensure_capacity(n + p);
 
-  // Trust radius: the ceil(p_e * n) entries most similar to the new point (ties: lower index).
-  // ceil(p_e * n), forgiving the rounding of the product (0.28 * 25 = 7.000000000000001 -> 7).
-  const auto chosen = std::min(
-      entries_before, static_cast<Index>(std::ceil(trust_radius * static_cast<double>(entries_before) - 1e-9)));
-  order_.resize(static_cast<std::size_t>(entries_before));
-  std::iota(order_.begin(), order_.end(), Index{0});
-  std::stable_sort(order_.begin(), order_.end(),
-                   [&](Index x, Index y) { return similarities[x] > similarities[y]; });
-  double weight_sum = 0.0;
-  for (Index r = 0; r < chosen; ++r) weight_sum += similarities[order_[r]];
+  // (29)-(32) for the new block.
+  auto a_diagonal = grow_diagonal_.head(n);
+  for (Index k = 0; k < n; ++k) a_diagonal[k] = diagonal(k);
+  extrapolate_new_entry(similarities, a_diagonal, b_.head(n), trust_radius, beta_, grow_a_, grow_b_, order_);
 
-  // New rows and columns are zero (20), (26)...
+  // New rows and columns are zero (20), (26), except the new diagonal and b.
   a_.block(0, n, n, p).setZero();
   a_.block(n, 0, p, n + p).setZero();
   theta_.segment(n, p).setZero();
-  // ...except the new diagonal, extrapolated per action term (30)-(32), and b (29), (31).
   for (Index j = 0; j < p; ++j) {
-    double a_new = beta_, b_new = 0.0;
-    if (chosen > 0 && weight_sum > 0.0) {
-      double a_acc = 0.0, b_acc = 0.0;
-      for (Index r = 0; r < chosen; ++r) {
-        const Index l = order_[r];
-        const Index k = l * p + j;
-        a_acc += similarities[l] * diagonal(k);
-        b_acc += similarities[l] * b_[k];
-      }
-      a_new = a_acc / weight_sum;
-      b_new = b_acc / weight_sum;
-    }
+    double a_new = grow_a_[j];
     if (solver_ == Solver::Direct) {
       a_(n + j, n + j) = a_new;
     } else {
@@ -137,7 +155,7 @@ void TdSystem::grow(ConstVectorRef similarities, double trust_radius) {
       a_(n + j, n + j) = 1.0 / a_new;
       diagonal_[n + j] = a_new;
     }
-    b_[n + j] = b_new;
+    b_[n + j] = grow_b_[j];
   }
   size_ = n + p;
   theta_by_term_.row(entries() - 1).setZero();

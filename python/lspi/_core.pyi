@@ -9,7 +9,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['ActionSpace', 'Aolspi', 'CarOnHill', 'ChebyshevActions', 'DictionaryParameters', 'DiscreteActions', 'Environment', 'ExplorationClock', 'ExplorationSchedule', 'FmuError', 'FmuSimulator', 'GaussianKernel', 'KernelAgent', 'LearningParameters', 'MAX_CHEBYSHEV_DEGREE', 'Oklspi', 'Olspi', 'OnlineAgent', 'PendulumSwingup', 'Simulator', 'SparsificationRule', 'Task', 'TaskEnvironment', 'TrialRecord', 'chebyshev_argmax', 'chebyshev_values', 'evaluate', 'learn', 'make_sparsification_rule', 'rbf_grid', 'score']
+__all__: list[str] = ['ActionSpace', 'Aolspi', 'CarOnHill', 'ChebyshevActions', 'DictionaryParameters', 'DiscreteActions', 'Environment', 'ExplorationClock', 'ExplorationSchedule', 'FmuError', 'FmuSimulator', 'GaussianKernel', 'KernelAgent', 'LearningParameters', 'MAX_CHEBYSHEV_DEGREE', 'Oklspi', 'Olspi', 'OnlineAgent', 'PendulumSwingup', 'Simulator', 'SparsificationRule', 'Task', 'TaskEnvironment', 'TrialRecord', 'chebyshev_argmax', 'chebyshev_values', 'evaluate', 'extrapolate_new_entry', 'learn', 'make_sparsification_rule', 'rbf_grid', 'score']
 class GaussianKernel:
     def __call__(self, x: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], y: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> float:
         ...
@@ -368,6 +368,8 @@ def chebyshev_argmax(coefficients: typing.Annotated[numpy.typing.NDArray[numpy.f
 def chebyshev_values(abar: typing.SupportsFloat | typing.SupportsIndex, M: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
     ...
 def evaluate(agent: OnlineAgent, env: Environment, initial_states: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], steps: typing.SupportsInt | typing.SupportsIndex, discount: typing.SupportsFloat | typing.SupportsIndex = 1.0, discount_first_reward: bool = False) -> float:
+    ...
+def extrapolate_new_entry(similarities: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], a_diagonal: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], b: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], p_e: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex, block: typing.SupportsInt | typing.SupportsIndex) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
     ...
 def learn(agent: OnlineAgent, env: Environment, trials: typing.SupportsInt | typing.SupportsIndex, steps_per_trial: typing.SupportsInt | typing.SupportsIndex, schedule: ExplorationSchedule) -> list[TrialRecord]:
     ...

@@ -21,6 +21,17 @@
 
 namespace lspi {
 
+// The similarity-based extrapolation (29)-(32) of a new dictionary entry, once for every user (the
+// TD system's growth, and the a-posteriori check of Fig. 8): with `similarities` w_l of the new
+// point to n existing entries, their diag(A) and b (n*P entries each, state-major) and D~ the
+// ceil(p_e n - 1e-9) most similar entries (ties: lower index), for each action term j,
+//   a_new[j] = sum_{D~} w_l diag_A[lP+j] / sum_{D~} w_l,   b_new[j] = sum_{D~} w_l b[lP+j] / sum_{D~} w_l,
+// and a_new[j] = beta, b_new[j] = 0 when D~ is empty or its weights do not sum to a positive number.
+// P = a_new.size(). `order` is workspace for the ranking.
+void extrapolate_new_entry(ConstVectorRef similarities, ConstVectorRef a_diagonal, ConstVectorRef b,
+                           double trust_radius, double beta, VectorRef a_new, VectorRef b_new,
+                           std::vector<Index>& order);
+
 class TdSystem {
  public:
   // block: P, the number of features per dictionary entry. beta: the diagonal of the initial
@@ -109,6 +120,7 @@ class TdSystem {
   Vector solution_;  // workspace for the solve, so a failed solve leaves theta untouched
   Eigen::PartialPivLU<Matrix> lu_;
   std::vector<Index> order_;  // workspace for the trust-radius ranking
+  Vector grow_diagonal_, grow_a_, grow_b_;  // workspace of grow(): diag(A) and the new block
   long long failed_solves_ = 0;
 };
 

@@ -13,7 +13,6 @@ the agents.
 from __future__ import annotations
 
 import logging
-import math
 import threading
 import time
 from dataclasses import dataclass, field
@@ -21,6 +20,7 @@ from typing import Any, Callable, Dict, List, Optional, Tuple
 
 import numpy as np
 
+from .. import _core
 from .config import Variant
 
 __all__ = ["RunJob", "make_agent", "make_environment", "resolve_backend", "run_one",
@@ -168,9 +168,9 @@ def run_one(job: RunJob, on_trial: Optional[Callable[[], None]] = None) -> Dict[
     else:
         artifacts["centers"] = agent.centers.tolist()
     if job.analysis.get("leave_one_out") and hasattr(agent, "dictionary"):
-        A, b = agent.A, agent.b
-        artifacts["leave_one_out"] = leave_one_out_extrapolation(
-            agent.dictionary, job.variant.params["sigma"], np.diag(A), b, p_e=job.analysis.get("p_e", 1.0),
+        artifacts["leave_one_out"] = leave_one_out_extrapolation(  # diag(A) as the agent keeps it
+            agent.dictionary, job.variant.params["sigma"], agent._agent.A_diagonal, agent.b,
+            p_e=job.analysis.get("p_e", 1.0),
             beta=job.variant.params.get("beta", 1e-3))
     return {"key": list(job.key), "config_hash": job.config_hash, "seed": job.seed, "backend": job.backend,
             "rows": rows, "artifacts": artifacts, "wall_seconds": time.perf_counter() - started}
@@ -191,7 +191,9 @@ def leave_one_out_extrapolation(dictionary: Any, sigma: Any, A_diagonal: Any, b:
         b_est[i,j] = sum_{l in D~} w_l b[l P + j]          / sum_{l in D~} w_l      (31)
 
     which is what the agent would have extrapolated had entry ``i`` been added last to a dictionary
-    holding the others. With no positive weight the agent's own fallback is used: ``beta`` and 0.
+    holding the others: it is computed by the agent's own (29)-(32),
+    :func:`lspi._core.extrapolate_new_entry`. With no positive weight that gives the agent's
+    fallback: ``beta`` and 0.
 
     Parameters
     ----------
@@ -225,20 +227,13 @@ def leave_one_out_extrapolation(dictionary: Any, sigma: Any, A_diagonal: Any, b:
     P = a_diag.size // n
     diff = points[:, None, :] - points[None, :, :]
     weights = np.exp(-0.5 * np.sum(diff * diff / sig, axis=-1))
-    keep = min(n - 1, int(math.ceil(p_e * (n - 1) - 1e-9)))  # the agent's rounding (docs/conventions.md)
     out: Dict[str, List[float]] = {k: [] for k in ("entry", "term", "A_true", "A_est", "b_true", "b_est")}
     for i in range(n):
         others = np.array([m for m in range(n) if m != i])
-        w_all = weights[i, others]
-        order = np.argsort(-w_all, kind="stable")[:keep]  # stable: equal weights keep the lower index first
-        chosen, w = others[order], w_all[order]
-        total = float(w.sum())
+        rows = (others[:, None] * P + np.arange(P)).ravel()  # the others' features, state-major
+        a_new, b_new = _core.extrapolate_new_entry(weights[i, others], a_diag[rows], b_vec[rows], p_e, beta, P)
         for j in range(P):
-            if total > 0.0:
-                a_est = float(np.dot(w, a_diag[chosen * P + j]) / total)
-                b_est = float(np.dot(w, b_vec[chosen * P + j]) / total)
-            else:
-                a_est, b_est = float(beta), 0.0
+            a_est, b_est = float(a_new[j]), float(b_new[j])
             out["entry"].append(i + 1)
             out["term"].append(j)
             out["A_true"].append(float(a_diag[i * P + j]))
