@@ -1,6 +1,7 @@
 # The private Python module lspi._core: thin bindings, one file per concept, no algorithm logic.
 python_add_library(_core MODULE
   module.cpp
+  in_use.cpp
   expose_basis.cpp
   expose_agents.cpp
   expose_learning.cpp

@@ -1,4 +1,5 @@
 #include "expose.hpp"
+#include "in_use.hpp"
 
 #include "lspi/agents.hpp"
 
@@ -43,73 +44,63 @@ void expose_agents(py::module_& m) {
       .def_readonly("threshold", &DictionaryParameters::threshold)
       .def_readonly("trust_radius", &DictionaryParameters::trust_radius);
 
+  // Every method and property goes through when_idle (in_use.hpp): refused while a learn(),
+  // evaluate() or score() loop works on the agent with the GIL released.
   py::class_<OnlineAgent>(m, "OnlineAgent")
-      .def_property_readonly("name", &OnlineAgent::name)
-      .def_property_readonly("state_dim", &OnlineAgent::state_dim)
-      .def_property_readonly("actions", &OnlineAgent::actions, py::return_value_policy::reference_internal)
-      .def_property_readonly("parameters", &OnlineAgent::parameters)
-      .def_property_readonly("steps", &OnlineAgent::steps)
-      .def_property_readonly("failed_solves", &OnlineAgent::failed_solves)
-      .def_property_readonly("feature_count", &OnlineAgent::feature_count)
-      .def_property_readonly("capacity", [](const OnlineAgent& a) { return a.td().capacity(); })
+      .def_property_readonly("name", when_idle(&OnlineAgent::name))
+      .def_property_readonly("state_dim", when_idle(&OnlineAgent::state_dim))
+      .def_property_readonly("actions", when_idle(&OnlineAgent::actions), py::return_value_policy::reference_internal)
+      .def_property_readonly("parameters", when_idle(&OnlineAgent::parameters))
+      .def_property_readonly("steps", when_idle(&OnlineAgent::steps))
+      .def_property_readonly("failed_solves", when_idle(&OnlineAgent::failed_solves))
+      .def_property_readonly("feature_count", when_idle(&OnlineAgent::feature_count))
+      .def_property_readonly("capacity", when_idle([](const OnlineAgent& a) { return a.td().capacity(); }))
       // Copies, so that a later growth cannot leave Python holding a dangling view.
-      .def_property_readonly("A", [](const OnlineAgent& a) { return a.td().A(); })
-      .def_property_readonly("A_inverse", [](const OnlineAgent& a) { return a.td().inverse(); })
-      .def_property_readonly("b", [](const OnlineAgent& a) { return Vector(a.td().b()); })
-      .def_property_readonly("theta", [](const OnlineAgent& a) { return Vector(a.td().theta()); })
-      .def("greedy", &OnlineAgent::greedy, py::arg("state"))
-      .def("greedy_batch", [](const OnlineAgent& a, ConstMatrixRef states) {
+      .def_property_readonly("A", when_idle([](const OnlineAgent& a) { return a.td().A(); }))
+      .def_property_readonly("A_inverse", when_idle([](const OnlineAgent& a) { return a.td().inverse(); }))
+      .def_property_readonly("b", when_idle([](const OnlineAgent& a) { return Vector(a.td().b()); }))
+      .def_property_readonly("theta", when_idle([](const OnlineAgent& a) { return Vector(a.td().theta()); }))
+      .def("greedy", when_idle(&OnlineAgent::greedy), py::arg("state"))
+      .def("greedy_batch", when_idle([](const OnlineAgent& a, ConstMatrixRef states) {
              if (states.cols() != a.state_dim()) throw_invalid("states", "an (n, state_dim) array");
              Vector out(states.rows());
              for (Index i = 0; i < states.rows(); ++i) out[i] = a.greedy(states.row(i).transpose());
              return out;
-           }, py::arg("states"))
-      .def("q", &OnlineAgent::q, py::arg("state"), py::arg("action"))
-      .def("act", &OnlineAgent::act, py::arg("state"), py::arg("epsilon"))
-      .def("update", &OnlineAgent::update, py::arg("state"), py::arg("action"), py::arg("reward"),
+           }), py::arg("states"))
+      .def("q", when_idle(&OnlineAgent::q), py::arg("state"), py::arg("action"))
+      .def("act", when_idle(&OnlineAgent::act), py::arg("state"), py::arg("epsilon"))
+      .def("update", when_idle(&OnlineAgent::update), py::arg("state"), py::arg("action"), py::arg("reward"),
            py::arg("next_state"), py::arg("terminal"))
-      .def("update_batch", [](OnlineAgent& a, ConstMatrixRef states, ConstVectorRef actions,
-                              ConstVectorRef rewards, ConstMatrixRef next_states,
-                              const std::vector<bool>& terminals) {
-             const Index n = states.rows();
-             if (states.cols() != a.state_dim() || next_states.rows() != n || next_states.cols() != a.state_dim())
-               throw_invalid("states, next_states", "two (n, state_dim) arrays");
-             require_size(actions, n, "actions");
-             require_size(rewards, n, "rewards");
-             if (static_cast<Index>(terminals.size()) != n) throw_invalid("terminals", "n flags");
-             for (Index i = 0; i < n; ++i)
-               a.update(states.row(i).transpose(), actions[i], rewards[i], next_states.row(i).transpose(),
-                        terminals[static_cast<std::size_t>(i)]);
-           }, py::arg("states"), py::arg("actions"), py::arg("rewards"), py::arg("next_states"),
-           py::arg("terminals"))
-      .def_property("rng_state", &rng_state, &set_rng_state)
-      .def_property_readonly("A_diagonal", [](const OnlineAgent& a) { return a.td().diagonal_of_A(); })
-      .def_property_readonly("raw_system", [](const OnlineAgent& a) {
+      .def("update_batch", when_idle(&OnlineAgent::update_batch), py::arg("states"), py::arg("actions"),
+           py::arg("rewards"), py::arg("next_states"), py::arg("terminals"))
+      .def_property("rng_state", when_idle(&rng_state), when_idle(&set_rng_state))
+      .def_property_readonly("A_diagonal", when_idle([](const OnlineAgent& a) { return a.td().diagonal_of_A(); }))
+      .def_property_readonly("raw_system", when_idle([](const OnlineAgent& a) {
         const TdSystem& td = a.td();
         return py::make_tuple(td.stored(), td.pending_z(), td.pending_w(), td.pending_d(), td.pending());
-      })
-      .def("restore_raw_system", &OnlineAgent::restore_raw_system, py::arg("stored"), py::arg("b"),
+      }))
+      .def("restore_raw_system", when_idle(&OnlineAgent::restore_raw_system), py::arg("stored"), py::arg("b"),
            py::arg("theta"), py::arg("steps"), py::arg("diagonal"), py::arg("z"), py::arg("w"), py::arg("d"),
            py::arg("pending"))
-      .def("restore_system", &OnlineAgent::restore_system, py::arg("matrix"), py::arg("b"), py::arg("theta"),
-           py::arg("steps"), py::arg("is_inverse") = false, py::arg("diagonal") = Vector());
+      .def("restore_system", when_idle(&OnlineAgent::restore_system), py::arg("matrix"), py::arg("b"),
+           py::arg("theta"), py::arg("steps"), py::arg("is_inverse") = false, py::arg("diagonal") = Vector());
 
   py::class_<Olspi, OnlineAgent>(m, "Olspi")
       .def(py::init([](ConstMatrixRef centers, ConstVectorRef sigma, const ActionSpace& actions,
                        const LearningParameters& p) {
              return std::make_unique<Olspi>(RbfFeatures(centers, sigma), actions.clone(), p);
            }), py::arg("centers"), py::arg("sigma"), py::arg("actions"), py::arg("parameters"))
-      .def_property_readonly("centers", [](const Olspi& a) { return a.basis().centers(); })
-      .def_property_readonly("sigma", [](const Olspi& a) { return a.basis().kernel().sigma(); });
+      .def_property_readonly("centers", when_idle([](const Olspi& a) { return a.basis().centers(); }))
+      .def_property_readonly("sigma", when_idle([](const Olspi& a) { return a.basis().kernel().sigma(); }));
 
   py::class_<KernelAgent, OnlineAgent>(m, "KernelAgent")
-      .def_property_readonly("dictionary", [](const KernelAgent& a) { return Matrix(a.dictionary().points()); })
-      .def_property_readonly("dictionary_size", [](const KernelAgent& a) { return a.dictionary().size(); })
-      .def_property_readonly("sigma", [](const KernelAgent& a) { return a.kernel().sigma(); })
-      .def_property_readonly("dictionary_parameters", &KernelAgent::dictionary_parameters)
-      .def_property_readonly("last_score", [](const KernelAgent& a) { return a.rule().last_score(); })
-      .def("restore_dictionary", &KernelAgent::restore_dictionary, py::arg("points"))
-      .def("reserve", &KernelAgent::reserve, py::arg("entries"));
+      .def_property_readonly("dictionary", when_idle([](const KernelAgent& a) { return Matrix(a.dictionary().points()); }))
+      .def_property_readonly("dictionary_size", when_idle([](const KernelAgent& a) { return a.dictionary().size(); }))
+      .def_property_readonly("sigma", when_idle([](const KernelAgent& a) { return a.kernel().sigma(); }))
+      .def_property_readonly("dictionary_parameters", when_idle(&KernelAgent::dictionary_parameters))
+      .def_property_readonly("last_score", when_idle([](const KernelAgent& a) { return a.rule().last_score(); }))
+      .def("restore_dictionary", when_idle(&KernelAgent::restore_dictionary), py::arg("points"))
+      .def("reserve", when_idle(&KernelAgent::reserve), py::arg("entries"));
 
   py::class_<Oklspi, KernelAgent>(m, "Oklspi")
       .def(py::init([](Index state_dim, const DiscreteActions& actions, ConstVectorRef sigma,

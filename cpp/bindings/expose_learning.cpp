@@ -1,4 +1,5 @@
 #include "expose.hpp"
+#include "in_use.hpp"
 
 #include "lspi/learning.hpp"
 
@@ -88,11 +89,20 @@ void expose_learning(py::module_& m) {
       .def_readonly("terminated", &TrialRecord::terminated)
       .def_readonly("truncated", &TrialRecord::truncated);
 
-  m.def("learn", &learn, py::arg("agent"), py::arg("env"), py::arg("trials"), py::arg("steps_per_trial"),
-        py::arg("schedule"), py::call_guard<py::gil_scoped_release>());
-  m.def("evaluate", &evaluate, py::arg("agent"), py::arg("env"), py::arg("initial_states"), py::arg("steps"),
-        py::arg("discount") = 1.0, py::arg("discount_first_reward") = false,
-        py::call_guard<py::gil_scoped_release>());
+  // The GIL is released for the loop, after its agent and environment are marked in use (in_use.hpp).
+  m.def("learn", [](OnlineAgent& agent, Environment& env, long long trials, long long steps_per_trial,
+                    const ExplorationSchedule& schedule) {
+          InUse use({key(agent), key(env)}, "learn");
+          py::gil_scoped_release release;
+          return learn(agent, env, trials, steps_per_trial, schedule);
+        }, py::arg("agent"), py::arg("env"), py::arg("trials"), py::arg("steps_per_trial"), py::arg("schedule"));
+  m.def("evaluate", [](const OnlineAgent& agent, Environment& env, ConstMatrixRef initial_states, long long steps,
+                       double discount, bool discount_first_reward) {
+          InUse use({key(agent), key(env)}, "evaluate");
+          py::gil_scoped_release release;
+          return evaluate(agent, env, initial_states, steps, discount, discount_first_reward);
+        }, py::arg("agent"), py::arg("env"), py::arg("initial_states"), py::arg("steps"),
+        py::arg("discount") = 1.0, py::arg("discount_first_reward") = false);
 }
 
 }  // namespace lspi::bindings

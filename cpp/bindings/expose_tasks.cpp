@@ -1,4 +1,5 @@
 #include "expose.hpp"
+#include "in_use.hpp"
 
 #include "lspi/simulator.hpp"
 #include "lspi/task.hpp"
@@ -80,25 +81,28 @@ void expose_tasks(py::module_& m) {
   py::class_<TaskEnvironment, Environment>(m, "TaskEnvironment", py::dynamic_attr())
       .def(py::init<const Task&, Simulator&>(), py::arg("task"), py::arg("simulator"),
            py::keep_alive<1, 2>(), py::keep_alive<1, 3>())
-      .def("reset", [](TaskEnvironment& e, std::uint64_t seed) {
+      .def("reset", when_idle([](TaskEnvironment& e, std::uint64_t seed) {
              Vector s(e.state_dim());
              e.reset(seed, s);
              return s;
-           }, py::arg("seed"))
-      .def("reset_to", [](TaskEnvironment& e, ConstVectorRef x) {
+           }), py::arg("seed"))
+      .def("reset_to", when_idle([](TaskEnvironment& e, ConstVectorRef x) {
              Vector s(e.state_dim());
              e.reset_to(x, s);
              return s;
-           }, py::arg("initial_state"))
-      .def("step", [](TaskEnvironment& e, double action) {
+           }), py::arg("initial_state"))
+      .def("step", when_idle([](TaskEnvironment& e, double action) {
              require_finite(action, "action");
              Vector s(e.state_dim());
              const StepOutcome o = e.step(action, s);
              return py::make_tuple(s, o.reward, o.terminal, o.truncated);
-           }, py::arg("action"));
+           }), py::arg("action"));
 
-  m.def("score", &score, py::arg("agent"), py::arg("env"), py::arg("task"),
-        py::call_guard<py::gil_scoped_release>());
+  m.def("score", [](const OnlineAgent& agent, Environment& env, const Task& task) {
+          InUse use({key(agent), key(env)}, "score");
+          py::gil_scoped_release release;
+          return score(agent, env, task);
+        }, py::arg("agent"), py::arg("env"), py::arg("task"));
 }
 
 }  // namespace lspi::bindings

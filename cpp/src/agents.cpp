@@ -42,12 +42,20 @@ void OnlineAgent::validate_state(ConstVectorRef state, const char* argument) con
   require_finite(state, argument);
 }
 
-void OnlineAgent::ensure_workspace() {
-  const Index n = td_.capacity();
+void OnlineAgent::ensure_workspace(Index n) {
   if (u_.size() >= n) return;
-  u_.resize(n);
-  v_.resize(n);
-  next_features_.resize(n);
+  Vector u(n), v(n), next(n);  // all three first: a bad_alloc leaves the old (valid) workspace
+  u_.swap(u);
+  v_.swap(v);
+  next_features_.swap(next);
+}
+
+void OnlineAgent::validate_transition(ConstVectorRef state, double action, double reward,
+                                      ConstVectorRef next_state) const {
+  validate_state(state, "state");
+  actions_->validate(action, "action");
+  require_finite(reward, "reward");
+  validate_state(next_state, "next_state");
 }
 
 double OnlineAgent::greedy(ConstVectorRef state) const {
@@ -59,8 +67,7 @@ double OnlineAgent::q(ConstVectorRef state, double action) const {
   validate_state(state, "state");
   actions_->validate(action, "action");
   const Index n = td_.size();
-  if (u_.size() < n) u_.resize(td_.capacity());  // only after restore; never in the step loop
-  auto phi = u_.head(n);
+  auto phi = u_.head(n);  // the workspace is always at least feature_count() long
   features(state, action, phi);
   return phi.dot(td_.theta());
 }
@@ -76,13 +83,34 @@ double OnlineAgent::act(ConstVectorRef state, double epsilon) {
 
 void OnlineAgent::update(ConstVectorRef state, double action, double reward,
                          ConstVectorRef next_state, bool terminal) {
-  validate_state(state, "state");
-  actions_->validate(action, "action");
-  require_finite(reward, "reward");
-  validate_state(next_state, "next_state");
+  validate_transition(state, action, reward, next_state);
+  step(state, action, reward, next_state, terminal);
+}
 
+void OnlineAgent::update_batch(ConstMatrixRef states, ConstVectorRef actions, ConstVectorRef rewards,
+                               ConstMatrixRef next_states, const std::vector<bool>& terminals) {
+  const Index n = states.rows();
+  if (states.cols() != state_dim_) throw_invalid("states", "an (n, state_dim) array");
+  if (next_states.rows() != n || next_states.cols() != state_dim_)
+    throw_invalid("next_states", "an (n, state_dim) array with the rows of `states`");
+  require_size(actions, n, "actions");
+  require_size(rewards, n, "rewards");
+  if (static_cast<Index>(terminals.size()) != n) throw_invalid("terminals", "one flag per row of `states`");
+  for (Index i = 0; i < n; ++i) {  // every row first: a refused batch changes nothing
+    try {
+      validate_transition(states.row(i).transpose(), actions[i], rewards[i], next_states.row(i).transpose());
+    } catch (const InvalidArgument& error) {
+      throw_invalid("row " + std::to_string(i), std::string("a valid transition (") + error.what() + ")");
+    }
+  }
+  for (Index i = 0; i < n; ++i)
+    step(states.row(i).transpose(), actions[i], rewards[i], next_states.row(i).transpose(),
+         terminals[static_cast<std::size_t>(i)]);
+}
+
+void OnlineAgent::step(ConstVectorRef state, double action, double reward, ConstVectorRef next_state,
+                       bool terminal) {
   observe(state, action);  // lines 8-12: may append one entry to the dictionary and the system
-  ensure_workspace();
 
   const Index n = td_.size();
   auto u = u_.head(n);
@@ -98,21 +126,31 @@ void OnlineAgent::update(ConstVectorRef state, double action, double reward,
   if (steps_ % parameters_.k_theta == 0) td_.solve();  // lines 15-19
 }
 
+void OnlineAgent::require_system_size(ConstMatrixRef matrix, long long steps) const {
+  if (steps < 0) throw_invalid("steps", "a non-negative step count");
+  // The system always has one feature per basis function and action term (|D| P, or N P for
+  // OLSPI); a restore cannot change that, only the values.
+  const Index n = td_.size();
+  if (matrix.rows() != n || matrix.cols() != n)
+    throw_invalid("A", "a " + std::to_string(n) + " x " + std::to_string(n) + " matrix (" +
+                           std::to_string(td_.entries()) + " basis functions x " + std::to_string(td_.block_size()) +
+                           " action terms), got " + std::to_string(matrix.rows()) + " x " +
+                           std::to_string(matrix.cols()));
+}
+
 void OnlineAgent::restore_system(ConstMatrixRef matrix, ConstVectorRef b, ConstVectorRef theta,
                                  long long steps, bool is_inverse, ConstVectorRef diagonal) {
-  if (steps < 0) throw_invalid("steps", "a non-negative step count");
-  td_.assign(matrix, b, theta, is_inverse, diagonal);
+  require_system_size(matrix, steps);
+  td_.assign(matrix, b, theta, is_inverse, diagonal);  // same size: allocates nothing it keeps
   steps_ = steps;
-  ensure_workspace();
 }
 
 void OnlineAgent::restore_raw_system(ConstMatrixRef stored, ConstVectorRef b, ConstVectorRef theta,
                                      long long steps, ConstVectorRef diagonal, ConstVectorRef z,
                                      ConstVectorRef w, double d, bool pending) {
-  if (steps < 0) throw_invalid("steps", "a non-negative step count");
+  require_system_size(stored, steps);
   td_.assign_raw(stored, b, theta, diagonal, z, w, d, pending);
   steps_ = steps;
-  ensure_workspace();
 }
 
 // ---------------------------------------------------------------------------------------- Olspi
@@ -125,7 +163,7 @@ Olspi::Olspi(const RbfFeatures& basis, std::unique_ptr<ActionSpace> actions,
       state_basis_(basis.size()),
       next_basis_(basis.size()) {
   td_.reset_identity(basis.size() * actions_->basis_size());  // A = beta I
-  ensure_workspace();
+  ensure_workspace(td_.size());
 }
 
 void Olspi::observe(ConstVectorRef state, double) { basis_.evaluate(state, state_basis_); }
@@ -155,59 +193,92 @@ KernelAgent::KernelAgent(Index state_dim, Index point_dim, std::unique_ptr<Actio
       kernel_(checked_sigma(sigma, point_dim)),
       dictionary_(point_dim),
       rule_(make_sparsification_rule(dictionary_parameters.rule, dictionary_parameters.threshold)),
-      dictionary_parameters_(dictionary_parameters) {
+      dictionary_parameters_(dictionary_parameters),
+      similarities_(1) {
   require_in_range(dictionary_parameters.trust_radius, 0.0, 1.0, false, false, "p_e");
 }
 
 void KernelAgent::consider(ConstVectorRef point) {
   const Index n = dictionary_.size();
-  if (similarities_.size() < n + 1) similarities_.resize(grown_capacity(similarities_.size(), n + 1));
-  auto w = similarities_.head(n);
-  kernel_.similarities(dictionary_.points(), point, w);
-  if (!rule_->admits(w)) return;
+  kernel_.similarities(dictionary_.points(), point, similarities_.head(n));
+  if (!rule_->admits(similarities_.head(n))) return;
+  // Room for one more entry everywhere first (the only step that can fail, with bad_alloc, and then
+  // nothing has changed); the growth below then allocates nothing. reserve() may move the
+  // similarities (kept), so no view of them is held across it.
+  if (n + 1 > dictionary_.capacity()) reserve(grown_capacity(dictionary_.capacity(), n + 1));
+  const auto w = similarities_.head(n);
   td_.grow(w, dictionary_parameters_.trust_radius);  // (20)/(25)-(28) with (29)-(32)
   rule_->added(w);
   dictionary_.append(point);
   similarities_[n] = 1.0;  // kappa(x, x) of a unit-norm kernel: the new entry's own similarity
-  resize_workspace();
 }
 
 void KernelAgent::reserve(Index entries) {
   if (entries < 0) throw_invalid("entries", "a non-negative number of dictionary entries");
-  dictionary_.reserve(entries);
-  rule_->reserve(entries);
-  td_.reserve(entries * td_.block_size());
+  // Each step is strong on its own and only adds capacity, so a bad_alloc anywhere leaves a
+  // consistent agent; the workspace comes first so that it is never shorter than what it serves.
+  resize_workspace(entries);
+  ensure_workspace(entries * td_.block_size());
   if (similarities_.size() < entries + 1) {
     Vector grown(entries + 1);
     grown.head(similarities_.size()) = similarities_;
     similarities_.swap(grown);
   }
-  ensure_workspace();
-  resize_workspace();
+  dictionary_.reserve(entries);
+  rule_->reserve(entries);
+  td_.reserve(entries * td_.block_size());
 }
 
-void KernelAgent::fit(Vector& scratch) const {
-  if (scratch.size() < dictionary_.capacity()) scratch.resize(dictionary_.capacity());
+void KernelAgent::fit(Vector& scratch, Index entries) {
+  if (scratch.size() >= entries) return;
+  Vector grown(entries);  // not resize(): Eigen frees before it allocates, so a bad_alloc there
+  scratch.swap(grown);    // would leave a dangling buffer
 }
 
 void KernelAgent::restore_dictionary(ConstMatrixRef points) {
   if (points.cols() != dictionary_.dimension())
     throw_invalid("dictionary", "points with " + std::to_string(dictionary_.dimension()) + " columns (one point per row)");
   if (!points.allFinite()) throw_invalid("dictionary", "finite points");
-  dictionary_.clear();
-  rule_->clear();
-  dictionary_.reserve(points.rows());
-  similarities_.resize(points.rows() + 1);
+  const Index m = points.rows();
+  // Built aside and committed by swaps, so that a refused or failed restore changes nothing. The
+  // insertions are replayed through the rule: each point must be one the rule admits after the
+  // ones before it (as during learning), which also rebuilds the rule's state (ALD's K^{-1}).
+  // Capacities as a learning run that reached m entries has them (grown by the same factor), so
+  // that later growth, the strides of ALD's K^{-1} products, and so their rounding, are the same.
+  Dictionary dictionary(dictionary_.dimension());
+  dictionary.reserve(grown_capacity(0, m));
+  std::unique_ptr<SparsificationRule> rule = rule_->clone();
+  rule->clear();  // not reserved up front: its capacity then grows as in learning, and so do the
+                  // strides and the rounding of ALD's K^{-1} products, for a bit-exact continuation
+  Vector similarities(grown_capacity(0, m) + 1);
   Vector point(points.cols());
-  for (Index i = 0; i < points.rows(); ++i) {
+  for (Index i = 0; i < m; ++i) {
     point = points.row(i).transpose();
-    auto w = similarities_.head(i);
-    kernel_.similarities(dictionary_.points(), point, w);
-    rule_->admits(w);
-    rule_->added(w);
-    dictionary_.append(point);
+    auto w = similarities.head(i);
+    kernel_.similarities(dictionary.points(), point, w);
+    if (!rule->admits(w))
+      throw_invalid("dictionary", "points the " + rule->name() + " rule admits one after another; point " +
+                                      std::to_string(i) + " scores " + std::to_string(rule->last_score()) +
+                                      " against the threshold " + std::to_string(rule->threshold()));
+    rule->added(w);
+    dictionary.append(point);
   }
-  resize_workspace();
+  // The TD system of the new dictionary starts afresh (A = beta I, b = theta = 0, with |D| P
+  // features); restore_system() then sets its learnt values.
+  // Every part gets room for the dictionary's capacity, as reserve() gives it: consider() reserves
+  // again only when the dictionary itself is full.
+  const Index capacity = dictionary.capacity();
+  TdSystem td(td_.block_size(), td_.beta(), td_.solver());
+  td.reserve(capacity * td_.block_size());
+  td.reset_identity(m * td_.block_size());
+  rule->reserve(capacity);  // no-op for ALD, whose replay grew it by the same factor
+  resize_workspace(capacity);
+  ensure_workspace(capacity * td_.block_size());
+
+  dictionary_.swap(dictionary);  // the commit: swaps only
+  rule_.swap(rule);
+  td_.swap(td);
+  similarities_.swap(similarities);
 }
 
 // --------------------------------------------------------------------------------------- Oklspi
@@ -236,9 +307,9 @@ void Oklspi::features(ConstVectorRef state, double action, VectorRef out) const 
   kernel_.similarities(dictionary_.points(), joint_, out);  // k(s, a) (8)
 }
 
-void Oklspi::resize_workspace() {
-  fit(candidate_);
-  fit(scratch_);
+void Oklspi::resize_workspace(Index entries) {
+  fit(candidate_, entries);
+  fit(scratch_, entries);
 }
 
 double Oklspi::best_action(ConstVectorRef state, VectorRef best) const {
@@ -276,7 +347,7 @@ void Aolspi::observe(ConstVectorRef state, double) {
   consider(state);  // leaves k_S(s) (23) over the grown dictionary in point_similarities()
 }
 
-void Aolspi::resize_workspace() { fit(next_basis_); }
+void Aolspi::resize_workspace(Index entries) { fit(next_basis_, entries); }
 
 void Aolspi::step_features(double action, ConstVectorRef next_state, bool terminal, VectorRef u,
                            VectorRef next) const {

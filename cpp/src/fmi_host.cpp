@@ -178,7 +178,10 @@ struct FmuSimulator::Impl {
   double time = 0.0;
   bool initialized = false;  // step() is allowed
   bool needs_reset = false;  // the instance has left the state fmi2Instantiate / fmi2Reset leave it in
-  bool fatal = false;        // fmi2Fatal: no FMI function may be called again (not even FreeInstance)
+  // fmi2Fatal: no FMI function may be called again, not even fmi2FreeInstance. FMI 2.0.x section
+  // 2.1.3: "It is not possible to call any other function for any of the FMU instances"; the state
+  // tables allow fmi2FreeInstance in every state but fatal. So the instance is never freed.
+  bool fatal = false;
 
   Impl() = default;
   Impl(const Impl&) = delete;

@@ -17,15 +17,15 @@ std::string solver_name(Solver solver) {
 
 void ShermanMorrison::reserve(Index n) {
   if (z_.size() >= n) return;
-  Vector z(n), w(n);
+  Vector z(n), w(n), next_z(n), next_w(n);  // all allocations first: a bad_alloc changes nothing
   if (pending_) {
     z.head(z_.size()) = z_;
     w.head(w_.size()) = w_;
   }
   z_.swap(z);
   w_.swap(w);
-  next_z_.resize(n);
-  next_w_.resize(n);
+  next_z_.swap(next_z);
+  next_w_.swap(next_w);
 }
 
 namespace {
@@ -110,8 +110,12 @@ bool ShermanMorrison::update(MatrixRef inverse, ConstVectorRef u, ConstVectorRef
     update_pass<false>(inverse.data(), n, inverse.outerStride(), u.data(), v.data(), nullptr, nullptr, 0.0,
                        z.data(), w.data());
   }
+  // d = 1 + v^T z is refused when it is zero relative to the size of its terms: its rounding error
+  // is about n eps (1 + |v|^T |z|), and an update with |d| near that makes A + u v^T numerically
+  // singular (its inverse would be noise times 1/d).
   const double d = 1.0 + v.dot(z);
-  if (!std::isfinite(d) || d == 0.0) return false;
+  const double scale = 1.0 + v.cwiseAbs().dot(z.cwiseAbs());
+  if (!std::isfinite(d) || !(std::abs(d) > kRelativeSingularity * scale)) return false;
   z_.head(n) = z;
   w_.head(n) = w;
   d_ = d;

@@ -16,24 +16,54 @@ TdSystem::TdSystem(Index block, double beta, Solver solver)
 void TdSystem::ensure_capacity(Index n) {
   if (n <= a_.rows()) return;
   const Index capacity = grown_capacity(a_.rows(), n, 16 * block_);
+  // Strong guarantee: every buffer is allocated before any member changes, so that a bad_alloc
+  // leaves the system exactly as it was (sizes and contents).
   Matrix a(capacity, capacity);
+  Vector b(capacity), theta(capacity), solution(capacity), grow_diagonal(capacity);
+  Matrix theta_by_term(capacity / block_, block_);
+  Vector diagonal(solver_ == Solver::ShermanMorrison ? capacity : 0);
+  ShermanMorrison recursive = recursive_;
+  if (solver_ == Solver::ShermanMorrison) recursive.reserve(capacity);
+  std::vector<Index> order;
+  order.reserve(static_cast<std::size_t>(capacity / block_));
+
   a.topLeftCorner(size_, size_) = a_.topLeftCorner(size_, size_);
-  a_.swap(a);
-  Vector b(capacity), theta(capacity);
   b.head(size_) = b_.head(size_);
   theta.head(size_) = theta_.head(size_);
+  theta_by_term.topRows(size_ / block_) = theta_by_term_.topRows(size_ / block_);
+  if (solver_ == Solver::ShermanMorrison) diagonal.head(size_) = diagonal_.head(size_);
+
+  a_.swap(a);  // the commit: swaps only, which cannot fail
   b_.swap(b);
   theta_.swap(theta);
-  solution_.resize(capacity);
-  grow_diagonal_.resize(capacity);
-  theta_by_term_.resize(capacity / block_, block_);
-  sync_theta_by_term();
+  solution_.swap(solution);
+  grow_diagonal_.swap(grow_diagonal);
+  theta_by_term_.swap(theta_by_term);
   if (solver_ == Solver::ShermanMorrison) {
-    Vector diagonal(capacity);
-    diagonal.head(size_) = diagonal_.head(size_);
     diagonal_.swap(diagonal);
-    recursive_.reserve(capacity);
+    std::swap(recursive_, recursive);
   }
+  order_.swap(order);
+}
+
+void TdSystem::swap(TdSystem& other) noexcept {
+  std::swap(block_, other.block_);
+  std::swap(beta_, other.beta_);
+  std::swap(solver_, other.solver_);
+  std::swap(size_, other.size_);
+  a_.swap(other.a_);
+  diagonal_.swap(other.diagonal_);
+  std::swap(recursive_, other.recursive_);
+  b_.swap(other.b_);
+  theta_.swap(other.theta_);
+  theta_by_term_.swap(other.theta_by_term_);
+  solution_.swap(other.solution_);
+  // lu_ is workspace only: each solve() recomputes it for the current size.
+  order_.swap(other.order_);
+  grow_diagonal_.swap(other.grow_diagonal_);
+  grow_a_.swap(other.grow_a_);
+  grow_b_.swap(other.grow_b_);
+  std::swap(failed_solves_, other.failed_solves_);
 }
 
 void TdSystem::sync_theta_by_term() noexcept {
@@ -65,12 +95,16 @@ Matrix TdSystem::inverse() const {
 void TdSystem::assign_raw(ConstMatrixRef stored, ConstVectorRef b, ConstVectorRef theta, ConstVectorRef diagonal,
                           ConstVectorRef z, ConstVectorRef w, double d, bool pending) {
   if (solver_ != Solver::ShermanMorrison) throw_invalid("solver", "a Sherman-Morrison system for a raw restore");
-  assign(stored, b, theta, true, diagonal);
-  if (pending) {
-    require_size(z, size_, "pending z");
-    require_size(w, size_, "pending w");
-    recursive_.set_pending(z, w, d);
+  if (pending) {  // checked before anything changes
+    require_size(z, stored.rows(), "pending z");
+    require_size(w, stored.rows(), "pending w");
+    require_finite(z, "pending z");
+    require_finite(w, "pending w");
+    if (!std::isfinite(d) || d == 0.0) throw_invalid("pending d", "a finite, non-zero d");
+    recursive_.reserve(stored.rows());
   }
+  assign(stored, b, theta, true, diagonal);
+  if (pending) recursive_.set_pending(z, w, d);
 }
 
 void TdSystem::reserve(Index n) { ensure_capacity(n); }
@@ -131,9 +165,8 @@ void TdSystem::grow(ConstVectorRef similarities, double trust_radius) {
   require_in_range(trust_radius, 0.0, 1.0, false, false, "p_e");
   const Index n = size_;
   const Index p = block_;
+  ensure_capacity(n + p);  // the only step that can fail (bad_alloc); it changes nothing if it does
   flush();  // the appended block is exact for A^{-1} itself, not for a pending form of it
-
-  ensure_capacity(n + p);
 
   // (29)-(32) for the new block.
   auto a_diagonal = grow_diagonal_.head(n);
@@ -144,14 +177,17 @@ void TdSystem::grow(ConstVectorRef similarities, double trust_radius) {
   a_.block(0, n, n, p).setZero();
   a_.block(n, 0, p, n + p).setZero();
   theta_.segment(n, p).setZero();
+  // Under Sherman-Morrison the appended block is inverted: an extrapolated diagonal that is zero
+  // relative to the system's scale (a weighted mean of diagonals that cancelled) has no usable
+  // inverse, and the beta start is used for it instead.
+  const double zero_below =
+      solver_ == Solver::ShermanMorrison ? kRelativeSingularity * std::max(beta_, n > 0 ? a_diagonal.cwiseAbs().maxCoeff() : 0.0) : 0.0;
   for (Index j = 0; j < p; ++j) {
     double a_new = grow_a_[j];
     if (solver_ == Solver::Direct) {
       a_(n + j, n + j) = a_new;
     } else {
-      // The inverse of the appended diagonal block. An extrapolated diagonal of exactly zero has
-      // no inverse; the beta start is used for it instead.
-      if (a_new == 0.0) a_new = beta_;
+      if (!(std::abs(a_new) > zero_below)) a_new = beta_;
       a_(n + j, n + j) = 1.0 / a_new;
       diagonal_[n + j] = a_new;
     }
@@ -203,6 +239,11 @@ void TdSystem::assign(ConstMatrixRef matrix, ConstVectorRef b, ConstVectorRef th
     require_size(diagonal, n, "diagonal");
     require_finite(diagonal, "diagonal");
   }
+  Matrix inverse;  // A^{-1} for a Sherman-Morrison system given A: computed before anything changes
+  if (solver_ == Solver::ShermanMorrison && !is_inverse && n > 0) {
+    inverse = matrix.partialPivLu().inverse();
+    if (!inverse.allFinite()) throw_invalid("A", "an invertible matrix (a Sherman-Morrison system keeps A^{-1})");
+  }
   ensure_capacity(n);
   recursive_.clear();
   size_ = n;
@@ -212,7 +253,7 @@ void TdSystem::assign(ConstMatrixRef matrix, ConstVectorRef b, ConstVectorRef th
     a_.topLeftCorner(n, n) = matrix;
     diagonal_.head(n) = diagonal;
   } else {
-    a_.topLeftCorner(n, n) = matrix.partialPivLu().inverse();
+    a_.topLeftCorner(n, n) = inverse;
     diagonal_.head(n) = matrix.diagonal();
   }
   b_.head(n) = b;

@@ -9,11 +9,12 @@ exploration schedule (33) ``epsilon`` / ``epsilon_min``.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import numbers
 import os
 import threading
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -109,23 +110,42 @@ class _Agent:
 
     def __init__(self) -> None:
         self.history: List[Dict[str, Any]] = []
-        self._learning_thread: Optional[int] = None
+        self._use_lock = threading.Lock()
+        self._owner: Optional[Tuple[int, str]] = None  # (thread, "learn" / "evaluate" / "score")
 
-    # learn() runs in C++ with the GIL released; the C++ agent is not thread-safe. Every use of it
-    # goes through this property, which refuses other threads while a learn() is under way (the
-    # learning thread itself, e.g. a callback, may read it between trials).
+    # learn(), evaluate() and score() run in C++ with the GIL released; the C++ agent is not
+    # thread-safe. Each of them holds the agent for its whole run (_exclusive); every other use
+    # goes through this property, which refuses other threads meanwhile (the owning thread itself,
+    # e.g. a learn callback between trials, may read it). The bindings refuse, in addition, any use
+    # while the C++ loop itself runs, so that even a race with this check cannot corrupt the agent.
     @property
     def _agent(self) -> Any:
-        owner = self.__dict__.get("_learning_thread")
-        if owner is not None and owner != threading.get_ident():
+        owner = self.__dict__.get("_owner")
+        if owner is not None and owner[0] != threading.get_ident():
             raise RuntimeError(
-                f"{type(self).__name__}: learn() is running on another thread; read the agent from a learn "
-                "callback or after learn() returns")
+                f"{type(self).__name__}: {owner[1]}() is running on another thread; an agent serves one "
+                f"thread at a time: read it from a learn callback or after {owner[1]}() returns")
         return self._core_agent
 
     @_agent.setter
     def _agent(self, value: Any) -> None:
         self._core_agent = value
+
+    @contextlib.contextmanager
+    def _exclusive(self, what: str) -> Iterator[Any]:
+        """Holds the agent for a learn/evaluate/score run; RuntimeError if another run holds it."""
+        if not self._use_lock.acquire(blocking=False):
+            owner = self._owner
+            running = owner[1] if owner is not None else "another call"
+            raise RuntimeError(
+                f"{type(self).__name__}: {what}() refused, {running}() is running on this agent; an agent "
+                "serves one learn/evaluate/score at a time")
+        try:
+            self._owner = (threading.get_ident(), what)
+            yield self._core_agent
+        finally:
+            self._owner = None
+            self._use_lock.release()
 
     # ----------------------------------------------------------------------------- inspection
     @property
@@ -310,19 +330,16 @@ class _Agent:
             _core.ExplorationClock.PER_TRIAL if clock == "per_trial" else _core.ExplorationClock.TOTAL,
         )
         environment = as_environment(env)
-        if hasattr(environment, "check_actions"):
-            environment.check_actions(self._agent.actions)
-        self._learning_thread = threading.get_ident()
-        try:
-            self._learn_trials(environment, int(trials), int(steps_per_trial), schedule, callback)
-        finally:
-            self._learning_thread = None
+        with self._exclusive("learn") as agent:
+            if hasattr(environment, "check_actions"):
+                environment.check_actions(agent.actions)
+            self._learn_trials(agent, environment, int(trials), int(steps_per_trial), schedule, callback)
         return self
 
-    def _learn_trials(self, environment: Any, trials: int, steps_per_trial: int, schedule: Any,
+    def _learn_trials(self, agent: Any, environment: Any, trials: int, steps_per_trial: int, schedule: Any,
                       callback: Any) -> None:
         for _ in range(trials):
-            (record,) = _core.learn(self._core_agent, environment, 1, steps_per_trial, schedule)
+            (record,) = _core.learn(agent, environment, 1, steps_per_trial, schedule)
             entry = {
                 "trial": len(self.history) + 1,  # 1-based, as the paper and the study tables count
                 "steps": record.steps,
@@ -352,10 +369,12 @@ class _Agent:
         if states.ndim != 2:
             raise ValueError(f"initial_states: expected shape (n, state_dim), got {states.shape}")
         environment = as_environment(env)
-        if hasattr(environment, "check_actions"):
-            environment.check_actions(self._agent.actions)
-        return _core.evaluate(self._agent, environment, states, _number(steps, "steps", integer=True),
-                              _number(discount, "discount"), bool(discount_first_reward))
+        steps_value = _number(steps, "steps", integer=True)
+        discount_value = _number(discount, "discount")
+        with self._exclusive("evaluate") as agent:
+            if hasattr(environment, "check_actions"):
+                environment.check_actions(agent.actions)
+            return _core.evaluate(agent, environment, states, steps_value, discount_value, bool(discount_first_reward))
 
     # -------------------------------------------------------------------------------- saving
     def _arrays(self) -> Dict[str, np.ndarray]:

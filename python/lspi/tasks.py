@@ -131,4 +131,8 @@ def score(agent: Any, env: Any) -> float:
     if not isinstance(inner, _core.TaskEnvironment) or task is None:
         raise TypeError(f"env: expected an environment from lspi.tasks.make_environment or lspi.envs, "
                         f"got {type(env).__name__}")
-    return _core.score(getattr(agent, "_agent", agent), inner, task)
+    exclusive = getattr(agent, "_exclusive", None)
+    if exclusive is None:  # a _core agent: the bindings refuse concurrent use on their own
+        return _core.score(agent, inner, task)
+    with exclusive("score") as core_agent:  # one learn/evaluate/score at a time on an lspi agent
+        return _core.score(core_agent, inner, task)

@@ -11,17 +11,41 @@ target_include_directories(lspi_checked PUBLIC ${PROJECT_SOURCE_DIR}/cpp/include
 target_link_libraries(lspi_checked PUBLIC Eigen3::Eigen)
 target_compile_features(lspi_checked PUBLIC cxx_std_17)
 target_compile_definitions(lspi_checked PUBLIC EIGEN_RUNTIME_NO_MALLOC)
-# Eigen reports a forbidden allocation through eigen_assert, which NDEBUG (Release) disables.
-target_compile_options(lspi_checked PUBLIC -UNDEBUG -fopenmp-simd)
+# Eigen reports a forbidden allocation through eigen_assert, which NDEBUG (Release) disables; the
+# hook header routes it to the test support (allocation_counter.cpp), which can turn it into a
+# bad_alloc on purpose. PUBLIC, so that every translation unit sees one eigen_assert.
+target_compile_options(lspi_checked PUBLIC -UNDEBUG -fopenmp-simd
+                       -include ${CMAKE_CURRENT_SOURCE_DIR}/eigen_assert_hook.hpp)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(lspi_checked PUBLIC -Wno-maybe-uninitialized -Wno-stringop-overflow -Wno-stringop-overread)
 endif()
 
 # Replaces operator new to count allocations; an object library so that both executables get it.
 add_library(lspi_allocation_counter OBJECT allocation_counter.cpp)
+target_link_libraries(lspi_allocation_counter PRIVATE lspi_checked)
+
+# main() of every test executable (instead of GTest::gtest_main): LSPI_FAIL_ON_SKIP=1 makes a
+# skipped test fail (scripts/test.sh sets it). A new test executable must link it too.
+add_library(lspi_test_main OBJECT test_main.cpp)
+target_link_libraries(lspi_test_main PRIVATE GTest::gtest)
+# Its check: a test that skips stays skipped without LSPI_FAIL_ON_SKIP, and fails (exit status 1,
+# the reason printed) with LSPI_FAIL_ON_SKIP=1. Plain tests, so ctest applies no skip regex here.
+add_executable(lspi_fail_on_skip_check fail_on_skip_check.cpp $<TARGET_OBJECTS:lspi_test_main>)
+target_link_libraries(lspi_fail_on_skip_check PRIVATE GTest::gtest)
+add_test(NAME FailOnSkip.WithoutTheVariableASkipStaysASkip
+         COMMAND ${CMAKE_COMMAND} -E env --unset=LSPI_FAIL_ON_SKIP $<TARGET_FILE:lspi_fail_on_skip_check>)
+set_tests_properties(FailOnSkip.WithoutTheVariableASkipStaysASkip PROPERTIES
+                     PASS_REGULAR_EXPRESSION "\\[  SKIPPED \\] 1 test"
+                     FAIL_REGULAR_EXPRESSION "FAILED")
+add_test(NAME FailOnSkip.WithTheVariableASkipFails
+         COMMAND ${CMAKE_COMMAND} -E env LSPI_FAIL_ON_SKIP=1 $<TARGET_FILE:lspi_fail_on_skip_check>)
+set_tests_properties(FailOnSkip.WithTheVariableASkipFails PROPERTIES
+                     PASS_REGULAR_EXPRESSION "this test was skipped: on purpose.*\\[  FAILED  \\] 1 test, listed below"
+                     FAIL_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 
 add_executable(lspi_tests
   $<TARGET_OBJECTS:lspi_allocation_counter>
+  $<TARGET_OBJECTS:lspi_test_main>
   test_chebyshev.cpp
   test_kernel_features.cpp
   test_sparsification.cpp
@@ -30,7 +54,7 @@ add_executable(lspi_tests
   test_learning.cpp
   test_allocation.cpp
 )
-target_link_libraries(lspi_tests PRIVATE lspi_checked GTest::gtest GTest::gtest_main)
+target_link_libraries(lspi_tests PRIVATE lspi_checked GTest::gtest)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(lspi_tests PRIVATE -Wall -Wextra)
 endif()
@@ -40,8 +64,9 @@ gtest_discover_tests(lspi_tests DISCOVERY_TIMEOUT 60)
 # plants/CMakeLists.txt extracts from the packed .fmu exactly as a user would. Without the plants
 # (no FMI headers at configure time) the FMU tests skip themselves.
 target_link_libraries(lspi_checked PUBLIC ${CMAKE_DL_LIBS})
-add_executable(lspi_fmi_tests test_fmi_host.cpp $<TARGET_OBJECTS:lspi_allocation_counter>)
-target_link_libraries(lspi_fmi_tests PRIVATE lspi_checked GTest::gtest GTest::gtest_main)
+add_executable(lspi_fmi_tests test_fmi_host.cpp $<TARGET_OBJECTS:lspi_allocation_counter>
+               $<TARGET_OBJECTS:lspi_test_main>)
+target_link_libraries(lspi_fmi_tests PRIVATE lspi_checked GTest::gtest)
 if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
   target_compile_options(lspi_fmi_tests PRIVATE -Wall -Wextra)
 endif()
@@ -56,4 +81,10 @@ file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/not_an_fmu.c
 add_library(lspi_test_not_an_fmu MODULE ${CMAKE_CURRENT_BINARY_DIR}/not_an_fmu.c)
 add_dependencies(lspi_fmi_tests lspi_test_not_an_fmu)
 target_compile_definitions(lspi_fmi_tests PRIVATE LSPI_TEST_NOT_AN_FMU="$<TARGET_FILE:lspi_test_not_an_fmu>")
+# A complete but trivial FMU library (fake_fmu.c) whose fmi2DoStep fails with a chosen status and
+# which counts the FMI calls it receives: what the host calls after fmi2Error and fmi2Fatal. The
+# test writes its modelDescription.xml and copies the library into an FMU folder.
+add_library(lspi_test_fake_fmu MODULE fake_fmu.c)
+add_dependencies(lspi_fmi_tests lspi_test_fake_fmu)
+target_compile_definitions(lspi_fmi_tests PRIVATE LSPI_TEST_FAKE_FMU="$<TARGET_FILE:lspi_test_fake_fmu>")
 gtest_discover_tests(lspi_fmi_tests DISCOVERY_TIMEOUT 60)

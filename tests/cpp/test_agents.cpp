@@ -1,5 +1,6 @@
 #include "lspi/agents.hpp"
 
+#include "allocation_counter.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
@@ -138,4 +139,138 @@ TEST(Agents, RestoreDictionaryReproducesAld) {
   feed(copy, 100, 5);
   EXPECT_EQ(Matrix(source.dictionary().points()), Matrix(copy.dictionary().points()));
   EXPECT_EQ(Vector(source.td().theta()), Vector(copy.td().theta()));
+}
+
+// Issue 8 (1): a dictionary that load() accepted could disagree with the TD system (a file whose
+// dictionary was stacked on itself doubled |D| and the next update overflowed the heap). A restore
+// now checks the sizes against the dictionary / basis and the points against the rule, and a
+// refused restore changes nothing.
+TEST(Agents, RestoreRefusesADictionaryOrSystemThatDoesNotFit) {
+  auto source = make_aolspi();
+  feed(*source, 300, 4);
+  const Matrix points = source->dictionary().points();
+  const Index n = source->feature_count();
+  Matrix stacked(2 * points.rows(), points.cols());
+  stacked << points, points;
+
+  auto copy = make_aolspi();
+  EXPECT_THROW(copy->restore_dictionary(stacked), InvalidArgument);  // duplicates: coherence refuses
+  EXPECT_EQ(copy->dictionary().size(), 0);
+  copy->restore_dictionary(points);
+  ASSERT_EQ(copy->feature_count(), n);  // the TD system follows the dictionary: |D| P features
+  EXPECT_EQ(Matrix(copy->td().A()), Matrix(1e-3 * Matrix::Identity(n, n)));  // afresh: beta I
+  const Matrix a = source->td().A();
+  const Vector b = source->td().b(), theta = source->td().theta();
+  const Matrix bigger = Matrix::Identity(n + 3, n + 3);
+  EXPECT_THROW(copy->restore_system(bigger, Vector::Zero(n + 3), Vector::Zero(n + 3), 5), InvalidArgument);
+  EXPECT_THROW(copy->restore_system(a.topLeftCorner(n - 3, n - 3), b.head(n - 3), theta.head(n - 3), 5),
+               InvalidArgument);
+  EXPECT_THROW(copy->restore_system(a, b.head(n - 1), theta, 5), InvalidArgument);
+  EXPECT_THROW(copy->restore_system(a, b, theta, -1), InvalidArgument);
+  EXPECT_EQ(copy->steps(), 0);
+  EXPECT_EQ(Vector(copy->td().theta()), Vector::Zero(n));
+  copy->restore_system(a, b, theta, source->steps());
+  // Learning goes on from the restored agent without touching memory it does not own (ASan).
+  feed(*copy, 50, 6);
+  EXPECT_EQ(copy->feature_count(), copy->dictionary().size() * 3);
+
+  // OLSPI: the system must have N P features.
+  LearningParameters p;
+  Olspi olspi(RbfFeatures(rbf_grid(vec2(-1, -1), vec2(1, 1), {3, 3}), vec2(0.5, 0.5)),
+              std::make_unique<ChebyshevActions>(-1.0, 1.0, 2), p);
+  EXPECT_THROW(olspi.restore_system(Matrix::Identity(30, 30), Vector::Zero(30), Vector::Zero(30), 0),
+               InvalidArgument);
+  EXPECT_THROW(olspi.restore_system(Matrix::Identity(24, 24), Vector::Zero(24), Vector::Zero(24), 0),
+               InvalidArgument);
+  olspi.restore_system(Matrix::Identity(27, 27), Vector::Zero(27), Vector::Zero(27), 0);
+}
+
+// Issue 8 (4): update_batch applied the rows before a bad one. Every row is checked first now.
+TEST(Agents, UpdateBatchIsRefusedWholeForOneBadRow) {
+  auto agent = make_aolspi();
+  Matrix states(5, 2), next(5, 2);
+  states.setRandom();
+  next.setRandom();
+  Vector actions = Vector::Zero(5), rewards = Vector::Ones(5);
+  actions[3] = 7.0;  // outside [-3, 3]
+  const std::vector<bool> terminals(5, false);
+  EXPECT_THROW(agent->update_batch(states, actions, rewards, next, terminals), InvalidArgument);
+  EXPECT_EQ(agent->steps(), 0);
+  EXPECT_EQ(agent->dictionary().size(), 0);
+  actions[3] = 0.0;
+  rewards[4] = std::nan("");
+  EXPECT_THROW(agent->update_batch(states, actions, rewards, next, terminals), InvalidArgument);
+  EXPECT_EQ(agent->steps(), 0);
+  EXPECT_THROW(agent->update_batch(states, actions, rewards, next, std::vector<bool>(4, false)), InvalidArgument);
+  rewards[4] = 1.0;
+  agent->update_batch(states, actions, rewards, next, terminals);
+  EXPECT_EQ(agent->steps(), 5);
+}
+
+namespace {
+// Points 1.0 apart with sigma 0.01: every one is admitted (similarity e^-50 to the others).
+Vector far_point(int i) { return vec2(static_cast<double>(i % 7), static_cast<double>(i / 7)); }
+
+std::unique_ptr<Aolspi> spread_aolspi(Solver solver, const std::string& rule) {
+  LearningParameters p;
+  p.solver = solver;
+  p.k_theta = 3;
+  return std::make_unique<Aolspi>(2, std::make_unique<ChebyshevActions>(-1.0, 1.0, 2), vec2(0.01, 0.01), p,
+                                  DictionaryParameters{rule, rule == "ald" ? 0.1 : 0.5, 1.0});
+}
+
+void step_to(OnlineAgent& agent, int i) {
+  agent.update(far_point(i), 0.3, -static_cast<double>(i % 5), far_point(i + 1), false);
+}
+}  // namespace
+
+// Issue 8 (6): a bad_alloc during a dictionary growth used to leave the dictionary and the TD
+// system of different sizes (TdSystem::ensure_capacity swapped in A before allocating b and theta;
+// consider() grew the system before the rule and the dictionary). Every allocation of the growing
+// step is made to fail in turn: the agent must be unchanged by a failed step, and a retry must
+// give, bit for bit, the agent that never failed.
+TEST(Agents, AFailedAllocationDuringGrowthChangesNothing) {
+  for (Solver solver : {Solver::Direct, Solver::ShermanMorrison}) {
+    for (const char* rule : {"coherence", "ald"}) {
+      SCOPED_TRACE(std::string(solver_name(solver)) + " " + rule);
+      // The 17th entry exceeds the first capacity (16): the step that adds it reallocates everything.
+      auto reference = spread_aolspi(solver, rule);
+      for (int i = 0; i < 16; ++i) step_to(*reference, i);
+      ASSERT_EQ(reference->dictionary().size(), 16);
+      ASSERT_EQ(reference->dictionary().capacity(), 16);
+      step_to(*reference, 16);
+      for (int i = 17; i < 30; ++i) step_to(*reference, i);
+
+      int failures = 0;
+      for (long long allowed = 0;; ++allowed) {
+        auto agent = spread_aolspi(solver, rule);
+        for (int i = 0; i < 16; ++i) step_to(*agent, i);
+        const Vector theta = agent->td().theta();
+        const Vector b = agent->td().b();
+        bool threw = false;
+        {
+          lspi_test::FailAllocationsAfter budget(allowed);
+          try {
+            step_to(*agent, 16);
+          } catch (const std::bad_alloc&) {
+            threw = true;
+          }
+        }
+        if (!threw) break;  // the step needed fewer allocations than `allowed`: all points covered
+        ++failures;
+        ASSERT_EQ(agent->dictionary().size(), 16) << "allocation " << allowed;
+        ASSERT_EQ(agent->rule().size(), 16);
+        ASSERT_EQ(agent->feature_count(), 16 * 3);
+        ASSERT_EQ(agent->steps(), 16);
+        ASSERT_EQ(Vector(agent->td().theta()), theta);
+        ASSERT_EQ(Vector(agent->td().b()), b);
+        step_to(*agent, 16);  // the retry, with memory back
+        for (int i = 17; i < 30; ++i) step_to(*agent, i);
+        ASSERT_EQ(Matrix(agent->dictionary().points()), Matrix(reference->dictionary().points()));
+        ASSERT_EQ(Vector(agent->td().theta()), Vector(reference->td().theta())) << "allocation " << allowed;
+        ASSERT_EQ(Vector(agent->td().b()), Vector(reference->td().b()));
+      }
+      EXPECT_GE(failures, 5);  // the growing step allocates several buffers; each was made to fail
+    }
+  }
 }

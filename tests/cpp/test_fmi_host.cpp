@@ -13,11 +13,13 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <string>
 
+#include <dlfcn.h>
 #include <unistd.h>
 
 using namespace lspi;
@@ -435,6 +437,121 @@ TEST(FmuHost, BrokenFmuFoldersAreFmuErrors) {
   fs::remove_all(root);
 }
 
+// --- which FMI functions the host calls after a failure (the fake FMU of fake_fmu.c) --------
+//
+// FMI 2.0.x, section 2.1.3: after fmi2Error "the simulation cannot be continued with this FMU
+// instance" (fmi2Reset or fmi2FreeInstance may follow); after fmi2Fatal "it is not possible to call
+// any other function for any of the FMU instances". The state tables agree: fmi2FreeInstance is
+// allowed in every state except fatal (and an asynchronous step in progress), fmi2Terminate not in
+// the error state. These tests need no plant: they run everywhere, and the first one shows that
+// the counts see the host's calls at all.
+
+#ifdef LSPI_TEST_FAKE_FMU
+namespace {
+
+// A fresh FMU folder around the fake library, and the library's call counts.
+class FakeFmu {
+ public:
+  explicit FakeFmu(const std::string& name) : dir_(scratch(name)) {
+    write(dir_ / "modelDescription.xml", R"(<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="fake" guid="{fake}">
+  <CoSimulation modelIdentifier="fake_fmu"/>
+  <DefaultExperiment stepSize="0.5"/>
+  <ModelVariables>
+    <ScalarVariable name="u" valueReference="0" causality="input"><Real start="0"/></ScalarVariable>
+    <ScalarVariable name="x" valueReference="1" causality="output"><Real/></ScalarVariable>
+    <ScalarVariable name="x0" valueReference="2" causality="parameter" variability="fixed"><Real start="0"/></ScalarVariable>
+    <ScalarVariable name="step_status" valueReference="3" causality="parameter" variability="tunable"><Real start="0"/></ScalarVariable>
+  </ModelVariables>
+</fmiModelDescription>
+)");
+    const fs::path library = dir_ / "binaries/linux64/fake_fmu.so";
+    fs::create_directories(library.parent_path());
+    fs::copy_file(LSPI_TEST_FAKE_FMU, library);
+    // Loaded here as well, so that the counts survive the host's dlclose: the host's dlopen of
+    // the same file gets this very copy of the library. A folder per test, so a library per test.
+    handle_ = dlopen(library.c_str(), RTLD_NOW | RTLD_LOCAL);
+    if (handle_ == nullptr) throw std::runtime_error(std::string("dlopen: ") + dlerror());
+    void* address = dlsym(handle_, "lspi_fake_fmu_calls");
+    if (address == nullptr) throw std::runtime_error("the fake FMU exports no lspi_fake_fmu_calls");
+    std::memcpy(&calls_, &address, sizeof address);
+  }
+  ~FakeFmu() {
+    dlclose(handle_);
+    fs::remove_all(dir_);
+  }
+  FakeFmu(const FakeFmu&) = delete;
+  FakeFmu& operator=(const FakeFmu&) = delete;
+
+  std::unique_ptr<FmuSimulator> simulator() const {
+    return std::make_unique<FmuSimulator>(dir_.string(), "u", std::vector<std::string>{"x"},
+                                          std::vector<std::string>{"x0"});
+  }
+  // How often the host called the FMI function `name`; "after fatal": FMI calls after fmi2Fatal.
+  int calls(const char* name) const { return calls_(name); }
+
+ private:
+  fs::path dir_;
+  void* handle_ = nullptr;
+  int (*calls_)(const char*) = nullptr;
+};
+
+Vector vec1(double a) { return Vector::Constant(1, a); }
+
+}  // namespace
+
+TEST(FmuHostCalls, DestroyingAHealthySimulatorTerminatesAndFreesTheInstanceOnce) {
+  FakeFmu fake("healthy");
+  auto sim = fake.simulator();
+  sim->set_state(vec1(1.0));
+  Vector next(1);
+  sim->step(2.0, next);
+  EXPECT_EQ(next[0], 2.0);  // x' = u over the step size 0.5 of the model description
+  EXPECT_EQ(fake.calls("fmi2Instantiate"), 1);
+  EXPECT_EQ(fake.calls("fmi2DoStep"), 1);
+  EXPECT_EQ(fake.calls("fmi2FreeInstance"), 0);
+  sim.reset();
+  EXPECT_EQ(fake.calls("fmi2Terminate"), 1);
+  EXPECT_EQ(fake.calls("fmi2FreeInstance"), 1);
+}
+
+TEST(FmuHostCalls, AfterFmi2ErrorTheInstanceIsFreedButNotTerminated) {
+  FakeFmu fake("error");
+  auto sim = fake.simulator();
+  sim->set_parameter("step_status", 3.0);  // fmi2Error
+  sim->set_state(vec1(0.0));
+  Vector next(1);
+  const std::string m = message_of([&] { sim->step(1.0, next); });
+  EXPECT_NE(m.find("fmi2DoStep returned fmi2Error at t = 0 s"), std::string::npos) << m;
+  EXPECT_NE(m.find("The FMU logged: fmi2DoStep: failing on purpose with status 3"), std::string::npos) << m;
+  sim.reset();
+  EXPECT_EQ(fake.calls("fmi2DoStep"), 1);
+  EXPECT_EQ(fake.calls("fmi2Terminate"), 0);  // not allowed in the error state
+  EXPECT_EQ(fake.calls("fmi2FreeInstance"), 1);
+}
+
+TEST(FmuHostCalls, AfterFmi2FatalTheHostCallsNoFmiFunctionNotEvenFreeInstance) {
+  FakeFmu fake("fatal");
+  auto sim = fake.simulator();
+  sim->set_parameter("step_status", 4.0);  // fmi2Fatal
+  sim->set_state(vec1(0.0));
+  Vector next(1);
+  std::string m = message_of([&] { sim->step(1.0, next); });
+  EXPECT_NE(m.find("fmi2DoStep returned fmi2Fatal at t = 0 s"), std::string::npos) << m;
+  EXPECT_NE(m.find("create a new FmuSimulator"), std::string::npos) << m;
+  // Every later use is refused by the host itself, before any FMI call.
+  m = message_of([&] { sim->set_state(vec1(0.0)); });
+  EXPECT_NE(m.find("an earlier FMI call returned fmi2Fatal"), std::string::npos) << m;
+  EXPECT_THROW(sim->set_parameter("step_status", 0.0), FmuError);
+  EXPECT_THROW(sim->step(1.0, next), FmuError);
+  sim.reset();
+  EXPECT_EQ(fake.calls("fmi2DoStep"), 1);  // the fatal step did happen
+  EXPECT_EQ(fake.calls("after fatal"), 0);
+  EXPECT_EQ(fake.calls("fmi2Terminate"), 0);
+  EXPECT_EQ(fake.calls("fmi2FreeInstance"), 0);
+}
+#endif  // LSPI_TEST_FAKE_FMU
+
 // --- the learning loop on the FMU ------------------------------------------------------------
 
 TEST(FmuHost, AolspiLearnsThroughTaskEnvironment) {
@@ -442,13 +559,28 @@ TEST(FmuHost, AolspiLearnsThroughTaskEnvironment) {
   auto sim = pendulum(dir);
   const PendulumSwingup task;
   TaskEnvironment env(task, *sim);
+  // The baseline: the score (37) of u = 0, summed here step by step without the agent code:
+  // -2308.0 in docs/results.md. Every reward is <= 0, so only a comparison can show learning.
+  const Matrix s0 = task.score_states();
+  double zero_policy = 0.0;
+  Vector x(2), next(2);
+  for (Index i = 0; i < s0.rows(); ++i) {
+    env.reset_to(s0.row(i).transpose(), x);
+    for (int k = 0; k < 50; ++k) zero_policy += env.step(0.0, next).reward;
+  }
+  zero_policy /= static_cast<double>(s0.rows());
+  EXPECT_NEAR(zero_policy, -2308.0, 0.1);
+
+  // Table 5's AOLSPI with the presets' solver, for 100 trials (about 0.6 s): docs/results.md has
+  // -2139 after 50 trials and -2017 after 300 (90-run means). Seeds 1 to 10 gave -1902 to -2191
+  // here, 117 to 406 above u = 0; seed 1 gave -1962.
   LearningParameters p;
-  p.gamma = 0.98;
   p.seed = 1;
+  p.solver = Solver::ShermanMorrison;
   Aolspi agent(2, std::make_unique<ChebyshevActions>(-3.0, 3.0, 2), vec2(0.2, 50.0), p,
                DictionaryParameters{"coherence", 0.5, 1.0});
-  const auto records = learn(agent, env, 20, 150, ExplorationSchedule(0.95, 0.05, 150));
-  ASSERT_EQ(records.size(), 20u);
+  const auto records = learn(agent, env, 100, 150, ExplorationSchedule(0.95, 0.05, 150));
+  ASSERT_EQ(records.size(), 100u);
   for (const TrialRecord& r : records) {
     EXPECT_EQ(r.steps, 150);
     EXPECT_FALSE(r.terminated);
@@ -458,6 +590,5 @@ TEST(FmuHost, AolspiLearnsThroughTaskEnvironment) {
   EXPECT_TRUE(agent.td().theta().allFinite());
   EXPECT_NEAR(sim->time(), 150 * 0.005, 1e-9);  // the last trial ran its 150 steps
   const double s = score(agent, env, task);
-  EXPECT_TRUE(std::isfinite(s));
-  EXPECT_LT(s, 0.0);  // every reward of the pendulum task is <= 0
+  EXPECT_GT(s, zero_policy + 100.0) << "learnt " << s << ", u = 0 " << zero_policy;
 }

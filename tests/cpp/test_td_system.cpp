@@ -202,3 +202,45 @@ TEST(TdSystem, ShermanMorrisonDoesNotDriftOverLongStreams) {
   EXPECT_LT((Vector(recursive.theta()) - theta).norm(), 1e-8 * theta.norm());
   EXPECT_EQ(recursive.failed_solves(), 0);
 }
+
+// Issue 8 (7): Sherman-Morrison refused only d == 0 exactly. An update with d at rounding level
+// (A + u v^T numerically singular) is refused now, relative to the size of d's terms; a merely
+// small d is still applied.
+TEST(TdSystem, ShermanMorrisonRefusesANumericallySingularUpdate) {
+  TdSystem system(1, 1.0, lspi::Solver::ShermanMorrison);
+  system.reset_identity(1);  // A = 1
+  Vector u(1), v(1);
+  u << 1.0;
+  v << -(1.0 - 1e-13);  // d = 1 + v A^{-1} u = 1e-13: A + u v^T = 1e-13, singular to rounding
+  system.update(u, v, 0.0);
+  EXPECT_EQ(system.failed_solves(), 1);
+  EXPECT_DOUBLE_EQ(system.inverse()(0, 0), 1.0);  // not applied
+  EXPECT_DOUBLE_EQ(system.diagonal(0), 1.0);
+  v << -0.999;  // d = 1e-3: well conditioned enough, applied: A = 0.001
+  system.update(u, v, 0.0);
+  EXPECT_EQ(system.failed_solves(), 1);
+  EXPECT_NEAR(system.inverse()(0, 0), 1000.0, 1e-9);
+}
+
+// Issue 8 (7): a grown block's extrapolated diagonal that cancelled to rounding level (here the
+// weighted mean of +1 and -(1 - 2^-50), i.e. 2^-51 instead of 0) was inverted to 2e15. It now
+// counts as zero relative to the system's scale and gets the beta start.
+TEST(TdSystem, ShermanMorrisonGrowthTreatsACancelledDiagonalAsZero) {
+  const double beta = 0.5;
+  TdSystem system(1, beta, lspi::Solver::ShermanMorrison);
+  Matrix a = Matrix::Zero(2, 2);
+  a(0, 0) = 1.0;
+  a(1, 1) = -(1.0 - std::ldexp(1.0, -50));
+  system.assign(a, Vector::Zero(2), Vector::Zero(2));
+  Vector w(2);
+  w << 0.5, 0.5;
+  system.grow(w, 1.0);
+  EXPECT_DOUBLE_EQ(system.diagonal(2), beta);
+  EXPECT_DOUBLE_EQ(system.inverse()(2, 2), 1.0 / beta);
+  // A diagonal that is small but real is kept: +1 and -0.5 average to 0.25.
+  TdSystem kept(1, beta, lspi::Solver::ShermanMorrison);
+  a(1, 1) = -0.5;
+  kept.assign(a, Vector::Zero(2), Vector::Zero(2));
+  kept.grow(w, 1.0);
+  EXPECT_DOUBLE_EQ(kept.diagonal(2), 0.25);
+}

@@ -2,7 +2,14 @@
 // Aolspi (Table 3). They share one online step (OnlineAgent::update); each supplies its features,
 // its greedy action and, for the kernel agents, the dictionary growth of lines 8-12.
 //
-// Not thread-safe: an agent owns workspace that its const queries reuse.
+// Not thread-safe: an agent owns workspace that its const queries reuse, so one agent must not be
+// used from two threads at once (not even for const queries); guard it with a mutex if it is
+// shared. The Python bindings refuse such use with a RuntimeError.
+//
+// Invariants kept by every member function, including under bad_alloc (strong guarantee: a call
+// that throws changes nothing): the TD system has one feature per basis function and action term
+// (|D| P for the kernel agents, N P for OLSPI), the sparsification rule has seen exactly the
+// dictionary's points, and every workspace is at least as long as what it serves.
 #pragma once
 
 #include "lspi/action_space.hpp"
@@ -15,6 +22,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace lspi {
 
@@ -57,6 +65,10 @@ class OnlineAgent {
   // every K_theta-th update (lines 15-19). Validates everything first: a refused call changes nothing.
   void update(ConstVectorRef state, double action, double reward, ConstVectorRef next_state,
               bool terminal);
+  // update() for each row (s_i, a_i, r_i, s'_i, terminal_i), in order. Every row is validated
+  // before the first update: a batch with one bad row is refused whole and changes nothing.
+  void update_batch(ConstMatrixRef states, ConstVectorRef actions, ConstVectorRef rewards,
+                    ConstMatrixRef next_states, const std::vector<bool>& terminals);
 
   // Number of TD updates so far (the t of Tables 2-3).
   long long steps() const noexcept { return steps_; }
@@ -67,7 +79,9 @@ class OnlineAgent {
   const Rng& rng() const noexcept { return rng_; }
 
   // Restores learnt state (see save/load in the Python layer): A, b, theta and the step count. The
-  // kernel agents restore their dictionary first with restore_dictionary().
+  // kernel agents restore their dictionary first with restore_dictionary(). The system must have
+  // the agent's current feature_count() (|D| P, or N P for OLSPI): a restore sets values, never
+  // sizes; anything else throws InvalidArgument and changes nothing.
   // `matrix` is A, or A^{-1} with `is_inverse` (Sherman-Morrison agents; `diagonal` = diag(A)).
   void restore_system(ConstMatrixRef matrix, ConstVectorRef b, ConstVectorRef theta, long long steps,
                       bool is_inverse = false, ConstVectorRef diagonal = Vector());
@@ -93,8 +107,13 @@ class OnlineAgent {
   virtual double greedy_unchecked(ConstVectorRef state) const = 0;
 
   void validate_state(ConstVectorRef state, const char* argument) const;
-  // Keeps the per-step vectors at least feature_count() long; only reallocates after growth.
-  void ensure_workspace();
+  void validate_transition(ConstVectorRef state, double action, double reward, ConstVectorRef next_state) const;
+  // The online step of update() on a validated transition.
+  void step(ConstVectorRef state, double action, double reward, ConstVectorRef next_state, bool terminal);
+  // A restored system must keep the current size; throws InvalidArgument otherwise.
+  void require_system_size(ConstMatrixRef matrix, long long steps) const;
+  // Makes the per-step vectors at least `n` long (strong guarantee); called before the system grows.
+  void ensure_workspace(Index n);
 
   Index state_dim_;
   std::unique_ptr<ActionSpace> actions_;
@@ -135,11 +154,14 @@ class KernelAgent : public OnlineAgent {
 
   // Rebuilds a saved dictionary (one point per row, in insertion order) before restore_system();
   // replays the insertions through the sparsification rule so that its state (ALD's K^{-1}) is the
-  // one the learning run had.
+  // one the learning run had, and refuses (InvalidArgument, nothing changed) a point the rule would
+  // not have admitted after the ones before it. The TD system starts afresh on the new dictionary
+  // (A = beta I, b = theta = 0, |D| P features) until restore_system() sets its values.
   void restore_dictionary(ConstMatrixRef points);
 
   // Makes room for `entries` dictionary entries, so that no growth up to that size reallocates
-  // (a control loop can then grow the dictionary without a reallocation spike).
+  // (a control loop can then grow the dictionary without a reallocation spike). A bad_alloc
+  // leaves the agent consistent (only capacities may have grown).
   void reserve(Index entries);
 
  protected:
@@ -149,13 +171,14 @@ class KernelAgent : public OnlineAgent {
 
   // The sparsification test on `point` and, if it passes, the growth (20)/(25)-(28) with (29)-(32).
   // Leaves kappa(x_l, point) for the dictionary as it is afterwards in point_similarities().
+  // Everything the growth writes into is reserved first, so a bad_alloc changes nothing.
   void consider(ConstVectorRef point);
   auto point_similarities() const noexcept { return similarities_.head(dictionary_.size()); }
-  // Called after every growth: derived agents size their kernel-vector scratch to the dictionary
-  // here, so that the step itself never allocates.
-  virtual void resize_workspace() = 0;
-  // Room for a kernel vector over the current dictionary in `scratch`, growing with the capacity.
-  void fit(Vector& scratch) const;
+  // Called before the dictionary can hold `entries` points: derived agents size their kernel-vector
+  // scratch here (strong guarantee), so that the step itself never allocates.
+  virtual void resize_workspace(Index entries) = 0;
+  // Makes `scratch` at least `entries` long (strong guarantee).
+  static void fit(Vector& scratch, Index entries);
 
   GaussianKernel kernel_;
   Dictionary dictionary_;
@@ -180,7 +203,7 @@ class Oklspi final : public KernelAgent {
   double greedy_unchecked(ConstVectorRef state) const override;
   // argmax_u k([s; u])^T theta over the action set; the winner's k([s; u]) is left in `best`.
   double best_action(ConstVectorRef state, VectorRef best) const;
-  void resize_workspace() override;
+  void resize_workspace(Index entries) override;
 
   mutable Vector joint_, candidate_, scratch_;
 };
@@ -200,7 +223,7 @@ class Aolspi final : public KernelAgent {
                      VectorRef next) const override;
   void features(ConstVectorRef state, double action, VectorRef out) const override;
   double greedy_unchecked(ConstVectorRef state) const override;
-  void resize_workspace() override;
+  void resize_workspace(Index entries) override;
 
   ProductFeatures product_;
   mutable Vector next_basis_;

@@ -5,6 +5,8 @@
 
 #include "lspi/types.hpp"
 
+#include <utility>
+
 namespace lspi {
 
 class Dictionary {
@@ -19,11 +21,15 @@ class Dictionary {
   // The stored points, size() x d, one per row in insertion order.
   Eigen::Block<const Matrix> points() const noexcept { return points_.topRows(size_); }
 
-  // Makes room for `capacity` points without changing the contents.
+  // Makes room for `capacity` points without changing the contents. Strong guarantee.
   void reserve(Index capacity);
   // Appends x (dimension() entries). Grows the capacity by a factor when full.
   void append(ConstVectorRef x);
   void clear() noexcept { size_ = 0; }
+  void swap(Dictionary& other) noexcept {
+    points_.swap(other.points_);
+    std::swap(size_, other.size_);
+  }
 
  private:
   Matrix points_;

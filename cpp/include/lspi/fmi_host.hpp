@@ -42,7 +42,8 @@ class FmuSimulator final : public Simulator {
   FmuSimulator(const std::string& extracted_dir, const std::string& input,
                std::vector<std::string> state_outputs,
                std::vector<std::string> state_start_parameters, double step_size = 0.0);
-  // fmi2Terminate (if initialised and no call failed since), fmi2FreeInstance, dlclose.
+  // fmi2Terminate (if initialised and no call failed since), fmi2FreeInstance (unless a call
+  // returned fmi2Fatal, after which FMI 2.0 allows no call at all), dlclose.
   ~FmuSimulator() override;
 
   // Owns a loaded library and an FMU instance whose logger refers to this object.

@@ -18,6 +18,11 @@ enum class Solver {
 };
 
 Solver solver_from_name(const std::string& name);
+
+// A pivot (Sherman-Morrison's d, or an appended diagonal that is inverted) counts as zero when its
+// magnitude is at most this fraction of the scale of the terms it was computed from: far above the
+// rounding error of those sums (n eps, with n up to 10^4), far below any value a learning run meets.
+inline constexpr double kRelativeSingularity = 1e-10;
 std::string solver_name(Solver solver);
 
 // A^{-1} kept under rank-one updates A <- A + u v^T by Sherman-Morrison,
@@ -37,8 +42,9 @@ class ShermanMorrison {
   void clear() noexcept { pending_ = false; }
   bool pending() const noexcept { return pending_; }
 
-  // inverse <- (A + u v^T)^{-1} (with the pending term carried). Returns false when d is zero or not
-  // finite (A + u v^T would be singular): that update is then not applied. Allocation-free.
+  // inverse <- (A + u v^T)^{-1} (with the pending term carried). Returns false when d is not finite
+  // or zero relative to its terms (|d| <= kRelativeSingularity (1 + |v|^T |z|): A + u v^T would be
+  // numerically singular): that update is then not applied. Allocation-free.
   bool update(MatrixRef inverse, ConstVectorRef u, ConstVectorRef v) noexcept;
   // out = A^{-1} b, pending term included. Allocation-free.
   void solve(ConstMatrixRef inverse, ConstVectorRef b, VectorRef out) const noexcept;

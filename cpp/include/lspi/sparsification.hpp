@@ -1,5 +1,10 @@
 // Sparsification rules (section 3.1.1): given the similarities w_l = kappa(x_l, x) of a candidate
 // x to the n points of a dictionary (unit-norm kernel), decide whether x joins it.
+//
+// A rule belongs to one dictionary: it counts the points added through it (size()), refuses
+// similarities of any other length, and accepts added() only right after an admits() that said
+// yes to the same number of similarities, so that a stateful rule (ALD) can never update its state
+// from a projection it did not compute for this candidate.
 #pragma once
 
 #include "lspi/types.hpp"
@@ -18,22 +23,37 @@ class SparsificationRule {
   virtual std::string name() const = 0;
   virtual double threshold() const noexcept = 0;
 
-  // True if x should be added. `similarities` has one entry per dictionary point (possibly none:
-  // an empty dictionary accepts every point). The statistic the rule compared with its threshold
-  // is left in last_score().
-  virtual bool admits(ConstVectorRef similarities) noexcept = 0;
-  // Called once x has been appended, with the same similarities that admits() just saw; rules
-  // with state (ALD) update it here.
-  virtual void added(ConstVectorRef similarities) { (void)similarities; }
-  // Forgets all state (the dictionary was emptied).
-  virtual void clear() noexcept {}
-  // Makes room for a dictionary of `entries` points (ALD's inverse Gram matrix).
+  // Number of dictionary points added through this rule.
+  Index size() const noexcept { return size_; }
+
+  // True if x should be added. `similarities` has one entry per dictionary point, size() of them
+  // (none for an empty dictionary, which accepts every point); another length throws
+  // InvalidArgument. The statistic the rule compared with its threshold is left in last_score().
+  bool admits(ConstVectorRef similarities);
+  // Records that x was appended. Must follow an admits() that returned true, with the same
+  // similarities; anything else throws InvalidArgument and changes nothing. Rules with state (ALD)
+  // update it here; they allocate only when their capacity is exceeded (see reserve()).
+  void added(ConstVectorRef similarities);
+  // Forgets all points (the dictionary was emptied).
+  void clear() noexcept;
+  // Makes room for a dictionary of `entries` points (ALD's inverse Gram matrix). Strong guarantee:
+  // if an allocation fails, the rule is unchanged.
   virtual void reserve(Index entries) { (void)entries; }
 
   double last_score() const noexcept { return last_score_; }
 
  protected:
+  // The rule's test on similarities of the right length; sets last_score_.
+  virtual bool test(ConstVectorRef similarities) noexcept = 0;
+  // The state update of added(), after its checks; the rule then holds size() + 1 points.
+  virtual void on_added(ConstVectorRef similarities) { (void)similarities; }
+  virtual void on_clear() noexcept {}
+
   double last_score_ = 0.0;
+
+ private:
+  Index size_ = 0;
+  bool admitted_ = false;  // the last admits() said yes and no added() has consumed it yet
 };
 
 // Coherence criterion (18): add x if max_l |w_l| < mu0. O(n).
@@ -43,9 +63,9 @@ class CoherenceRule final : public SparsificationRule {
   std::unique_ptr<SparsificationRule> clone() const override;
   std::string name() const override { return "coherence"; }
   double threshold() const noexcept override { return mu0_; }
-  bool admits(ConstVectorRef similarities) noexcept override;
 
  private:
+  bool test(ConstVectorRef similarities) noexcept override;
   double mu0_;
 };
 
@@ -56,37 +76,48 @@ class BabelRule final : public SparsificationRule {
   std::unique_ptr<SparsificationRule> clone() const override;
   std::string name() const override { return "babel"; }
   double threshold() const noexcept override { return mu0_; }
-  bool admits(ConstVectorRef similarities) noexcept override;
 
  private:
+  bool test(ConstVectorRef similarities) noexcept override;
   double mu0_;
 };
 
 // Approximate linear dependency (10)-(13): add x if delta = k(x,x) - w^T K^{-1} w > delta0, where K
-// is the dictionary's Gram matrix (11). K^{-1} is kept recursively by the block-inverse formula on
-// every addition (O(n^2)), never re-inverted.
+// is the dictionary's Gram matrix (11).
+//
+// K^{-1} is never formed: the rule keeps the Cholesky factor K = L L^T and grows it by one row per
+// addition, [[L, 0], [l^T, sqrt(delta)]] with l = L^{-1} w, so that delta = 1 - l^T l (one
+// triangular solve, O(n^2) per test, O(n) per addition). This is (10) exactly, and backward
+// stable: a recursively updated K^{-1} (the block-inverse formula) loses about cond(K) eps per
+// addition and was measured wrong by 5 % at delta0 = 1e-5 and useless at 1e-8
+// (tests/cpp/test_sparsification.cpp). delta is clamped to [0, 1] (its exact range for a unit-norm
+// kernel), and a point is admitted only if delta also exceeds kRoundingMargin times the rounding
+// error of 1 - l^T l (n eps (1 + l^T l)), so sqrt(delta) never comes from rounding. delta0 must be
+// positive.
 class AldRule final : public SparsificationRule {
  public:
+  static constexpr double kRoundingMargin = 1e3;
+
   explicit AldRule(double delta0);
   std::unique_ptr<SparsificationRule> clone() const override;
   std::string name() const override { return "ald"; }
   double threshold() const noexcept override { return delta0_; }
-  bool admits(ConstVectorRef similarities) noexcept override;
-  void added(ConstVectorRef similarities) override;
-  void clear() noexcept override { size_ = 0; }
   void reserve(Index entries) override;
 
-  // K^{-1} of the current dictionary, n x n.
-  Eigen::Block<const Matrix> inverse_gram() const noexcept {
-    return inverse_gram_.topLeftCorner(size_, size_);
-  }
+  // L, the lower-triangular Cholesky factor of the current dictionary's Gram matrix, n x n (only
+  // the lower triangle is meaningful).
+  Eigen::Block<const Matrix> gram_factor() const noexcept { return factor_.topLeftCorner(size(), size()); }
+  // K^{-1} from the factor (a new matrix), for inspection.
+  Matrix inverse_gram() const;
 
  private:
+  bool test(ConstVectorRef similarities) noexcept override;
+  void on_added(ConstVectorRef similarities) override;
+
   double delta0_;
-  Matrix inverse_gram_;  // capacity x capacity, top-left size_ x size_ in use
-  Vector projection_;    // K^{-1} w from the last admits()
-  Index size_ = 0;
-  double delta_ = 1.0;   // delta from the last admits()
+  Matrix factor_;       // capacity x capacity, L in the lower triangle of the top-left size() x size()
+  Vector projection_;   // l = L^{-1} w from the last admits()
+  double delta_ = 1.0;  // delta from the last admits()
 };
 
 // Builds a rule from its name ("coherence", "ald", "babel") and threshold.

@@ -60,7 +60,8 @@ class TdSystem {
 
   // A = beta I (n features, a multiple of P), b = theta = 0. For a fixed basis (OLSPI).
   void reset_identity(Index n);
-  // Room for `n` features without reallocating.
+  // Room for `n` features without reallocating. Strong guarantee: if an allocation fails
+  // (bad_alloc), the system is unchanged; growth itself (grow) then allocates nothing up to `n`.
   void reserve(Index n);
 
   // Appends one dictionary entry (P features). `similarities` are kappa(x_l, x) of the new point
@@ -97,6 +98,9 @@ class TdSystem {
   // Restores that raw representation exactly (Sherman-Morrison systems).
   void assign_raw(ConstMatrixRef stored, ConstVectorRef b, ConstVectorRef theta, ConstVectorRef diagonal,
                   ConstVectorRef z, ConstVectorRef w, double d, bool pending);
+
+  // Exchanges the whole state with `other` (a restore builds a system aside, then commits).
+  void swap(TdSystem& other) noexcept;
 
   // Restores a saved system (size n; matrix n x n, b and theta n). `matrix` is A, or A^{-1} when
   // `is_inverse` (exact restore of a Sherman-Morrison system; then `diagonal` must hold diag(A)).

@@ -57,7 +57,10 @@ class Rng {
     std::uint64_t s[4];
   };
   State state() const noexcept { return State{{s_[0], s_[1], s_[2], s_[3]}}; }
-  void set_state(const State& state) noexcept {
+  // Throws InvalidArgument for the all-zero state, from which xoshiro256** returns 0 for ever.
+  void set_state(const State& state) {
+    if ((state.s[0] | state.s[1] | state.s[2] | state.s[3]) == 0)
+      throw_invalid("rng_state", "a generator state with a non-zero word (all zero would only ever draw 0)");
     for (int i = 0; i < 4; ++i) s_[i] = state.s[i];
   }
 

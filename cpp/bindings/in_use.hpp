@@ -1,0 +1,92 @@
+// The objects that a loop running with the GIL released (learn, evaluate, score) is working on.
+//
+// The C++ agents and environments are not thread-safe, and those loops let other Python threads
+// run. So the loop marks its agent and environment in use before it releases the GIL, and every
+// other binding of them checks the mark while it holds the GIL: the check and the call it guards
+// cannot interleave with the marking, and a second user (another thread, or a Python callback of
+// the loop itself) gets a RuntimeError instead of a corrupted object.
+#pragma once
+
+#include "lspi/agents.hpp"
+#include "lspi/learning.hpp"
+
+#include <initializer_list>
+#include <stdexcept>
+#include <utility>
+
+namespace lspi::bindings {
+
+// What pybind11 raises as RuntimeError.
+class InUseError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// The identity of an object in the registry: the address of its base subobject, so that a
+// KernelAgent& and an OnlineAgent& of one agent are the same key.
+inline const void* key(const OnlineAgent& agent) noexcept { return &agent; }
+inline const void* key(const Environment& env) noexcept { return &env; }
+
+class InUse {
+ public:
+  // Marks `objects` as used by `loop` ("learn", "evaluate", "score"). Call with the GIL held.
+  // Throws InUseError, marking nothing, if one of them is in use already.
+  InUse(std::initializer_list<const void*> objects, const char* loop);
+  ~InUse();
+  InUse(const InUse&) = delete;
+  InUse& operator=(const InUse&) = delete;
+
+  // Throws InUseError if `object` is in use by a loop. Call with the GIL held.
+  static void require_idle(const void* object);
+
+ private:
+  const void* objects_[2] = {nullptr, nullptr};
+};
+
+// Binding helpers: the callable (member function pointer, function pointer, or lambda taking the
+// object first), with require_idle() on that object before the call.
+template <typename Return, typename Class, typename... Args, bool NoExcept>
+auto when_idle(Return (Class::*method)(Args...) const noexcept(NoExcept)) {
+  return [method](const Class& self, Args... args) -> Return {
+    InUse::require_idle(key(self));
+    return (self.*method)(std::forward<Args>(args)...);
+  };
+}
+
+template <typename Return, typename Class, typename... Args, bool NoExcept>
+auto when_idle(Return (Class::*method)(Args...) noexcept(NoExcept)) {
+  return [method](Class& self, Args... args) -> Return {
+    InUse::require_idle(key(self));
+    return (self.*method)(std::forward<Args>(args)...);
+  };
+}
+
+template <typename Return, typename Self, typename... Args>
+auto when_idle(Return (*function)(Self, Args...)) {
+  return [function](Self self, Args... args) -> Return {
+    InUse::require_idle(key(self));
+    return function(std::forward<Self>(self), std::forward<Args>(args)...);
+  };
+}
+
+namespace detail {
+template <typename Call>
+struct IdleWrapper;
+template <typename Closure, typename Return, typename Self, typename... Args>
+struct IdleWrapper<Return (Closure::*)(Self, Args...) const> {
+  template <typename F>
+  static auto wrap(F f) {
+    return [f](Self self, Args... args) -> Return {
+      InUse::require_idle(key(self));
+      return f(std::forward<Self>(self), std::forward<Args>(args)...);
+    };
+  }
+};
+}  // namespace detail
+
+template <typename F>
+auto when_idle(F f) {
+  return detail::IdleWrapper<decltype(&F::operator())>::wrap(std::move(f));
+}
+
+}  // namespace lspi::bindings

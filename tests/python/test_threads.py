@@ -1,0 +1,144 @@
+"""One agent, two threads (issue 8, item 3). learn, evaluate and score release the GIL while the C++
+loop runs, and the C++ agent is not thread-safe. A second learn/evaluate/score, or any use of the agent
+from another thread, raises RuntimeError; the agent stays consistent and keeps learning afterwards.
+
+The review's reproduction was two threads calling agent.learn on one AOLSPI agent: both failed with
+"invalid similarities: expected length 20, got 21" and left a dictionary and a TD system of
+different sizes."""
+
+from __future__ import annotations
+
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import lspi
+from lspi import _core
+from lspi.tasks import make_environment
+
+
+def slow_env(pause: float = 0.0, inside: threading.Event | None = None) -> lspi.FunctionEnvironment:
+    """A plant whose step sleeps `pause` s (so a loop on it lasts) and sets `inside` once it runs."""
+    def step(x, u):
+        if inside is not None:
+            inside.set()
+        if pause:
+            time.sleep(pause)
+        return 0.9 * x + 0.05 * u, -float(x @ x), False
+
+    return lspi.FunctionEnvironment(step, lambda rng: rng.uniform(-1, 1, size=2), 2)
+
+
+def consistent(agent) -> bool:
+    """The invariant item 1 protects: |D| P features, and learning still works."""
+    ok = agent.feature_count == agent.dictionary_size * 3
+    agent.update([0.1, 0.2], 0.0, -1.0, [0.1, 0.1], False)
+    return ok and agent.feature_count == agent.dictionary_size * 3
+
+
+def run_two(first, second, inside: threading.Event | None = None):
+    """Runs `first(inside)` and `second(inside)` in two threads, `second` once `first` has set
+    `inside` (from inside its loop: a callback or a plant step)."""
+    outcomes: dict = {}
+    inside = inside or threading.Event()
+
+    def wrap(name, call):
+        try:
+            call(inside)
+            outcomes[name] = "ok"
+        except RuntimeError as error:
+            outcomes[name] = f"RuntimeError: {error}"
+
+    a = threading.Thread(target=wrap, args=("first", first))
+    b = threading.Thread(target=wrap, args=("second", lambda _: (inside.wait(20), second(inside))))
+    a.start()
+    b.start()
+    a.join(120)
+    b.join(120)
+    return outcomes
+
+
+def test_two_threads_learning_on_one_agent():
+    agent = lspi.Aolspi([0.05, 0.05], action_range=(-1, 1), seed=1)
+    env1, env2 = slow_env(0.0005), slow_env(0.0005)
+
+    def first(inside):
+        agent.learn(env1, 20, 50, callback=lambda a, rec: inside.set())
+
+    outcomes = run_two(first, lambda _: agent.learn(env2, 5, 50))
+    assert outcomes["first"] == "ok"
+    assert outcomes["second"].startswith("RuntimeError") and "learn() is running" in outcomes["second"]
+    assert len(agent.history) == 20
+    assert consistent(agent)
+
+
+@pytest.mark.parametrize("query", [
+    lambda a: a.theta, lambda a: a.greedy([0.0, 0.0]), lambda a: a.update([0, 0], 0.0, 0.0, [0, 0]),
+    lambda a: a.save("/nonexistent/never-written.npz"), lambda a: a.evaluate(slow_env(), np.zeros((2, 2)), 5),
+])
+def test_other_threads_are_refused_while_learn_runs(query):
+    agent = lspi.Aolspi([0.05, 0.05], action_range=(-1, 1), seed=2)
+    env = slow_env(0.0005)
+    outcomes = run_two(lambda inside: agent.learn(env, 10, 50, callback=lambda a, rec: inside.set()),
+                       lambda _: query(agent))
+    assert outcomes["first"] == "ok"
+    assert outcomes["second"].startswith("RuntimeError"), outcomes
+    assert consistent(agent)
+
+
+def test_concurrent_evaluate_and_score_of_one_agent_are_refused():
+    agent = lspi.Aolspi([0.2, 50.0], action_range=(-3, 3), seed=3)
+    env = make_environment("pendulum_swingup", backend="native")
+    agent.learn(env, 2, 100)
+    states = np.tile([[np.pi, 0.0]], (400, 1))
+
+    def long_evaluate(inside):
+        agent.evaluate(slow_env(0.0002, inside), np.zeros((200, 2)), 50)
+
+    outcomes = run_two(long_evaluate, lambda _: agent.evaluate(env, states, 50))
+    assert outcomes["first"] == "ok" and outcomes["second"].startswith("RuntimeError"), outcomes
+    outcomes = run_two(long_evaluate, lambda _: lspi.tasks.score(agent, env))
+    assert outcomes["first"] == "ok" and outcomes["second"].startswith("RuntimeError"), outcomes
+    # Afterwards evaluation works and is deterministic.
+    assert agent.evaluate(env, states[:5], 50) == agent.evaluate(env, states[:5], 50)
+
+
+def test_core_agents_are_guarded_too():
+    """Directly on lspi._core (no Python lock): a second loop or a query during a loop is refused by
+    the bindings, which mark the agent in use before they release the GIL."""
+    agent = lspi.Aolspi([0.05, 0.05], action_range=(-1, 1), seed=4)
+    core = agent._agent
+    schedule = _core.ExplorationSchedule(0.5, 0.05, 200)
+
+    def long_learn(inside):
+        _core.learn(core, slow_env(0.0005, inside), 4, 100, schedule)
+
+    outcomes = run_two(long_learn, lambda _: _core.learn(core, slow_env(), 1, 10, schedule))
+    assert outcomes["first"] == "ok" and "in use: learn()" in outcomes["second"], outcomes
+    outcomes = run_two(long_learn, lambda _: core.theta)
+    assert outcomes["first"] == "ok" and "in use: learn()" in outcomes["second"], outcomes
+    # One environment serves one loop too: a second agent on the same env is refused.
+    other = lspi.Aolspi([0.05, 0.05], action_range=(-1, 1), seed=5)._agent
+    inside = threading.Event()
+    shared = slow_env(0.0005, inside)
+    outcomes = run_two(lambda _: _core.learn(core, shared, 4, 100, schedule),
+                       lambda _: _core.learn(other, shared, 1, 10, schedule), inside)
+    assert outcomes["first"] == "ok" and "in use: learn()" in outcomes["second"], outcomes
+    assert core.feature_count == core.dictionary_size * 3
+
+
+def test_an_environment_callback_cannot_reenter_its_agent():
+    """A Python environment that calls its own agent from inside the loop gets a RuntimeError, not a
+    half-updated agent (the loop is between act and update at that moment)."""
+    agent = lspi.Aolspi([0.05, 0.05], action_range=(-1, 1), seed=6)
+
+    def step(x, u):
+        agent.greedy(x)  # re-entry from the loop thread
+        return 0.9 * x, 0.0, False
+
+    env = lspi.FunctionEnvironment(step, lambda rng: rng.uniform(-1, 1, size=2), 2)
+    with pytest.raises(RuntimeError, match="in use"):
+        agent.learn(env, 1, 10)
+    assert consistent(agent)
