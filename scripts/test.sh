@@ -1,9 +1,13 @@
 #!/usr/bin/env bash
 # Sets up (scripts/setup.sh) and runs every test: the C++ tests (ctest), a C++ consumer of the
-# installed CMake package, and the Python tests (pytest). Exits non-zero on any failure.
+# installed CMake package, and the Python tests (pytest). Exits non-zero on any failure, and on any
+# skipped test: setup.sh installs every optional dependency, so here a skip means that something
+# was not built or installed (LSPI_FAIL_ON_SKIP, read by tests/cpp/test_main.cpp and tests/conftest.py;
+# a plain `ctest` or `pytest` still just reports skips).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
+export LSPI_FAIL_ON_SKIP=1
 
 jobs=$(nproc 2>/dev/null || echo 2)
 prefix="$PWD/build/cpp-install"

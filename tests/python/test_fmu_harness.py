@@ -450,11 +450,18 @@ def test_negative_step_size_rejected_by_the_fmu(pendulum: FmuPlant) -> None:
 
 
 # --------------------------------------------------------------------------------------------
-# timing (printed, not asserted)
+# timing (printed, not asserted; what the timed loops compute is)
 
 
 def test_report_cost_per_step(capsys: pytest.CaptureFixture[str]) -> None:
+    # Each of the two timed loops holds u = 0.5 V from alpha = 0.1 for 3 x 100 s of simulated time.
+    # The damped pendulum settles long before (deviations decay as exp(-(b + K^2/R) t / 2J), rate
+    # 0.8 / s) where gravity balances the motor, m g l sin(alpha) + K u / R = 0, hanging down:
+    # alpha = -pi + asin(K u / (R m g l)), alpha' = 0. GUIDE section 3's constants, independent of
+    # the FMU; an RK4 step keeps an equilibrium exactly.
     n = 20000
+    m, g, length, K, R = 0.055, 9.81, 0.042, 0.0536, 9.5
+    settled = [-PI + math.asin(K * 0.5 / (R * m * g * length)), 0.0]
     with FmuPlant(plants.path(PENDULUM)) as plant:
         plant.reset({"alpha0": 0.1})
         slave = plant._res.slave
@@ -475,7 +482,8 @@ def test_report_cost_per_step(capsys: pytest.CaptureFixture[str]) -> None:
                 t += h
                 y = np.array(slave.getReal(vr_y))
             best_fmpy = min(best_fmpy, (time.perf_counter() - t0) / n)
-        plant._time = t
+        np.testing.assert_allclose(y, settled, rtol=0, atol=1e-9)
+        plant.reset({"alpha0": 0.1})  # the same episode again, now through FmuPlant.step
 
         best_plant = math.inf
         for _ in range(3):
@@ -484,6 +492,8 @@ def test_report_cost_per_step(capsys: pytest.CaptureFixture[str]) -> None:
                 y = plant.step(0.5)
             best_plant = min(best_plant, (time.perf_counter() - t0) / n)
         assert y.shape == (2,)
+        np.testing.assert_allclose(y, settled, rtol=0, atol=1e-9)
+        assert plant.time == pytest.approx(3 * n * h, rel=1e-12)
     with capsys.disabled():
         print(
             f"\n[timing] pendulum step: fmpy high-level setReal/doStep/getReal {best_fmpy * 1e6:.2f} us, "

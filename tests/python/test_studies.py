@@ -6,6 +6,7 @@ Every study here is tiny (a few trials of a few steps), so the whole file runs i
 from __future__ import annotations
 
 import copy
+import importlib.util
 import json
 import math
 import pathlib
@@ -16,7 +17,16 @@ import numpy as np
 import pytest
 from lspi.studies import ResumeError, StudyError, cli, config, parallel, reference, results, run_study, runner
 
-pytest.importorskip("matplotlib")
+
+def _needs(module: str, extra: str) -> pytest.MarkDecorator:
+    """Skips only the tests that need an optional module (scripts/test.sh makes any skip fail CI)."""
+    missing = importlib.util.find_spec(module) is None
+    return pytest.mark.skipif(missing, reason=f"needs {module} (pip install 'lspi[{extra}]')")
+
+
+#: The figures need matplotlib, the Parquet tables pyarrow; everything else runs without them.
+needs_matplotlib = _needs("matplotlib", "studies")
+needs_pyarrow = _needs("pyarrow", "studies")
 
 #: A tiny size for every study: 2 runs x 3 trials x 20 steps, a coarse DP grid.
 TINY: Dict[str, Any] = {
@@ -209,12 +219,13 @@ def test_native_backend_falls_back_to_fmpy_with_a_warning(monkeypatch, caplog):
 
 # ------------------------------------------------------------------------------------ end to end
 @pytest.fixture(scope="module")
-def pendulum_dir(tmp_path_factory):
+def pendulum_dir(tmp_path_factory):  # draws the figures: only for tests marked needs_matplotlib
     out = tmp_path_factory.mktemp("pendulum")
     result = run_study("pendulum", config=TINY, out=out, workers=2, progress=False)
     return out, result
 
 
+@needs_matplotlib
 def test_tiny_pendulum_study_writes_tables_manifest_and_figures(pendulum_dir):
     out, result = pendulum_dir
     cfg = result.config
@@ -224,9 +235,6 @@ def test_tiny_pendulum_study_writes_tables_manifest_and_figures(pendulum_dir):
     assert np.all(np.isfinite(table["score"])) and np.all(table["steps"] == 20)
     seeds = cfg.seeds()
     assert all(table["seed"][i] == seeds[table["run"][i]] for i in range(table["run"].size))
-    pq = pytest.importorskip("pyarrow.parquet")
-    parquet = pq.read_table(out / "trials.parquet").to_pydict()
-    assert parquet["score"] == list(table["score"]) and parquet["algorithm"] == list(table["algorithm"])
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["status"] == "complete" and manifest["lspi_version"] == lspi.__version__
     assert manifest["seeds"] == {str(k): s for k, s in seeds.items()}
@@ -240,6 +248,18 @@ def test_tiny_pendulum_study_writes_tables_manifest_and_figures(pendulum_dir):
     assert "DP reference" in result.summary_text
 
 
+@needs_matplotlib
+@needs_pyarrow
+def test_tiny_pendulum_study_writes_the_same_table_as_parquet(pendulum_dir):
+    import pyarrow.parquet as pq
+
+    out, _ = pendulum_dir
+    table = results.read_table(out / "trials.csv")
+    parquet = pq.read_table(out / "trials.parquet").to_pydict()
+    assert parquet["score"] == list(table["score"]) and parquet["algorithm"] == list(table["algorithm"])
+
+
+@needs_matplotlib
 def test_plot_redraws_the_figures_from_saved_results(pendulum_dir, capsys):
     out, _ = pendulum_dir
     figure = out / "figures" / "fig6_score.png"
@@ -357,6 +377,8 @@ def test_bad_scheduler_address_is_a_clear_error(tmp_path, monkeypatch):
     ("trust-radius", ["fig7_trust_radius"]),
     ("extrapolation", ["fig8_extrapolation"]),
 ])
+@needs_matplotlib
+@needs_pyarrow
 def test_every_study_runs_tiny_and_draws_its_figures(tmp_path, name, figures):
     doc: Dict[str, Any] = {"study": {"runs": 1, "trials": 2}}
     if name == "sparsification":

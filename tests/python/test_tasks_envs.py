@@ -9,12 +9,16 @@ import lspi
 from lspi import tasks
 from standins import PENDULUM_S0, pendulum_step
 
-gym = pytest.importorskip("gymnasium")
-from gymnasium.utils.env_checker import check_env  # noqa: E402
-
-import lspi.envs  # noqa: E402,F401  (registers the environments)
-
 BACKENDS = ["native", "fmpy"]
+
+
+@pytest.fixture
+def gym():
+    """gymnasium, with lspi's environments registered; skips only the tests that take it."""
+    gym = pytest.importorskip("gymnasium", reason="needs gymnasium (pip install 'lspi[gym]')")
+    import lspi.envs  # noqa: F401  (registers the environments)
+
+    return gym
 
 
 def test_pendulum_task_definition():
@@ -83,7 +87,9 @@ def test_native_and_fmpy_learn_the_same():
 # only recommends, with a warning, a normalised [-1, 1].
 @pytest.mark.filterwarnings("ignore:.*symmetric and normalized space")
 @pytest.mark.parametrize("env_id", ["lspi/DcMotorPendulum-v0", "lspi/CarOnHill-v0"])
-def test_gymnasium_env_passes_check_env(env_id):
+def test_gymnasium_env_passes_check_env(env_id, gym):
+    from gymnasium.utils.env_checker import check_env
+
     env = gym.make(env_id)
     check_env(env.unwrapped, skip_render_check=True)
     obs, info = env.reset(seed=1)
@@ -99,7 +105,7 @@ def test_gymnasium_env_passes_check_env(env_id):
     env.close()
 
 
-def test_gymnasium_env_reset_to_and_errors():
+def test_gymnasium_env_reset_to_and_errors(gym):
     env = gym.make("lspi/DcMotorPendulum-v0")
     obs, _ = env.reset(options={"initial_state": [0.1, 0.2]})
     np.testing.assert_array_equal(obs, [0.1, 0.2])
@@ -113,7 +119,7 @@ def test_gymnasium_env_reset_to_and_errors():
         lspi.envs.FmuEnv(task="cartpole")
 
 
-def test_agents_learn_through_gymnasium_env():
+def test_agents_learn_through_gymnasium_env(gym):
     env = gym.make("lspi/DcMotorPendulum-v0")
     agent = lspi.Aolspi([0.2, 50.0], action_range=(-3, 3), M=2, mu0=0.5, seed=1)
     before = agent.evaluate(env, PENDULUM_S0, 50)
@@ -135,7 +141,7 @@ def test_make_environment_errors():
     ("Pendulum-v1", lambda: lspi.Aolspi([0.2, 0.2, 5.0], action_range=(-2, 2), M=2, mu0=0.5, seed=2)),
     ("MountainCar-v0", lambda: lspi.Oklspi([0.05, 0.001, 0.5], actions=[0, 1, 2], mu0=0.5, seed=2)),
 ])
-def test_agents_run_on_gymnasium_builtin_envs(env_id, make_agent):
+def test_agents_run_on_gymnasium_builtin_envs(env_id, make_agent, gym):
     """Any gymnasium Env with a Box observation and a 1-D Box or Discrete action space."""
     env = gym.make(env_id)
     agent = make_agent()
