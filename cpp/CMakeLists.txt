@@ -14,6 +14,9 @@ add_library(lspi STATIC
   src/exploration.cpp
   src/agents.cpp
   src/learning.cpp
+  src/action_noise.cpp
+  src/safety.cpp
+  src/running.cpp
   src/task.cpp
   src/model_description.cpp
   src/fmi_host.cpp

@@ -8,6 +8,7 @@ PYBIND11_MODULE(_core, m) {
   lspi::bindings::expose_basis(m);
   lspi::bindings::expose_agents(m);
   lspi::bindings::expose_learning(m);
+  lspi::bindings::expose_running(m);
   lspi::bindings::expose_tasks(m);
   lspi::bindings::expose_fmi(m);  // after expose_tasks: FmuSimulator derives from Simulator
 }

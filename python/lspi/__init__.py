@@ -13,6 +13,8 @@ their gymnasium environments.
 """
 
 from . import _core, tasks
+from .health import HealthMonitor, Validation
+from .running import RunningPlantLearner
 from .agents import Aolspi, Oklspi, Olspi, load
 from .environments import Environment, FunctionEnvironment, GymEnvironment, as_environment
 
@@ -27,6 +29,9 @@ __all__ = [
     "GymEnvironment",
     "FunctionEnvironment",
     "as_environment",
+    "RunningPlantLearner",
+    "HealthMonitor",
+    "Validation",
     "tasks",
     "__version__",
 ]

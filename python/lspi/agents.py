@@ -133,7 +133,14 @@ class _Agent:
 
     @contextlib.contextmanager
     def _exclusive(self, what: str) -> Iterator[Any]:
-        """Holds the agent for a learn/evaluate/score run; RuntimeError if another run holds it."""
+        """Holds the agent for a learn/evaluate/score run; RuntimeError if another thread holds it.
+
+        Nested use on the owning thread (a learn callback that scores the agent between trials) is
+        allowed: the C++ loop is not running then, and the bindings refuse any use while it is."""
+        owner = self._owner
+        if owner is not None and owner[0] == threading.get_ident():
+            yield self._core_agent
+            return
         if not self._use_lock.acquire(blocking=False):
             owner = self._owner
             running = owner[1] if owner is not None else "another call"
@@ -404,17 +411,22 @@ class _Agent:
         if state.get("format") != _FORMAT:
             raise ValueError(f"state: expected an {_FORMAT} agent, got {state.get('format')!r}")
         self.__init__(**state["config"])  # type: ignore[misc]
-        arrays = state["arrays"]
-        if "dictionary" in arrays:
-            self._agent.restore_dictionary(np.asarray(arrays["dictionary"], dtype=np.float64))
-        if "A_stored" in arrays:
-            self._agent.restore_raw_system(arrays["A_stored"], arrays["b"], arrays["theta"], int(arrays["steps"]),
-                                           arrays["A_diagonal"], arrays["sm_z"], arrays["sm_w"],
-                                           float(arrays["sm_d"]), bool(arrays["sm_pending"]))
-        else:
-            self._agent.restore_system(arrays["A"], arrays["b"], arrays["theta"], int(arrays["steps"]))
-        self._agent.rng_state = [int(x) for x in np.asarray(arrays["rng_state"], dtype=np.uint64)]
+        self._restore_arrays(state["arrays"])
         self.history = list(state.get("history", []))
+
+    def _restore_arrays(self, arrays: Dict[str, np.ndarray]) -> None:
+        """Sets the learnt state from :meth:`_arrays` of an agent with the same configuration (a
+        load, or a rollback to a snapshot); a refused restore raises ValueError."""
+        agent = self._agent
+        if "dictionary" in arrays:
+            agent.restore_dictionary(np.asarray(arrays["dictionary"], dtype=np.float64))
+        if "A_stored" in arrays:
+            agent.restore_raw_system(arrays["A_stored"], arrays["b"], arrays["theta"], int(arrays["steps"]),
+                                     arrays["A_diagonal"], arrays["sm_z"], arrays["sm_w"],
+                                     float(arrays["sm_d"]), bool(arrays["sm_pending"]))
+        else:
+            agent.restore_system(arrays["A"], arrays["b"], arrays["theta"], int(arrays["steps"]))
+        agent.rng_state = [int(x) for x in np.asarray(arrays["rng_state"], dtype=np.uint64)]
 
     def save(self, path: PathLike) -> None:
         """Save the agent (configuration and learnt state) to an ``.npz`` file."""

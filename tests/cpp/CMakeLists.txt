@@ -52,6 +52,7 @@ add_executable(lspi_tests
   test_td_system.cpp
   test_agents.cpp
   test_learning.cpp
+  test_running.cpp
   test_allocation.cpp
 )
 target_link_libraries(lspi_tests PRIVATE lspi_checked GTest::gtest)

@@ -26,3 +26,14 @@ def test_python_example_runs(tmp_path, monkeypatch):
 
 def test_cpp_example_is_the_compiled_one():
     assert block("C++ in 15 lines", "cpp") == (ROOT / "examples" / "cpp" / "minimal.cpp").read_text(encoding="utf-8")
+
+
+def test_running_plant_example_runs():
+    section = README.split("## Learning on a real plant", 1)[1]
+    match = re.search(r"```python\n(.*?)```", section, re.S)
+    assert match, "README's 'Learning on a real plant' has no python block"
+    namespace: dict = {}
+    exec(compile(match.group(1), "README.md", "exec"), namespace)
+    learner = namespace["learner"]
+    assert learner.total_steps > 0 and sum(h["violations"] for h in learner.history) == 0
+    assert learner.best_validation_score is not None

@@ -1,6 +1,7 @@
 // Everything of the lspi core in one include.
 #pragma once
 
+#include "lspi/action_noise.hpp"
 #include "lspi/action_space.hpp"
 #include "lspi/agents.hpp"
 #include "lspi/chebyshev.hpp"
@@ -11,6 +12,8 @@
 #include "lspi/kernel.hpp"
 #include "lspi/learning.hpp"
 #include "lspi/model_description.hpp"
+#include "lspi/running.hpp"
+#include "lspi/safety.hpp"
 #include "lspi/sparsification.hpp"
 #include "lspi/simulator.hpp"
 #include "lspi/solvers.hpp"

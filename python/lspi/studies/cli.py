@@ -10,6 +10,7 @@ import argparse
 import logging
 import re
 import sys
+import time
 from typing import Callable, List, Optional, Sequence
 
 from .config import STUDIES
@@ -64,7 +65,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     study = sub.add_parser("study", help="run (or finish) a study", epilog=_EPILOG,
                            formatter_class=argparse.RawDescriptionHelpFormatter)
-    study.add_argument("name", metavar="NAME", help=f"one of: {', '.join(STUDIES)}")
+    study.add_argument("name", metavar="NAME", help=f"one of: {', '.join(STUDIES)}, running-plant")
     study.add_argument("--runs", type=_positive_int, help="independent runs per variant (preset: a few; --full: 90)")
     study.add_argument("--trials", type=_positive_int, help="trials per run (overrides the preset)")
     study.add_argument("--seed", type=_seed, help="base seed; run k uses a seed derived from it and k (default 1)")
@@ -119,6 +120,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             files = plot(args.dir)
             _print_files(files)
             return 0
+        if args.name == "running-plant":
+            return _running_plant(args)
         result = run_study(
             args.name, config=args.config, out=args.out, runs=args.runs, seed=args.seed, trials=args.trials,
             full=args.full, workers=args.workers, scheduler=args.scheduler, backend=args.backend,
@@ -150,6 +153,26 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     print()
     print(f"results in {result.out}/ (trials.csv, trials.parquet, manifest.json)")
     _print_files(result.files.get("figures", []))
+    return 0
+
+
+def _running_plant(args: argparse.Namespace) -> int:
+    """`lspi study running-plant`: learning on one continuous trajectory (studies/running_plant.py)."""
+    from .running_plant import run_running_plant
+
+    runs = args.runs or (10 if args.full else 3)
+    trials = args.trials or (300 if args.full else 100)
+    out = args.out or "results/running-plant"
+    started = time.perf_counter()
+    result = run_running_plant(runs=runs, trials=trials, seed=1 if args.seed is None else args.seed, out=out,
+                               backend=args.backend or "native", progress=not args.quiet)
+    print()
+    print(f"Running plant (pendulum, AOLSPI): {runs} runs x {trials} trial-equivalents of 150 steps per variant, "
+          f"{time.perf_counter() - started:.1f} s")
+    print()
+    print(result["summary_text"])
+    print()
+    print(f"results in {result['path']}")
     return 0
 
 

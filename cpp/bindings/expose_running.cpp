@@ -1,0 +1,85 @@
+#include "expose.hpp"
+#include "in_use.hpp"
+
+#include "lspi/running.hpp"
+
+#include <pybind11/eigen.h>
+#include <pybind11/functional.h>
+#include <pybind11/stl.h>
+
+#include <optional>
+
+namespace py = pybind11;
+
+namespace lspi::bindings {
+
+namespace {
+// A learner is busy while a run() (or a loop of its agent) is under way.
+const RunningLearner& idle(const RunningLearner& r) {
+  InUse::require_idle(key(r.agent()));
+  return r;
+}
+}  // namespace
+
+void expose_running(py::module_& m) {
+  py::class_<ActionNoise>(m, "ActionNoise")
+      .def(py::init([](const std::string& kind, double scale, double scale_min, long long horizon, double ou_theta) {
+             return ActionNoise(action_noise_from_name(kind), scale, scale_min, horizon, ou_theta);
+           }), py::arg("kind"), py::arg("scale"), py::arg("scale_min"), py::arg("horizon"), py::arg("ou_theta") = 0.15)
+      .def("scale_at", &ActionNoise::scale_at, py::arg("t"));
+
+  py::class_<StateEnvelope>(m, "StateEnvelope")
+      .def(py::init([](ConstVectorRef low, ConstVectorRef high, double takeover, double handback) {
+             return StateEnvelope::box(low, high, takeover, handback);
+           }), py::arg("low"), py::arg("high"), py::arg("takeover") = 0.8, py::arg("handback") = 0.6)
+      .def_readonly("allowed_low", &StateEnvelope::allowed_low)
+      .def_readonly("allowed_high", &StateEnvelope::allowed_high)
+      .def_readonly("takeover_low", &StateEnvelope::takeover_low)
+      .def_readonly("takeover_high", &StateEnvelope::takeover_high)
+      .def_readonly("handback_low", &StateEnvelope::handback_low)
+      .def_readonly("handback_high", &StateEnvelope::handback_high);
+
+  py::class_<SafetyLayer>(m, "SafetyLayer")
+      .def(py::init<Index, double, double, double>(), py::arg("state_dim"), py::arg("action_low"),
+           py::arg("action_high"), py::arg("max_rate") = SafetyLayer::kUnlimited)
+      .def("set_envelope", &SafetyLayer::set_envelope, py::arg("envelope"), py::arg("fallback"))
+      .def("apply", &SafetyLayer::apply, py::arg("state"), py::arg("proposed"))
+      .def("restart", &SafetyLayer::restart, py::arg("initial_action"))
+      .def("violated", &SafetyLayer::violated, py::arg("state"))
+      .def_property_readonly("fallback_active", &SafetyLayer::fallback_active)
+      .def_property_readonly("rate_limited", &SafetyLayer::rate_limited);
+
+  py::class_<SegmentRecord>(m, "SegmentRecord")
+      .def_readonly("steps", &SegmentRecord::steps)
+      .def_readonly("total_reward", &SegmentRecord::total_reward)
+      .def_readonly("dictionary_size", &SegmentRecord::dictionary_size)
+      .def_readonly("fallback_steps", &SegmentRecord::fallback_steps)
+      .def_readonly("violations", &SegmentRecord::violations)
+      .def_readonly("rate_limited_steps", &SegmentRecord::rate_limited_steps)
+      .def_readonly("terminated", &SegmentRecord::terminated);
+
+  // keep_alive: the learner refers to its agent and environment. run() releases the GIL after
+  // marking both in use; Python controllers take the GIL back for each call (pybind11/functional).
+  py::class_<RunningLearner>(m, "RunningLearner")
+      .def(py::init<OnlineAgent&, Environment&, ActionNoise, SafetyLayer, Controller, Index>(), py::arg("agent"),
+           py::arg("env"), py::arg("noise"), py::arg("safety"), py::arg("baseline") = Controller(),
+           py::arg("memory") = 256, py::keep_alive<1, 2>(), py::keep_alive<1, 3>())
+      .def("start", [](RunningLearner& r, std::optional<Vector> initial_state) {
+             InUse use({key(r.agent()), key(r.environment())}, "start");
+             if (initial_state) r.start(*initial_state);
+             else r.start();
+           }, py::arg("initial_state") = std::nullopt)
+      .def("run", [](RunningLearner& r, long long steps) {
+             InUse use({key(r.agent()), key(r.environment())}, "run");
+             py::gil_scoped_release release;
+             return r.run(steps);
+           }, py::arg("steps"))
+      .def("td_error", [](const RunningLearner& r) { return idle(r).td_error(); })
+      .def_property_readonly("started", [](const RunningLearner& r) { return idle(r).started(); })
+      .def_property_readonly("terminated", [](const RunningLearner& r) { return idle(r).terminated(); })
+      .def_property_readonly("total_steps", [](const RunningLearner& r) { return idle(r).total_steps(); })
+      .def_property_readonly("remembered", [](const RunningLearner& r) { return idle(r).remembered(); })
+      .def_property_readonly("state", [](const RunningLearner& r) { return Vector(idle(r).state()); });
+}
+
+}  // namespace lspi::bindings

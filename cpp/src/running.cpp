@@ -1,0 +1,117 @@
+#include "lspi/running.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace lspi {
+
+RunningLearner::RunningLearner(OnlineAgent& agent, Environment& env, ActionNoise noise, SafetyLayer safety,
+                               Controller baseline, Index memory)
+    : agent_(agent), env_(env), noise_(std::move(noise)), safety_(std::move(safety)), baseline_(std::move(baseline)),
+      state_(agent.state_dim()), next_(agent.state_dim()) {
+  if (env.state_dim() != agent.state_dim())
+    throw_invalid("env", "an environment with state dimension " + std::to_string(agent.state_dim()) + ", got " +
+                             std::to_string(env.state_dim()));
+  if (memory < 1) throw_invalid("memory", "at least one remembered transition");
+  memory_states_.resize(memory, agent.state_dim());
+  memory_next_.resize(memory, agent.state_dim());
+  memory_actions_.resize(memory);
+  memory_rewards_.resize(memory);
+  memory_terminal_.assign(static_cast<std::size_t>(memory), false);
+}
+
+void RunningLearner::start() {
+  env_.reset(agent_.rng().next_u64(), state_);
+  if (safety_.violated(state_))
+    throw_invalid("envelope", "a box that contains the plant's start state");
+  safety_.restart(baseline_ ? std::clamp(baseline_(state_), safety_.action_low(), safety_.action_high()) : 0.0);
+  noise_.reset();
+  started_ = true;
+  terminated_ = false;
+}
+
+void RunningLearner::start(ConstVectorRef initial_state) {
+  require_size(initial_state, agent_.state_dim(), "initial_state");
+  require_finite(initial_state, "initial_state");
+  Vector state(agent_.state_dim());
+  env_.reset_to(initial_state, state);
+  if (safety_.violated(state))
+    throw_invalid("envelope", "a box that contains the start state (initial_state is outside it)");
+  state_ = state;
+  safety_.restart(baseline_ ? std::clamp(baseline_(state_), safety_.action_low(), safety_.action_high()) : 0.0);
+  noise_.reset();
+  started_ = true;
+  terminated_ = false;
+}
+
+double RunningLearner::learnt_action(double applied, double base) const {
+  const ActionSpace& actions = agent_.actions();
+  const double a = std::clamp(applied - base, actions.low(), actions.high());
+  if (!actions.is_discrete()) return a;
+  const auto& values = static_cast<const DiscreteActions&>(actions).values();
+  double best = values.front();
+  for (double v : values)
+    if (std::abs(v - a) < std::abs(best - a)) best = v;
+  return best;
+}
+
+SegmentRecord RunningLearner::run(long long steps) {
+  require_positive_count(steps, "steps");
+  if (!started_) start();
+  if (terminated_)
+    throw_invalid("run", "a plant that has not reached a terminal state (call start() to restart it)");
+  SegmentRecord record;
+  for (long long t = 0; t < steps; ++t) {
+    double base = 0.0;
+    if (baseline_) {
+      base = baseline_(state_);
+      if (!std::isfinite(base)) throw_invalid("baseline", "a finite action, got " + std::to_string(base));
+    }
+    const double proposed = base + noise_.action(agent_, state_, total_steps_);
+    const double applied = safety_.apply(state_, proposed);
+    if (safety_.fallback_active()) ++record.fallback_steps;
+    if (safety_.rate_limited()) ++record.rate_limited_steps;
+    const StepOutcome outcome = env_.step(applied, next_);
+    const double taken = learnt_action(applied, base);
+    agent_.update(state_, taken, outcome.reward, next_, outcome.terminal);
+    remember(state_, taken, outcome.reward, next_, outcome.terminal);
+    ++total_steps_;
+    ++record.steps;
+    record.total_reward += outcome.reward;
+    if (safety_.violated(next_)) ++record.violations;
+    state_.swap(next_);
+    if (outcome.terminal) {
+      terminated_ = record.terminated = true;
+      break;
+    }
+  }
+  record.dictionary_size = agent_.td().entries();
+  return record;
+}
+
+void RunningLearner::remember(ConstVectorRef state, double action, double reward, ConstVectorRef next, bool terminal) {
+  memory_states_.row(cursor_) = state.transpose();
+  memory_next_.row(cursor_) = next.transpose();
+  memory_actions_[cursor_] = action;
+  memory_rewards_[cursor_] = reward;
+  memory_terminal_[static_cast<std::size_t>(cursor_)] = terminal;
+  cursor_ = (cursor_ + 1) % memory_states_.rows();
+  filled_ = std::min(filled_ + 1, memory_states_.rows());
+}
+
+double RunningLearner::td_error() const {
+  if (filled_ == 0) return 0.0;
+  const double gamma = agent_.parameters().gamma;
+  double sum = 0.0;
+  for (Index i = 0; i < filled_; ++i) {
+    const auto s = memory_states_.row(i).transpose();
+    const auto s2 = memory_next_.row(i).transpose();
+    double target = memory_rewards_[i];
+    if (!memory_terminal_[static_cast<std::size_t>(i)]) target += gamma * agent_.q(s2, agent_.greedy(s2));
+    const double delta = target - agent_.q(s, memory_actions_[i]);
+    sum += delta * delta;
+  }
+  return std::sqrt(sum / static_cast<double>(filled_));
+}
+
+}  // namespace lspi

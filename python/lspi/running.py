@@ -1,0 +1,328 @@
+"""Learning on a running plant: one continuous trajectory, never reset.
+
+The paper learns in trials, resetting the plant to a random state every 0.75 s; a real plant cannot
+be reset at will. :class:`RunningPlantLearner` drives the C++ loop of ``lspi/running.hpp`` on one
+trajectory, with exploration a plant tolerates (Gaussian or Ornstein-Uhlenbeck perturbations of the
+greedy action, besides the paper's epsilon-greedy), an input rate limit, a state envelope guarded by
+a fallback controller, and optionally a baseline controller underneath the learnt one (residual
+learning: u = u_base(s) + u_learnt(s)). After each segment of the run it checks the policy's health
+(:class:`lspi.health.HealthMonitor`, with rollback to the last healthy state), and it can validate
+the greedy policy on a copy of the plant to keep the best one and to stop when it stops improving
+(:class:`lspi.health.Validation`).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _core
+from .environments import as_environment
+from .health import HealthMonitor, Validation
+
+__all__ = ["RunningPlantLearner", "HealthMonitor", "Validation"]
+
+Controller = Callable[[np.ndarray], float]
+
+
+def _controller(function: Optional[Controller], name: str) -> Optional[Callable[[np.ndarray], float]]:
+    """Wraps a user's state feedback so that a wrong return value is a ValueError naming it."""
+    if function is None:
+        return None
+    if not callable(function):
+        raise TypeError(f"{name}: expected a callable state -> action, got {type(function).__name__}")
+
+    def checked(state: np.ndarray) -> float:
+        value = np.asarray(function(np.asarray(state)), dtype=np.float64)
+        if value.size != 1:
+            raise ValueError(f"{name}: expected a scalar action, got shape {value.shape}")
+        action = float(value.reshape(()))
+        if not math.isfinite(action):
+            raise ValueError(f"{name}: expected a finite action, got {action} at state {np.asarray(state).tolist()}")
+        return action
+
+    return checked
+
+
+def _positive(value: Any, name: str) -> float:
+    number = float(value)
+    if not (math.isfinite(number) and number > 0.0):
+        raise ValueError(f"{name}: expected a positive number, got {value!r}")
+    return number
+
+
+class RunningPlantLearner:
+    """Online learning on one continuous trajectory of a plant.
+
+    Parameters
+    ----------
+    agent : lspi.Olspi, lspi.Oklspi or lspi.Aolspi
+        The learner; its action range is that of the learnt part of the input.
+    env : lspi.Environment or gymnasium.Env
+        The running plant. It is reset once, at the start (to ``initial_state`` if given).
+    horizon : int
+        The planned number of steps: exploration decays over it as in (33).
+    exploration : {"gaussian", "ou", "epsilon-greedy"}
+        Gaussian or Ornstein-Uhlenbeck noise on the greedy action (continuous agents), or the
+        paper's epsilon-greedy.
+    noise, noise_min : float, optional
+        Start and floor of the decaying scale: the noise standard deviation in action units
+        (default: 0.5 and 0.05 of the agent's action half-range), or epsilon for epsilon-greedy
+        (default: the agent's ``epsilon`` and ``epsilon_min``).
+    ou_theta : float
+        Mean reversion per step of the Ornstein-Uhlenbeck noise, in (0, 1].
+    action_range : (float, float), optional
+        The plant's input range (default: the agent's range). The applied input is clipped to it.
+    max_rate : float, optional
+        Largest change of the applied input from one step to the next.
+    envelope : (low, high) or lspi._core.StateEnvelope, optional
+        The allowed states (bounds may be infinite). Needs ``fallback``.
+    takeover, handback : float
+        With a (low, high) envelope: the fallback drives outside the box shrunk to ``takeover`` of
+        each half-width, and hands back inside the box shrunk to ``handback``.
+    fallback : callable, optional
+        ``fallback(state) -> action``: drives the plant outside the take-over box. Its transitions
+        are learnt from too.
+    baseline : callable, optional
+        ``baseline(state) -> action``: a working controller (PD, LQR, ...); the agent learns the
+        residual u - baseline(s).
+    initial_state : array_like, optional
+        The state the run starts from (a reset to it); default a random start of ``env``.
+    health : HealthMonitor or bool
+        Divergence detection with rollback: True (default) for a ``HealthMonitor()`` of its own,
+        a configured monitor (used by this learner only), or False to turn it off.
+    validation : Validation, optional
+        Policy selection and stopping on validation starts.
+    memory : int
+        Transitions kept for the TD-error health signal.
+
+    Notes
+    -----
+    :attr:`history` gets one record per segment: ``segment``, ``steps``, ``total_steps``,
+    ``total_reward``, ``dictionary_size``, ``fallback_steps``, ``violations``, ``rate_limited_steps``,
+    ``td_error``, ``theta_norm``, ``theta_change``, ``failed_solves``, ``healthy``, ``rolled_back``
+    (the reason, or None), ``validation_score`` and ``best_validation_score`` (None when not
+    validated), ``stopped`` (the reason the run stopped after this segment, or None).
+    """
+
+    def __init__(
+        self,
+        agent: Any,
+        env: Any,
+        horizon: int,
+        *,
+        exploration: str = "gaussian",
+        noise: Optional[float] = None,
+        noise_min: Optional[float] = None,
+        ou_theta: float = 0.15,
+        action_range: Optional[Tuple[float, float]] = None,
+        max_rate: Optional[float] = None,
+        envelope: Optional[Union[Tuple[Sequence[float], Sequence[float]], Any]] = None,
+        takeover: float = 0.8,
+        handback: float = 0.6,
+        fallback: Optional[Controller] = None,
+        baseline: Optional[Controller] = None,
+        initial_state: Optional[Sequence[float]] = None,
+        health: Union[HealthMonitor, bool] = True,
+        validation: Optional[Validation] = None,
+        memory: int = 256,
+    ) -> None:
+        self.agent = agent
+        self.environment = as_environment(env)
+        core = agent._agent
+        if hasattr(self.environment, "check_actions"):
+            self.environment.check_actions(core.actions)
+        actions = core.actions
+        low, high = actions.low, actions.high
+        if exploration not in ("gaussian", "ou", "epsilon-greedy"):
+            raise ValueError(f"exploration: expected 'gaussian', 'ou' or 'epsilon-greedy', got {exploration!r}")
+        if exploration == "epsilon-greedy":
+            scale = agent.config["epsilon"] if noise is None else float(noise)
+            scale_min = agent.config["epsilon_min"] if noise_min is None else float(noise_min)
+        else:
+            if actions.is_discrete:
+                raise ValueError("exploration: Gaussian and Ornstein-Uhlenbeck noise need a continuous action "
+                                 "range; use 'epsilon-greedy' for a discrete agent")
+            half = 0.5 * (high - low)
+            scale = 0.5 * half if noise is None else float(noise)
+            scale_min = min(0.05 * half, scale) if noise_min is None else float(noise_min)
+            if not (math.isfinite(scale) and scale >= 0.0):
+                raise ValueError(f"noise: expected a non-negative standard deviation, got {noise!r}")
+            if not (math.isfinite(scale_min) and 0.0 <= scale_min <= scale):
+                raise ValueError(f"noise_min: expected a number in [0, noise], got {noise_min!r}")
+        if not isinstance(horizon, (int, np.integer)) or isinstance(horizon, bool) or int(horizon) < 1:
+            raise ValueError(f"horizon: expected a positive integer number of steps, got {horizon!r}")
+        self._noise = _core.ActionNoise(exploration, scale, scale_min, int(horizon), float(ou_theta))
+        plant_low, plant_high = (low, high) if action_range is None else (float(action_range[0]), float(action_range[1]))
+        rate = math.inf if max_rate is None else _positive(max_rate, "max_rate")
+        safety = _core.SafetyLayer(core.state_dim, plant_low, plant_high, rate)
+        if envelope is not None:
+            if fallback is None:
+                raise ValueError("fallback: an envelope needs a fallback controller")
+            if not isinstance(envelope, _core.StateEnvelope):
+                if not isinstance(envelope, (tuple, list)) or len(envelope) != 2:
+                    raise ValueError(f"envelope: expected (low, high) or a StateEnvelope, got {envelope!r}")
+                envelope = _core.StateEnvelope(np.asarray(envelope[0], dtype=np.float64),
+                                               np.asarray(envelope[1], dtype=np.float64), float(takeover),
+                                               float(handback))
+            checked_fallback = _controller(fallback, "fallback")
+            assert checked_fallback is not None
+            safety.set_envelope(envelope, checked_fallback)
+        elif fallback is not None:
+            raise ValueError("envelope: a fallback controller needs an envelope to guard")
+        self._baseline = _controller(baseline, "baseline")
+        self._plant_range = (plant_low, plant_high)
+        self._learner = _core.RunningLearner(core, self.environment, self._noise, safety,
+                                             self._baseline, int(memory))  # type: ignore[arg-type]
+        self._initial_state = None if initial_state is None else np.asarray(initial_state, dtype=np.float64)
+        if isinstance(health, bool):
+            self.health: Optional[HealthMonitor] = HealthMonitor() if health else None
+        elif isinstance(health, HealthMonitor):
+            self.health = health
+        else:
+            raise TypeError(f"health: expected a HealthMonitor or a bool, got {type(health).__name__}")
+        if validation is not None and not isinstance(validation, Validation):
+            raise TypeError(f"validation: expected an lspi.Validation, got {type(validation).__name__}")
+        self.validation = validation
+        self.history: List[Dict[str, Any]] = []
+        self.stopped: Optional[str] = None
+        self.best_validation_score: Optional[float] = None
+        self.initial_validation_score: Optional[float] = None
+        self._best: Optional[Dict[str, np.ndarray]] = None
+        self._healthy: Optional[Dict[str, np.ndarray]] = None
+        self._since_improvement = 0
+        self._rollbacks_in_a_row = 0
+        self._failed_solves = 0
+
+    @property
+    def total_steps(self) -> int:
+        """Steps of the run so far."""
+        return int(self._learner.total_steps)
+
+    @property
+    def state(self) -> np.ndarray:
+        """The plant's current state."""
+        return np.asarray(self._learner.state)
+
+    def action(self, state: Sequence[float]) -> float:
+        """The learnt controller without exploration or safety layer: baseline(s) + greedy(s),
+        clipped to the plant's input range (just greedy(s) without a baseline)."""
+        s = np.asarray(state, dtype=np.float64)
+        u = self.agent.greedy(s) + (0.0 if self._baseline is None else self._baseline(s))
+        return float(np.clip(u, *self._plant_range))
+
+    def learn(self, steps: int, segment: int = 150,
+              callback: Optional[Callable[["RunningPlantLearner", Dict[str, Any]], Optional[bool]]] = None
+              ) -> "RunningPlantLearner":
+        """Run the plant for ``steps`` more steps, checking health (and validating) every ``segment``.
+
+        Stops early when the plant reaches a terminal state, when validation stops improving
+        (``Validation.patience``), after ``HealthMonitor.max_rollbacks`` unhealthy segments in a
+        row, or when ``callback(learner, record)`` returns False. The reason is in :attr:`stopped`.
+        """
+        for name, value in (("steps", steps), ("segment", segment)):
+            if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or int(value) < 1:
+                raise ValueError(f"{name}: expected a positive integer, got {value!r}")
+        if self.stopped is not None:
+            raise ValueError(f"learn: the run has stopped ({self.stopped}); make a new learner to go on")
+        agent = self.agent
+        with agent._exclusive("learn_running") as core:
+            if not self._learner.started:
+                if self._initial_state is None:
+                    self._learner.start()
+                else:
+                    self._learner.start(self._initial_state)
+                self._healthy = agent._arrays()
+                if self.validation is not None:  # the policy the run starts from is a candidate too
+                    self.initial_validation_score = self._score(core)
+                    self.best_validation_score = self.initial_validation_score
+                    self._best = self._healthy
+            remaining = int(steps)
+            while remaining > 0 and self.stopped is None:
+                theta_before = np.asarray(core.theta)
+                record = self._learner.run(min(int(segment), remaining))
+                remaining -= record.steps
+                entry = self._segment_entry(core, record, theta_before)
+                self._check_health(agent, entry)
+                if self.validation is not None and len(self.history) % self.validation.every == 0:
+                    self._validate(agent, core, entry)
+                if record.terminated and self.stopped is None:
+                    self.stopped = "the plant reached a terminal state"
+                entry["stopped"] = self.stopped
+                if callback is not None and callback(self, entry) is False and self.stopped is None:
+                    self.stopped = entry["stopped"] = "stopped by the callback"
+            if self.validation is not None and self.validation.restore_best and self._best is not None:
+                agent._restore_arrays(self._best)
+        return self
+
+    # ---------------------------------------------------------------------------------- steps
+    def _segment_entry(self, core: Any, record: Any, theta_before: np.ndarray) -> Dict[str, Any]:
+        theta = np.asarray(core.theta)
+        failed = int(core.failed_solves)
+        change = theta - (theta_before if theta_before.size == theta.size else np.r_[theta_before, np.zeros(theta.size - theta_before.size)])
+        entry: Dict[str, Any] = {
+            "segment": len(self.history) + 1, "steps": record.steps, "total_steps": self.total_steps,
+            "total_reward": record.total_reward, "dictionary_size": record.dictionary_size,
+            "fallback_steps": record.fallback_steps, "violations": record.violations,
+            "rate_limited_steps": record.rate_limited_steps, "td_error": float(self._learner.td_error()),
+            "theta_norm": float(np.linalg.norm(theta)), "theta_change": float(np.linalg.norm(change)),
+            "failed_solves": failed - self._failed_solves, "healthy": True, "rolled_back": None,
+            "validation_score": None, "best_validation_score": self.best_validation_score, "stopped": None,
+        }
+        self._failed_solves = failed
+        self.history.append(entry)
+        return entry
+
+    def _check_health(self, agent: Any, entry: Dict[str, Any]) -> None:
+        if self.health is None:
+            return
+        reason = self.health.check(entry["td_error"], entry["theta_norm"])
+        if reason is None:
+            self._healthy = agent._arrays()
+            self._rollbacks_in_a_row = 0
+            return
+        entry["healthy"] = False
+        entry["rolled_back"] = reason
+        if self._healthy is not None:
+            agent._restore_arrays(self._healthy)
+        self._rollbacks_in_a_row += 1
+        if self._rollbacks_in_a_row >= self.health.max_rollbacks:
+            self.stopped = f"diverged: {self._rollbacks_in_a_row} unhealthy segments in a row ({reason})"
+
+    def _score(self, core: Any) -> float:
+        """The validation return of the greedy policy (with the baseline underneath, if any)."""
+        v = self.validation
+        assert v is not None
+        if self._baseline is None:
+            return float(_core.evaluate(core, as_environment(v.env), v.states, v.steps, float(v.discount), False))
+        env: Any = as_environment(v.env)  # reset_to/step: every lspi environment has them
+        low, high = self._plant_range
+        total = 0.0
+        for initial in v.states:
+            state = np.asarray(env.reset_to(initial))
+            weight = 1.0
+            for _ in range(v.steps):
+                u = float(np.clip(self._baseline(state) + core.greedy(state), low, high))
+                state, reward, terminal, truncated = env.step(u)
+                total += weight * reward
+                weight *= float(v.discount)
+                if terminal or truncated:
+                    break
+        return total / len(v.states)
+
+    def _validate(self, agent: Any, core: Any, entry: Dict[str, Any]) -> None:
+        v = self.validation
+        assert v is not None
+        score = self._score(core)
+        entry["validation_score"] = score
+        if self.best_validation_score is None or score > self.best_validation_score + v.min_delta:
+            self.best_validation_score = score
+            self._best = agent._arrays()
+            self._since_improvement = 0
+        else:
+            self._since_improvement += 1
+            if v.patience is not None and self._since_improvement >= v.patience:
+                self.stopped = f"no improvement over the last {v.patience} validations"
+        entry["best_validation_score"] = self.best_validation_score
