@@ -26,10 +26,12 @@ void set_rng_state(OnlineAgent& agent, const std::array<std::uint64_t, 4>& words
 
 void expose_agents(py::module_& m) {
   py::class_<LearningParameters>(m, "LearningParameters")
-      .def(py::init([](double gamma, double beta, int k_theta, std::uint64_t seed, const std::string& solver) {
-             return LearningParameters{gamma, beta, k_theta, seed, solver_from_name(solver)};
+      .def(py::init([](double gamma, double beta, int k_theta, std::uint64_t seed, const std::string& solver,
+                       bool zero_start) {
+             return LearningParameters{gamma, beta, k_theta, seed, solver_from_name(solver), zero_start};
            }), py::arg("gamma") = 0.99, py::arg("beta") = 1e-3, py::arg("k_theta") = 5, py::arg("seed") = 0,
-           py::arg("solver") = "direct")
+           py::arg("solver") = "direct", py::arg("zero_start") = false)
+      .def_readonly("zero_start", &LearningParameters::zero_start)
       .def_property_readonly("solver", [](const LearningParameters& p) { return solver_name(p.solver); })
       .def_readonly("gamma", &LearningParameters::gamma)
       .def_readonly("beta", &LearningParameters::beta)

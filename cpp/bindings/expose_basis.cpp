@@ -22,11 +22,15 @@ void expose_basis(py::module_& m) {
       .def("__call__", [](const GaussianKernel& k, ConstVectorRef x, ConstVectorRef y) {
              require_size(x, k.dimension(), "x");
              require_size(y, k.dimension(), "y");
+             require_finite(x, "x");
+             require_finite(y, "y");
              return k(x, y);
            }, py::arg("x"), py::arg("y"))
       .def("similarities", [](const GaussianKernel& k, ConstMatrixRef points, ConstVectorRef x) {
              if (points.cols() != k.dimension()) throw_invalid("points", "an (n, d) array (one point per row)");
              require_size(x, k.dimension(), "x");
+             require_finite(x, "x");
+             if (!points.allFinite()) throw_invalid("points", "finite points");
              Vector out(points.rows());
              k.similarities(points, x, out);
              return out;

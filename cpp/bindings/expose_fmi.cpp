@@ -1,4 +1,5 @@
 #include "expose.hpp"
+#include "in_use.hpp"
 
 #include "lspi/fmi_host.hpp"
 
@@ -30,15 +31,15 @@ void expose_fmi(py::module_& m) {
            }),
            py::arg("extracted_dir"), py::arg("input"), py::arg("state_outputs"), py::arg("state_start_parameters"),
            py::arg("step_size") = py::none())
-      .def("set_parameter", &FmuSimulator::set_parameter, py::arg("name"), py::arg("value"))
-      .def_property_readonly("time", &FmuSimulator::time)
+      .def("set_parameter", when_idle(&FmuSimulator::set_parameter), py::arg("name"), py::arg("value"))
+      .def_property_readonly("time", when_idle(&FmuSimulator::time))
       .def_property_readonly("step_size", &FmuSimulator::step_size)
       .def_property_readonly("model_name", &FmuSimulator::model_name)
       .def_property_readonly("input", &FmuSimulator::input)
       .def_property_readonly("state_outputs", &FmuSimulator::state_outputs)
       .def_property_readonly("state_start_parameters", &FmuSimulator::state_start_parameters)
       .def_property_readonly("extracted_dir", &FmuSimulator::extracted_dir)
-      .def_property_readonly("initialized", &FmuSimulator::initialized)
+      .def_property_readonly("initialized", when_idle(&FmuSimulator::initialized))
       .def("__repr__", [](const FmuSimulator& s) {
         std::ostringstream os;
         os << "<FmuSimulator " << s.model_name() << " input=" << s.input() << " outputs=[";

@@ -92,13 +92,13 @@ void expose_learning(py::module_& m) {
   // The GIL is released for the loop, after its agent and environment are marked in use (in_use.hpp).
   m.def("learn", [](OnlineAgent& agent, Environment& env, long long trials, long long steps_per_trial,
                     const ExplorationSchedule& schedule) {
-          InUse use({key(agent), key(env)}, "learn");
+          InUse use({key(agent), key(env), simulator_key(env)}, "learn");
           py::gil_scoped_release release;
           return learn(agent, env, trials, steps_per_trial, schedule);
         }, py::arg("agent"), py::arg("env"), py::arg("trials"), py::arg("steps_per_trial"), py::arg("schedule"));
   m.def("evaluate", [](const OnlineAgent& agent, Environment& env, ConstMatrixRef initial_states, long long steps,
                        double discount, bool discount_first_reward) {
-          InUse use({key(agent), key(env)}, "evaluate");
+          InUse use({key(agent), key(env), simulator_key(env)}, "evaluate");
           py::gil_scoped_release release;
           return evaluate(agent, env, initial_states, steps, discount, discount_first_reward);
         }, py::arg("agent"), py::arg("env"), py::arg("initial_states"), py::arg("steps"),

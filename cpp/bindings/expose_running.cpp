@@ -65,12 +65,12 @@ void expose_running(py::module_& m) {
            py::arg("env"), py::arg("noise"), py::arg("safety"), py::arg("baseline") = Controller(),
            py::arg("memory") = 256, py::keep_alive<1, 2>(), py::keep_alive<1, 3>())
       .def("start", [](RunningLearner& r, std::optional<Vector> initial_state) {
-             InUse use({key(r.agent()), key(r.environment())}, "start");
+             InUse use({key(r.agent()), key(r.environment()), simulator_key(r.environment())}, "start");
              if (initial_state) r.start(*initial_state);
              else r.start();
            }, py::arg("initial_state") = std::nullopt)
       .def("run", [](RunningLearner& r, long long steps) {
-             InUse use({key(r.agent()), key(r.environment())}, "run");
+             InUse use({key(r.agent()), key(r.environment()), simulator_key(r.environment())}, "run");
              py::gil_scoped_release release;
              return r.run(steps);
            }, py::arg("steps"))

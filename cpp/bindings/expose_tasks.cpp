@@ -46,14 +46,14 @@ class PySimulator : public Simulator {
 void expose_tasks(py::module_& m) {
   py::class_<Simulator, PySimulator>(m, "Simulator")
       .def(py::init<>())
-      .def("state_dim", &Simulator::state_dim)
-      .def("set_state", &Simulator::set_state, py::arg("state"))
-      .def("step", [](Simulator& s, double action) {
+      .def("state_dim", when_idle(&Simulator::state_dim))
+      .def("set_state", when_idle(&Simulator::set_state), py::arg("state"))
+      .def("step", when_idle([](Simulator& s, double action) {
              require_finite(action, "action");
              Vector next(s.state_dim());
              s.step(action, next);
              return next;
-           }, py::arg("action"));
+           }), py::arg("action"));
 
   py::class_<Task>(m, "Task")
       .def_property_readonly("name", &Task::name)
@@ -67,6 +67,9 @@ void expose_tasks(py::module_& m) {
       .def("outcome", [](const Task& t, ConstVectorRef s, double a, ConstVectorRef s2) {
              require_size(s, t.state_dim(), "state");
              require_size(s2, t.state_dim(), "next_state");
+             require_finite(s, "state");
+             require_finite(a, "action");
+             require_finite(s2, "next_state");
              const StepOutcome o = t.outcome(s, a, s2);
              return py::make_tuple(o.reward, o.terminal);
            }, py::arg("state"), py::arg("action"), py::arg("next_state"))
@@ -99,7 +102,7 @@ void expose_tasks(py::module_& m) {
            }), py::arg("action"));
 
   m.def("score", [](const OnlineAgent& agent, Environment& env, const Task& task) {
-          InUse use({key(agent), key(env)}, "score");
+          InUse use({key(agent), key(env), simulator_key(env)}, "score");
           py::gil_scoped_release release;
           return score(agent, env, task);
         }, py::arg("agent"), py::arg("env"), py::arg("task"));

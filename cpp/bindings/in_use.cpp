@@ -23,12 +23,12 @@ std::unordered_map<const void*, const char*> g_in_use;
 InUse::InUse(std::initializer_list<const void*> objects, const char* loop) {
   std::lock_guard<std::mutex> lock(g_mutex);
   for (const void* object : objects)
-    if (const auto found = g_in_use.find(object); found != g_in_use.end()) refuse(found->second);
-  if (objects.size() > 2) throw std::logic_error("InUse: at most two objects");
+    if (const auto found = g_in_use.find(object); object != nullptr && found != g_in_use.end()) refuse(found->second);
+  if (objects.size() > 3) throw std::logic_error("InUse: at most three objects");
   std::size_t i = 0;
   try {
     for (const void* object : objects)
-      if (g_in_use.emplace(object, loop).second) objects_[i++] = object;  // an object passed twice: once
+      if (object != nullptr && g_in_use.emplace(object, loop).second) objects_[i++] = object;  // once each
   } catch (...) {  // bad_alloc in the map: leave nothing marked
     for (const void* object : objects_)
       if (object != nullptr) g_in_use.erase(object);

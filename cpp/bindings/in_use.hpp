@@ -9,6 +9,8 @@
 
 #include "lspi/agents.hpp"
 #include "lspi/learning.hpp"
+#include "lspi/simulator.hpp"
+#include "lspi/task.hpp"
 
 #include <initializer_list>
 #include <stdexcept>
@@ -26,11 +28,18 @@ class InUseError : public std::runtime_error {
 // KernelAgent& and an OnlineAgent& of one agent are the same key.
 inline const void* key(const OnlineAgent& agent) noexcept { return &agent; }
 inline const void* key(const Environment& env) noexcept { return &env; }
+inline const void* key(const Simulator& simulator) noexcept { return &simulator; }
+// The simulator inside a TaskEnvironment (the loop drives it too), or nullptr.
+inline const void* simulator_key(const Environment& env) noexcept {
+  const auto* task_env = dynamic_cast<const TaskEnvironment*>(&env);
+  return task_env != nullptr ? key(task_env->simulator()) : nullptr;
+}
 
 class InUse {
  public:
-  // Marks `objects` as used by `loop` ("learn", "evaluate", "score"). Call with the GIL held.
-  // Throws InUseError, marking nothing, if one of them is in use already.
+  // Marks `objects` (up to three; nullptr entries are skipped) as used by `loop` ("learn",
+  // "evaluate", "score"). Call with the GIL held. Throws InUseError, marking nothing, if one of
+  // them is in use already.
   InUse(std::initializer_list<const void*> objects, const char* loop);
   ~InUse();
   InUse(const InUse&) = delete;
@@ -40,7 +49,7 @@ class InUse {
   static void require_idle(const void* object);
 
  private:
-  const void* objects_[2] = {nullptr, nullptr};
+  const void* objects_[3] = {nullptr, nullptr, nullptr};
 };
 
 // Binding helpers: the callable (member function pointer, function pointer, or lambda taking the

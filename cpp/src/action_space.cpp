@@ -12,6 +12,7 @@ ChebyshevActions::ChebyshevActions(double lo, double hi, int degree)
   require_finite(lo, "action_low");
   require_finite(hi, "action_high");
   if (!(hi > lo)) throw_invalid("action_high", "an upper action bound above the lower one");
+  if (!std::isfinite(hi - lo)) throw_invalid("action_range", "an interval whose width is a finite number");
   if (degree < 0 || degree > kMaxChebyshevDegree)
     throw_invalid("M", "a Chebyshev degree in [0, " + std::to_string(kMaxChebyshevDegree) +
                            "], got " + std::to_string(degree));

@@ -7,8 +7,11 @@ namespace lspi {
 namespace {
 const LearningParameters& checked(const LearningParameters& p) {
   require_in_range(p.gamma, 0.0, 1.0, false, true, "gamma");
-  if (!std::isfinite(p.beta) || p.beta <= 0.0) throw_invalid("beta", "a positive, finite beta");
+  if (!std::isfinite(p.beta) || p.beta <= 0.0 || !std::isfinite(1.0 / p.beta))
+    throw_invalid("beta", "a positive, finite beta whose inverse is finite");
   require_positive_count(p.k_theta, "k_theta");
+  if (p.zero_start && p.solver != Solver::Direct)
+    throw_invalid("solver", "the direct solver for the A = 0 start (A^{-1} of A = 0 does not exist)");
   return p;
 }
 
@@ -32,7 +35,7 @@ OnlineAgent::OnlineAgent(Index state_dim, std::unique_ptr<ActionSpace> actions,
     : state_dim_(state_dim),
       actions_(checked(std::move(actions))),
       parameters_(checked(parameters)),
-      td_(block > 0 ? block : actions_->basis_size(), parameters.beta, parameters.solver),
+      td_(block > 0 ? block : actions_->basis_size(), parameters.beta, parameters.solver, parameters.zero_start),
       rng_(parameters.seed) {
   if (state_dim < 1) throw_invalid("state_dim", "a positive state dimension");
 }
@@ -127,7 +130,7 @@ void OnlineAgent::step(ConstVectorRef state, double action, double reward, Const
 }
 
 void OnlineAgent::require_system_size(ConstMatrixRef matrix, long long steps) const {
-  if (steps < 0) throw_invalid("steps", "a non-negative step count");
+  if (steps < 0 || steps >= (1LL << 62)) throw_invalid("steps", "a step count in [0, 2^62)");
   // The system always has one feature per basis function and action term (|D| P, or N P for
   // OLSPI); a restore cannot change that, only the values.
   const Index n = td_.size();
@@ -268,7 +271,7 @@ void KernelAgent::restore_dictionary(ConstMatrixRef points) {
   // Every part gets room for the dictionary's capacity, as reserve() gives it: consider() reserves
   // again only when the dictionary itself is full.
   const Index capacity = dictionary.capacity();
-  TdSystem td(td_.block_size(), td_.beta(), td_.solver());
+  TdSystem td(td_.block_size(), td_.beta(), td_.solver(), td_.zero_start());
   td.reserve(capacity * td_.block_size());
   td.reset_identity(m * td_.block_size());
   rule->reserve(capacity);  // no-op for ALD, whose replay grew it by the same factor

@@ -13,7 +13,8 @@ ExplorationSchedule::ExplorationSchedule(double epsilon, double epsilon_min, lon
 }
 
 double ExplorationSchedule::at(long long step_in_trial, long long total_step) const noexcept {
-  const double t = static_cast<double>(clock_ == Clock::PerTrial ? step_in_trial : total_step);
+  // A negative step is treated as the start (epsilon_t never exceeds epsilon).
+  const double t = std::max(0.0, static_cast<double>(clock_ == Clock::PerTrial ? step_in_trial : total_step));
   return std::max(epsilon_ * (1.0 - t / (0.75 * static_cast<double>(horizon_))), epsilon_min_);
 }
 

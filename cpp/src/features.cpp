@@ -11,9 +11,12 @@ Matrix rbf_grid(ConstVectorRef lo, ConstVectorRef hi, const std::vector<int>& co
   require_finite(lo, "lo");
   require_finite(hi, "hi");
   Index total = 1;
+  constexpr Index kMaxCentres = Index{1} << 31;
   for (Index k = 0; k < d; ++k) {
     if (counts[k] < 1) throw_invalid("counts", "at least one centre per dimension");
     if (!(hi[k] >= lo[k])) throw_invalid("hi", "hi >= lo in every dimension");
+    if (total > kMaxCentres / counts[k])  // checked before the product can overflow
+      throw_invalid("counts", "a grid of at most 2^31 centres");
     total *= counts[k];
   }
   Matrix centers(total, d);

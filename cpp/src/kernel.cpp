@@ -6,6 +6,8 @@ GaussianKernel::GaussianKernel(ConstVectorRef sigma) : sigma_(sigma) {
   if (sigma.size() < 1) throw_invalid("sigma", "at least one variance");
   require_positive(sigma, "sigma");
   half_inverse_sigma_ = (0.5 / sigma_.array()).matrix();
+  if (!half_inverse_sigma_.allFinite())
+    throw_invalid("sigma", "variances whose inverse is finite (a subnormal variance makes k(x, x) NaN)");
 }
 
 double GaussianKernel::operator()(ConstVectorRef x, ConstVectorRef y) const noexcept {

@@ -133,6 +133,11 @@ void ShermanMorrison::set_pending(ConstVectorRef z, ConstVectorRef w, double d) 
   if (z.size() != w.size()) throw_invalid("pending", "z and w of the same length");
   if (!z.allFinite() || !w.allFinite() || !std::isfinite(d) || d == 0.0)
     throw_invalid("pending", "finite z, w and a finite, non-zero d");
+  // As update() would have accepted it: d not zero relative to its terms (d = 1 + v^T z and
+  // |v|^T |z| >= |d - 1|), and a term z w^T / d that is finite.
+  if (!(std::abs(d) > kRelativeSingularity * (1.0 + std::abs(d - 1.0))) ||
+      !std::isfinite(z.cwiseAbs().maxCoeff() * (w.cwiseAbs().maxCoeff() / std::abs(d))))
+    throw_invalid("pending", "a pending term z w^T / d that update() could have made (d away from 0, a finite product)");
   reserve(z.size());
   z_.head(z.size()) = z;
   w_.head(w.size()) = w;

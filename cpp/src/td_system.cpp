@@ -2,15 +2,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <new>
 #include <numeric>
+#include <type_traits>
 
 namespace lspi {
 
-TdSystem::TdSystem(Index block, double beta, Solver solver)
-    : block_(block), beta_(beta), solver_(solver), theta_by_term_(0, block > 0 ? block : 1),
+TdSystem::TdSystem(Index block, double beta, Solver solver, bool zero_start)
+    : block_(block), beta_(beta), solver_(solver), zero_start_(zero_start), theta_by_term_(0, block > 0 ? block : 1),
       grow_a_(block > 0 ? block : 1), grow_b_(block > 0 ? block : 1) {
   if (block < 1) throw_invalid("block", "at least one feature per dictionary entry");
   if (!std::isfinite(beta) || beta <= 0.0) throw_invalid("beta", "a positive, finite beta");
+  if (zero_start && solver != Solver::Direct)
+    throw_invalid("solver", "the direct solver for the A = 0 start (A^{-1} of A = 0 does not exist)");
 }
 
 void TdSystem::ensure_capacity(Index n) {
@@ -50,6 +54,7 @@ void TdSystem::swap(TdSystem& other) noexcept {
   std::swap(block_, other.block_);
   std::swap(beta_, other.beta_);
   std::swap(solver_, other.solver_);
+  std::swap(zero_start_, other.zero_start_);
   std::swap(size_, other.size_);
   a_.swap(other.a_);
   diagonal_.swap(other.diagonal_);
@@ -64,6 +69,8 @@ void TdSystem::swap(TdSystem& other) noexcept {
   grow_a_.swap(other.grow_a_);
   grow_b_.swap(other.grow_b_);
   std::swap(failed_solves_, other.failed_solves_);
+  lu_size_ = -1;  // lu_ is workspace only: the next solve sizes it again
+  other.lu_size_ = -1;
 }
 
 void TdSystem::sync_theta_by_term() noexcept {
@@ -116,7 +123,7 @@ void TdSystem::reset_identity(Index n) {
   size_ = n;
   a_.topLeftCorner(n, n).setIdentity();
   if (solver_ == Solver::Direct) {
-    a_.topLeftCorner(n, n) *= beta_;
+    a_.topLeftCorner(n, n) *= start_diagonal();
   } else {
     a_.topLeftCorner(n, n) /= beta_;  // (beta I)^{-1}
     diagonal_.head(n).setConstant(beta_);
@@ -171,7 +178,8 @@ void TdSystem::grow(ConstVectorRef similarities, double trust_radius) {
   // (29)-(32) for the new block.
   auto a_diagonal = grow_diagonal_.head(n);
   for (Index k = 0; k < n; ++k) a_diagonal[k] = diagonal(k);
-  extrapolate_new_entry(similarities, a_diagonal, b_.head(n), trust_radius, beta_, grow_a_, grow_b_, order_);
+  extrapolate_new_entry(similarities, a_diagonal, b_.head(n), trust_radius, start_diagonal(), grow_a_, grow_b_,
+                        order_);
 
   // New rows and columns are zero (20), (26), except the new diagonal and b.
   a_.block(0, n, n, p).setZero();
@@ -209,10 +217,41 @@ void TdSystem::update(ConstVectorRef u, ConstVectorRef v, double reward) noexcep
   b_.head(size_).noalias() += reward * u;
 }
 
+static_assert(std::is_nothrow_move_assignable<Eigen::PartialPivLU<Matrix>>::value,
+              "prepare_solve() moves a sized LU in, which must not allocate");
+
+void TdSystem::prepare_solve() {
+  if (solver_ != Solver::Direct || lu_size_ == size_) return;
+  // compute() would resize the LU's buffers in place, and Eigen frees a buffer before it allocates
+  // its replacement: a bad_alloc there would leave a dangling buffer. Allocated aside and moved in.
+  Eigen::PartialPivLU<Matrix> sized(size_);
+  lu_ = std::move(sized);
+  lu_size_ = size_;
+}
+
 bool TdSystem::solve() {
   if (size_ == 0) return true;
   if (solver_ == Solver::Direct) {
-    lu_.compute(a_.topLeftCorner(size_, size_));
+    try {
+      prepare_solve();  // the LU's buffers, after each growth
+      lu_.compute(a_.topLeftCorner(size_, size_));
+    } catch (const std::bad_alloc&) {
+      // Out of memory for the factorisation: the policy improvement is skipped like a singular
+      // solve (theta kept, counted); lu_ is left consistent (prepare_solve is strong, and with
+      // its buffers sized, compute() only uses temporaries).
+      lu_size_ = -1;
+      ++failed_solves_;
+      return false;
+    }
+    // From A = 0, A is singular until the updates have filled it: such an LU gives a finite but
+    // meaningless theta, so it is refused like a non-finite one (only in that mode, so the beta
+    // start stays the paper's algorithm bit for bit). Singular: a pivot of U at most
+    // kRelativeSingularity times the largest one (Eigen's rcond() estimate says 1 for exact zeros).
+    const auto pivots = lu_.matrixLU().diagonal().cwiseAbs();
+    if (zero_start_ && !(pivots.minCoeff() > kRelativeSingularity * pivots.maxCoeff())) {
+      ++failed_solves_;
+      return false;
+    }
     solution_.head(size_).noalias() = lu_.solve(b_.head(size_));
   } else {
     recursive_.solve(a_.topLeftCorner(size_, size_), b_.head(size_), solution_.head(size_));

@@ -71,7 +71,7 @@ class SparsificationRule:
     def threshold(self) -> float:
         ...
 class LearningParameters:
-    def __init__(self, gamma: typing.SupportsFloat | typing.SupportsIndex = 0.99, beta: typing.SupportsFloat | typing.SupportsIndex = 0.001, k_theta: typing.SupportsInt | typing.SupportsIndex = 5, seed: typing.SupportsInt | typing.SupportsIndex = 0, solver: str = 'direct') -> None:
+    def __init__(self, gamma: typing.SupportsFloat | typing.SupportsIndex = 0.99, beta: typing.SupportsFloat | typing.SupportsIndex = 0.001, k_theta: typing.SupportsInt | typing.SupportsIndex = 5, seed: typing.SupportsInt | typing.SupportsIndex = 0, solver: str = 'direct', zero_start: bool = False) -> None:
         ...
     @property
     def beta(self) -> float:
@@ -87,6 +87,9 @@ class LearningParameters:
         ...
     @property
     def solver(self) -> str:
+        ...
+    @property
+    def zero_start(self) -> bool:
         ...
 class DictionaryParameters:
     def __init__(self, rule: str = 'coherence', threshold: typing.SupportsFloat | typing.SupportsIndex = 0.5, trust_radius: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> None:

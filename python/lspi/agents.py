@@ -10,7 +10,9 @@ exploration schedule (33) ``epsilon`` / ``epsilon_min``.
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
+import math
 import numbers
 import os
 import threading
@@ -55,27 +57,37 @@ def _text(value: Any, name: str) -> str:
 
 
 def _common(gamma: Any, beta: Any, k_theta: Any, epsilon: Any, epsilon_min: Any, seed: Any,
-            solver: Any) -> Dict[str, Any]:
+            solver: Any, A_start: Any = "beta") -> Dict[str, Any]:  # noqa: N803 - the paper's A
     """The parameters every agent takes, checked and as plain Python values (JSON-able)."""
     seed_value = _number(seed, "seed", integer=True)
     if not 0 <= seed_value < 2**64:
         raise ValueError(f"seed: expected an integer in [0, 2**64), got {seed}")
+    k_theta_value = _number(k_theta, "k_theta", integer=True)
+    if not 1 <= k_theta_value < 2**31:
+        raise ValueError(f"k_theta: expected an integer in [1, 2**31), got {k_theta}")
     common = {"gamma": _number(gamma, "gamma"), "beta": _number(beta, "beta"),
               "k_theta": _number(k_theta, "k_theta", integer=True), "epsilon": _number(epsilon, "epsilon"),
               "epsilon_min": _number(epsilon_min, "epsilon_min"), "seed": seed_value,
               "solver": _text(solver, "solver")}
+    if _text(A_start, "A_start") not in ("beta", "zero"):
+        raise ValueError(f"A_start: expected 'beta' (A = beta I) or 'zero' (the paper's A = 0), got {A_start!r}")
+    if A_start == "zero":  # saved only when set, so that files and configs of the default stay as they were
+        common["A_start"] = "zero"
     _core.ExplorationSchedule(common["epsilon"], common["epsilon_min"], 1)  # validates the schedule (33)
     return common
 
 
 def _learning(c: Dict[str, Any]) -> Any:
-    return _core.LearningParameters(c["gamma"], c["beta"], c["k_theta"], c["seed"], c["solver"])
+    return _core.LearningParameters(c["gamma"], c["beta"], c["k_theta"], c["seed"], c["solver"],
+                                    c.get("A_start") == "zero")
 
 
 def _dictionary(sparsification: Any, mu0: Any, p_e: Any) -> Tuple[Any, Dict[str, Any]]:
     """The kernel agents' sparsification and extrapolation parameters, and their config entries."""
     config = {"mu0": _number(mu0, "mu0"), "sparsification": _text(sparsification, "sparsification"),
               "p_e": _number(p_e, "p_e")}
+    if config["sparsification"] == "ald" and not (math.isfinite(config["mu0"]) and config["mu0"] > 0.0):
+        raise ValueError(f"mu0: expected a positive ALD threshold delta0 (10), got {mu0!r}")
     return _core.DictionaryParameters(config["sparsification"], config["mu0"], config["p_e"]), config
 
 
@@ -98,6 +110,9 @@ def _action_space(
         raise ValueError(f"action_range: expected (low, high), got {action_range!r}")
     if M is None:
         raise ValueError("M: expected an integer Chebyshev degree, got None")
+    degree = _number(M, "M", integer=True)
+    if not 0 <= degree <= _core.MAX_CHEBYSHEV_DEGREE:
+        raise ValueError(f"M: expected a Chebyshev degree in [0, {_core.MAX_CHEBYSHEV_DEGREE}], got {M}")
     return _core.ChebyshevActions(_number(action_range[0], "action_range[0]"),
                                   _number(action_range[1], "action_range[1]"), _number(M, "M", integer=True))
 
@@ -258,7 +273,7 @@ class _Agent:
             raise ValueError(f"observation: expected shape (state_dim,) or (n, state_dim), got {obs.shape}")
         if not agent.actions.is_discrete:
             return values.reshape(-1, 1) if obs.ndim == 2 else values.reshape(1), None
-        if all(float(v).is_integer() for v in agent.actions.values):
+        if all(float(v).is_integer() and abs(v) < 2**63 for v in agent.actions.values):
             values = values.astype(np.int64)
         return (values if obs.ndim == 2 else values.reshape(())), None
 
@@ -270,10 +285,12 @@ class _Agent:
 
         A terminal ``next_state`` gets no bootstrap. Bad input raises ValueError and changes nothing.
         """
+        if not isinstance(terminal, (bool, np.bool_)):
+            raise TypeError(f"terminal: expected a bool, got {type(terminal).__name__} {terminal!r}")
         self._agent.update(
             np.asarray(state, dtype=np.float64),
-            float(action),
-            float(reward),
+            _number(action, "action"),
+            _number(reward, "reward"),
             np.asarray(next_state, dtype=np.float64),
             bool(terminal),
         )
@@ -408,11 +425,20 @@ class _Agent:
                 "arrays": self._arrays(), "history": self.history}
 
     def __setstate__(self, state: Dict[str, Any]) -> None:
-        if state.get("format") != _FORMAT:
-            raise ValueError(f"state: expected an {_FORMAT} agent, got {state.get('format')!r}")
-        self.__init__(**state["config"])  # type: ignore[misc]
-        self._restore_arrays(state["arrays"])
-        self.history = list(state.get("history", []))
+        if not isinstance(state, dict) or state.get("format") != _FORMAT:
+            raise ValueError(f"state: expected an {_FORMAT} agent, got {state.get('format') if isinstance(state, dict) else state!r}")
+        config, history = state.get("config"), state.get("history", [])
+        if not isinstance(config, dict):
+            raise ValueError(f"config: expected a mapping of constructor arguments, got {type(config).__name__}")
+        if not isinstance(history, list) or not all(isinstance(h, dict) for h in history):
+            raise ValueError("history: expected a list of records (mappings)")
+        self.__init__(**config)  # type: ignore[misc]
+        # Every argument the agent saves must be there: a missing one would silently become a default.
+        missing = sorted(set(self._config) - set(config) - {"A_start"})
+        if missing:
+            raise ValueError(f"config: missing {', '.join(missing)}")
+        self._restore_arrays(_checked_arrays(state["arrays"], self))
+        self.history = list(history)
 
     def _restore_arrays(self, arrays: Dict[str, np.ndarray]) -> None:
         """Sets the learnt state from :meth:`_arrays` of an agent with the same configuration (a
@@ -432,7 +458,7 @@ class _Agent:
         """Save the agent (configuration and learnt state) to an ``.npz`` file."""
         state = self.__getstate__()
         meta = json.dumps({"format": _FORMAT, "class": state["class"], "config": state["config"],
-                           "history": state["history"]})
+                           "history": state["history"], "sha256": _digest(state["arrays"])})
         target = os.fspath(path)
         if os.path.isdir(target):
             raise ValueError(f"path: {target!r} is a directory; give a file name such as agent.npz")
@@ -483,6 +509,11 @@ class Olspi(_Agent):
         every ``k_theta`` steps, robust to small ``beta``. ``"sherman-morrison"`` keeps A^{-1}
         and updates it per transition (section 3.5): constant O(n^2) per step without spikes,
         for real-time loops, but more sensitive to ``beta``.
+    A_start : {"beta", "zero"}
+        ``"beta"``: A = beta I, and beta on a new entry's diagonal where nothing is extrapolated
+        (Busoniu's code; the default). ``"zero"``: the paper's literal A = 0 and A_new = 0 (Table 3,
+        line 3; (30) with p_e = 0); solves of a still singular A are skipped (theta kept, counted in
+        ``failed_solves``). Needs ``solver="direct"``.
     """
 
     def __init__(
@@ -501,9 +532,10 @@ class Olspi(_Agent):
         epsilon_min: float = 0.05,
         seed: int = 0,
         solver: str = "direct",
+        A_start: str = "beta",  # noqa: N803 - the paper's A
     ) -> None:
         super().__init__()
-        c = _common(gamma, beta, k_theta, epsilon, epsilon_min, seed, solver)
+        c = _common(gamma, beta, k_theta, epsilon, epsilon_min, seed, solver, A_start)
         sigma_v = _vector(sigma, "sigma")
         if (centers is None) == (grid is None):
             raise ValueError("centers: give exactly one of `centers` or `grid`")
@@ -546,9 +578,13 @@ class _KernelAgentMixin:
         Growth up to that size then never reallocates, so a control loop sees no reallocation
         spike when the dictionary grows (capacity otherwise grows by a factor of 1.5 when full).
         """
-        if int(entries) < 0:
+        count = _number(entries, "entries", integer=True)
+        if count < 0:
             raise ValueError(f"entries: expected a non-negative integer, got {entries}")
-        self._agent.reserve(int(entries))
+        try:
+            self._agent.reserve(count)
+        except TypeError:  # beyond a C++ index
+            raise ValueError(f"entries: expected at most 2**62 entries, got {entries}") from None
 
 
 class Oklspi(_KernelAgentMixin, _Agent):
@@ -566,7 +602,7 @@ class Oklspi(_KernelAgentMixin, _Agent):
     sparsification : {"coherence", "ald", "babel"}
     p_e : float
         Trust radius of the extrapolation (30), in [0, 1]; 0 gives the beta / zero start.
-    gamma, beta, k_theta, epsilon, epsilon_min, seed, solver
+    gamma, beta, k_theta, epsilon, epsilon_min, seed, solver, A_start
         As for :class:`Olspi`.
     """
 
@@ -585,9 +621,10 @@ class Oklspi(_KernelAgentMixin, _Agent):
         epsilon_min: float = 0.05,
         seed: int = 0,
         solver: str = "direct",
+        A_start: str = "beta",  # noqa: N803 - the paper's A
     ) -> None:
         super().__init__()
-        c = _common(gamma, beta, k_theta, epsilon, epsilon_min, seed, solver)
+        c = _common(gamma, beta, k_theta, epsilon, epsilon_min, seed, solver, A_start)
         sigma_v = _vector(sigma, "sigma")
         if sigma_v.size < 2:
             raise ValueError("sigma: expected state_dim + 1 >= 2 variances (the last for the action)")
@@ -613,7 +650,7 @@ class Aolspi(_KernelAgentMixin, _Agent):
         A discrete action set instead (one-hot action basis).
     mu0, sparsification, p_e
         As for :class:`Oklspi`.
-    gamma, beta, k_theta, epsilon, epsilon_min, seed, solver
+    gamma, beta, k_theta, epsilon, epsilon_min, seed, solver, A_start
         As for :class:`Olspi`.
     """
 
@@ -634,9 +671,10 @@ class Aolspi(_KernelAgentMixin, _Agent):
         epsilon_min: float = 0.05,
         seed: int = 0,
         solver: str = "direct",
+        A_start: str = "beta",  # noqa: N803 - the paper's A
     ) -> None:
         super().__init__()
-        c = _common(gamma, beta, k_theta, epsilon, epsilon_min, seed, solver)
+        c = _common(gamma, beta, k_theta, epsilon, epsilon_min, seed, solver, A_start)
         sigma_v = _vector(sigma, "sigma")
         dictionary, dictionary_config = _dictionary(sparsification, mu0, p_e)
         self._agent = _core.Aolspi(sigma_v.size, _action_space(action_range, M, actions), sigma_v, _learning(c),
@@ -646,6 +684,48 @@ class Aolspi(_KernelAgentMixin, _Agent):
 
 
 _CLASSES = {"Olspi": Olspi, "Oklspi": Oklspi, "Aolspi": Aolspi}
+
+
+def _checked_arrays(arrays: Any, agent: _Agent) -> Dict[str, np.ndarray]:
+    """The arrays of a saved agent, each of the kind and shape the agent writes, without lossy casts."""
+    if not isinstance(arrays, dict):
+        raise ValueError("arrays: expected a mapping of named arrays")
+    expected = set(agent._arrays())
+    missing, extra = sorted(expected - set(arrays)), sorted(set(arrays) - expected)
+    if missing or extra:
+        raise ValueError("arrays: " + "; ".join(
+            ([f"missing {', '.join(missing)}"] if missing else []) + ([f"unexpected {', '.join(extra)}"] if extra else [])))
+    checked: Dict[str, np.ndarray] = {}
+    for name, value in arrays.items():
+        array = np.asarray(value)
+        if name == "rng_state":
+            if array.shape != (4,) or array.dtype.kind not in "ui":
+                raise ValueError(f"rng_state: expected 4 unsigned 64-bit integers, got {array.dtype} {array.shape}")
+            if array.dtype.kind == "i" and (array < 0).any():
+                raise ValueError("rng_state: expected unsigned 64-bit integers, got negative values")
+        elif name == "steps":
+            if array.shape != () or array.dtype.kind not in "ui":
+                raise ValueError(f"steps: expected an integer, got {array.dtype} {array.shape}")
+        elif name == "sm_pending":
+            if array.shape != () or array.dtype.kind != "b":
+                raise ValueError(f"sm_pending: expected a bool, got {array.dtype} {array.shape}")
+        else:
+            want = {"sm_d": 0, "b": 1, "theta": 1, "sm_z": 1, "sm_w": 1, "A_diagonal": 1}.get(name, 2)
+            if array.dtype.kind != "f" or array.ndim != want:
+                raise ValueError(f"{name}: expected a {want}-D float array, got {array.dtype} {array.shape}")
+        checked[name] = array
+    return checked
+
+
+def _digest(arrays: Dict[str, np.ndarray]) -> str:
+    """SHA-256 of the arrays (names, dtypes, shapes, bytes in name order): a load refuses a file
+    whose arrays were changed after the save, even to values that would pass every other check."""
+    digest = hashlib.sha256()
+    for name in sorted(arrays):
+        array = np.ascontiguousarray(arrays[name])
+        digest.update(f"{name}|{array.dtype.str}|{array.shape}|".encode())
+        digest.update(array.tobytes())
+    return digest.hexdigest()
 
 
 def load(path: PathLike) -> _Agent:
@@ -661,8 +741,10 @@ def load(path: PathLike) -> _Agent:
         with open(name, "rb") as handle, np.load(handle, allow_pickle=False) as data:
             meta = json.loads(str(data["meta"]))
             arrays = {k: data[k] for k in data.files if k != "meta"}
-        if meta.get("format") != _FORMAT or meta.get("class") not in _CLASSES:
+        if not isinstance(meta, dict) or meta.get("format") != _FORMAT or meta.get("class") not in _CLASSES:
             raise ValueError(f"not an {_FORMAT} file")
+        if "sha256" in meta and meta["sha256"] != _digest(arrays):  # files of earlier versions have none
+            raise ValueError("the arrays do not match the checksum written with them (changed after the save)")
         cls: Any = _CLASSES[meta["class"]]
         agent = cls.__new__(cls)
         agent.__setstate__({"format": _FORMAT, "class": meta["class"], "config": meta["config"],

@@ -8,6 +8,8 @@ environment joins through :class:`GymEnvironment`, and two plain functions throu
 
 from __future__ import annotations
 
+import weakref
+
 from typing import Any, Callable, Tuple
 
 import numpy as np
@@ -173,6 +175,9 @@ class FunctionEnvironment(Environment):
         return self._state, float(reward), bool(terminated), bool(truncated)
 
 
+_GYM_WRAPPERS: "weakref.WeakKeyDictionary[Any, GymEnvironment]" = weakref.WeakKeyDictionary()
+
+
 def as_environment(env: Any) -> _core.Environment:
     """Return ``env`` as something the C++ loop can drive.
 
@@ -182,7 +187,18 @@ def as_environment(env: Any) -> _core.Environment:
     if isinstance(env, _core.Environment):
         return env
     if hasattr(env, "observation_space") and hasattr(env, "action_space") and hasattr(env, "step"):
-        return GymEnvironment(env)
+        # One wrapper per gymnasium env, so that two loops on one env are refused as in use (the
+        # bindings mark the wrapper) instead of interleaving their steps.
+        try:
+            return _GYM_WRAPPERS[env]
+        except (KeyError, TypeError):
+            pass
+        wrapper = GymEnvironment(env)
+        try:
+            _GYM_WRAPPERS[env] = wrapper
+        except TypeError:  # not weak-referenceable: a wrapper of its own each time
+            pass
+        return wrapper
     raise TypeError(
         "env: expected an lspi.Environment or a gymnasium-style Env "
         f"(with observation_space, action_space, reset and step), got {type(env).__name__}"

@@ -274,3 +274,40 @@ TEST(Agents, AFailedAllocationDuringGrowthChangesNothing) {
     }
   }
 }
+
+// The hostile review of issue 8: a bad_alloc inside the direct solver's LU (its buffers are
+// resized after every growth) left a freed buffer in the LU, and the next update aborted with a
+// double free. The LU's buffers are now allocated aside, and an out-of-memory factorisation is a
+// skipped policy improvement: theta kept, failed_solves() counts it, learning goes on.
+TEST(Agents, OutOfMemoryInThePolicyImprovementIsAFailedSolve) {
+  bool saw_failed_solve = false;
+  for (long long allowed = 0; allowed < 200; ++allowed) {
+    LearningParameters p;
+    p.k_theta = 17;  // the 17th step grows the dictionary and solves
+    Aolspi agent(2, std::make_unique<ChebyshevActions>(-1.0, 1.0, 2), vec2(0.01, 0.01), p, DictionaryParameters{});
+    for (int i = 0; i < 16; ++i) step_to(agent, i);
+    const Vector theta = agent.td().theta();
+    bool threw = false;
+    {
+      lspi_test::FailAllocationsAfter budget(allowed);
+      try {
+        step_to(agent, 16);
+      } catch (const std::bad_alloc&) {
+        threw = true;
+      }
+    }
+    if (threw) {  // the growth's reservation failed: nothing changed
+      ASSERT_EQ(agent.steps(), 16);
+      continue;
+    }
+    ASSERT_EQ(agent.steps(), 17);
+    if (agent.failed_solves() == 1) {
+      saw_failed_solve = true;
+      ASSERT_EQ(Vector(agent.td().theta().head(theta.size())), theta);  // theta kept
+    }
+    for (int i = 17; i < 60; ++i) step_to(agent, i);  // the next solves reuse the LU (ASan: no double free)
+    ASSERT_TRUE(agent.td().theta().allFinite());
+    if (agent.failed_solves() == 0) break;  // the budget no longer reached the solve
+  }
+  EXPECT_TRUE(saw_failed_solve);
+}

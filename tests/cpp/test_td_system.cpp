@@ -244,3 +244,31 @@ TEST(TdSystem, ShermanMorrisonGrowthTreatsACancelledDiagonalAsZero) {
   kept.grow(w, 1.0);
   EXPECT_DOUBLE_EQ(kept.diagonal(2), 0.25);
 }
+
+// The paper's A = 0 start (Table 3, line 3): A = 0, A_new = 0 without extrapolation, a singular
+// A's solve skipped (theta kept, counted); only with the direct solver.
+TEST(TdSystem, ZeroStartKeepsThetaUntilAIsRegular) {
+  TdSystem system(1, 0.5, lspi::Solver::Direct, /*zero_start=*/true);
+  system.reset_identity(2);
+  EXPECT_EQ(Matrix(system.A()), Matrix::Zero(2, 2));
+  Vector w(2);
+  w << 0.2, 0.1;
+  system.grow(w, 0.0);  // p_e = 0: nothing extrapolated, the new diagonal is 0 (not beta)
+  EXPECT_EQ(system.diagonal(2), 0.0);
+  Vector u = Vector::Zero(3), v = Vector::Zero(3);
+  u[0] = 1.0;
+  v[0] = 1.0;
+  system.update(u, v, 2.0);  // A = e0 e0^T: singular
+  EXPECT_FALSE(system.solve());
+  EXPECT_EQ(system.failed_solves(), 1);
+  EXPECT_EQ(Vector(system.theta()), Vector::Zero(3));
+  for (int k = 1; k < 3; ++k) {  // fill the other two diagonal entries: A = I, b = (2, 3, 3)
+    u.setZero();
+    u[k] = 1.0;
+    system.update(u, u, 3.0);
+  }
+  ASSERT_TRUE(system.solve());
+  EXPECT_DOUBLE_EQ(system.theta()[0], 2.0);
+  EXPECT_DOUBLE_EQ(system.theta()[2], 3.0);
+  EXPECT_THROW(TdSystem(1, 0.5, lspi::Solver::ShermanMorrison, true), lspi::InvalidArgument);
+}

@@ -345,6 +345,14 @@ class _OracleLspiBase:
         np.linalg.solve is LAPACK gesv, i.e. dense LU with partial pivoting."""
         self.n_updates += 1
         if self.n_updates % self.k_theta == 0:
+            if self.beta == 0.0 and self.A.size:
+                # The A = 0 start: a still singular A keeps theta (conventions, A_start "zero"):
+                # a pivot of LAPACK's LU (getrf, partial pivoting) at most 1e-10 times the largest.
+                import scipy.linalg
+
+                pivots = np.abs(np.diag(scipy.linalg.lu_factor(self.A)[0]))
+                if not pivots.min() > 1e-10 * pivots.max():
+                    return
             self.theta = np.linalg.solve(self.A, self.b)
 
 

@@ -334,3 +334,27 @@ def test_other_threads_cannot_touch_an_agent_while_it_learns():
     thread.join(10)
     assert errors and "another thread" in errors[0]
     _ = agent.A_inverse  # fine again once learn() has returned
+
+
+@pytest.mark.parametrize("factory,argument", [
+    (lambda: lspi.Aolspi([0.2, 50.0], action_range=(-1e308, 1e308)), "action_range"),
+    (lambda: lspi.Aolspi([0.2, 50.0], action_range=(-3, 3), beta=1e-310, solver="sherman-morrison"), "beta"),
+    (lambda: lspi.Aolspi([0.2, 1e-320], action_range=(-3, 3)), "sigma"),
+    (lambda: lspi.Olspi([1, 1, 1], grid=([0, 0, 0], [1, 1, 1], [2**21] * 3), action_range=(-3, 3)), "counts"),
+    (lambda: lspi.Aolspi([0.2, 50.0], action_range=(-3, 3), k_theta=2**31), "k_theta"),
+    (lambda: lspi.Aolspi([0.2, 50.0], action_range=(-3, 3), M=10**30), "M"),
+    (lambda: lspi.Aolspi([0.2, 50.0], action_range=(-3, 3), mu0=0, sparsification="ald"), "mu0"),
+])
+def test_parameters_that_would_overflow_are_refused(factory, argument):
+    """Found by the hostile review of issue 8: each was accepted and gave NaN, inf or a crash."""
+    with pytest.raises(ValueError, match=argument):
+        factory()
+
+
+def test_update_and_reserve_refuse_loose_types():
+    agent = make("aolspi")
+    with pytest.raises(TypeError, match="terminal"):
+        agent.update([0.0, 0.0], 0.0, 0.0, [0.0, 0.0], "no")
+    with pytest.raises(ValueError, match="entries"):
+        agent.reserve(2.5)
+    assert agent.steps == 0

@@ -5,6 +5,7 @@ of killing the test run."""
 
 from __future__ import annotations
 
+import json
 import subprocess
 import sys
 import textwrap
@@ -13,6 +14,7 @@ import numpy as np
 import pytest
 
 import lspi
+from lspi.agents import _digest
 
 SIGMA = [0.2, 50.0]
 
@@ -24,11 +26,17 @@ def feed(agent, n: int, seed: int) -> None:
         agent.update(s, agent.act(s, 0.5), -0.01 * float(s @ s), s + rng.normal(0, [0.1, 1.0]), False)
 
 
-def rewrite(path, **changes) -> None:
-    """Writes the agent file at `path` back with some of its arrays replaced."""
+def rewrite(path, checksum: bool = True, **changes) -> None:
+    """Writes the agent file at `path` back with some of its arrays replaced, and (by default) a
+    matching checksum: the file a buggy writer would make, so that the checks behind the checksum
+    are what refuses it."""
     with np.load(path) as data:
         arrays = {k: data[k] for k in data.files}
     arrays.update(changes)
+    if checksum:
+        meta = json.loads(str(arrays["meta"]))
+        meta["sha256"] = _digest({k: np.asarray(v) for k, v in arrays.items() if k != "meta"})
+        arrays["meta"] = np.asarray(json.dumps(meta))
     np.savez(path, **arrays)
 
 
@@ -163,3 +171,69 @@ def test_update_batch_is_refused_whole_for_one_bad_row():
     actions[3] = 1.0
     agent._agent.update_batch(states, actions, np.ones(6), states, [False] * 6)
     assert agent.steps == 6
+
+
+def test_arrays_changed_after_the_save_are_refused_by_the_checksum(tmp_path):
+    """Values that pass every other check (a negated A_diagonal, a scaled b) are caught by the
+    SHA-256 written with the arrays; a file without a checksum (earlier versions) still loads."""
+    agent = lspi.Aolspi(SIGMA, action_range=(-3, 3), M=2, solver="sherman-morrison")
+    feed(agent, 100, 6)
+    path = tmp_path / "agent.npz"
+    agent.save(path)
+    with np.load(path) as data:
+        diagonal, b = data["A_diagonal"], data["b"]
+    rewrite(path, checksum=False, A_diagonal=-diagonal)
+    with pytest.raises(ValueError, match="checksum"):
+        lspi.load(path)
+    agent.save(path)
+    rewrite(path, checksum=False, b=2 * b)
+    with pytest.raises(ValueError, match="checksum"):
+        lspi.load(path)
+    agent.save(path)
+    with np.load(path) as data:
+        arrays = {k: data[k] for k in data.files}
+    meta = json.loads(str(arrays["meta"]))
+    del meta["sha256"]
+    arrays["meta"] = np.asarray(json.dumps(meta))
+    np.savez(path, **arrays)
+    np.testing.assert_array_equal(lspi.load(path).theta, agent.theta)
+
+
+@pytest.mark.parametrize("change,argument", [
+    (lambda a: {"rng_state": np.array([-1, -2, -3, -4])}, "rng_state"),
+    (lambda a: {"rng_state": a["rng_state"].astype(np.float64)}, "rng_state"),
+    (lambda a: {"steps": np.asarray(3.7)}, "steps"),
+    (lambda a: {"b": a["b"].astype(np.complex128)}, "b"),
+    (lambda a: {"steps": np.asarray(2**63 - 1)}, "steps"),
+    (lambda a: {"extra": np.zeros(2)}, "unexpected extra"),
+])
+def test_lossy_or_wrapped_arrays_are_refused(change, argument, tmp_path):
+    """The hostile review found these converted silently (a wrapped RNG state, 3.7 steps as 3, an
+    imaginary part dropped, a step counter that overflows on the next update)."""
+    agent = lspi.Aolspi(SIGMA, action_range=(-3, 3), M=2)
+    feed(agent, 50, 7)
+    path = tmp_path / "agent.npz"
+    agent.save(path)
+    with np.load(path) as data:
+        arrays = {k: data[k] for k in data.files}
+    rewrite(path, **change(arrays))
+    with pytest.raises(ValueError, match="not a valid lspi agent file") as error:
+        lspi.load(path)
+    assert argument in str(error.value)
+
+
+def test_missing_config_keys_and_bad_history_are_refused(tmp_path):
+    agent = lspi.Aolspi(SIGMA, action_range=(-3, 3), M=2, gamma=0.5, sparsification="babel", mu0=0.3)
+    feed(agent, 30, 8)
+    path = tmp_path / "agent.npz"
+    for edit, argument in ((lambda m: m["config"].pop("gamma"), "missing gamma"),
+                           (lambda m: m.__setitem__("history", "abc"), "history")):
+        agent.save(path)
+        with np.load(path) as data:
+            arrays = {k: data[k] for k in data.files}
+        meta = json.loads(str(arrays["meta"]))
+        edit(meta)
+        arrays["meta"] = np.asarray(json.dumps(meta))
+        np.savez(path, **arrays)
+        with pytest.raises(ValueError, match=argument):
+            lspi.load(path)

@@ -153,3 +153,27 @@ def test_frozen_dictionary_aolspi_equals_olspi_on_that_grid():
     assert_close(aolspi.A, olspi.A, "A")
     assert_close(aolspi.b, olspi.b, "b")
     assert_close(aolspi.theta, olspi.theta, "theta")
+
+
+@pytest.mark.parametrize("p_e", [0.0, 1.0])
+def test_aolspi_zero_start_matches_oracle(p_e):
+    """A_start="zero" (Table 3, line 3): A = 0 and A_new = 0 without extrapolation; the oracle is the
+    same agent with beta = 0, skipping solves of a singular A as the core does."""
+    sigma = [0.2, 50.0]
+    agent = lspi.Aolspi(sigma, action_range=(-3, 3), M=2, mu0=0.5, p_e=p_e, gamma=0.95, k_theta=5, A_start="zero")
+    reference = oracle.OracleAolspi(np.array(sigma), oracle.ChebyshevActions(-3, 3, 2), rule="coherence",
+                                    threshold=0.5, p_e=p_e, gamma=0.95, beta=0.0, k_theta=5)
+    # Without extrapolation (p_e = 0) A stays close to singular (new blocks start at 0), so theta is
+    # ill-conditioned and rounding (LAPACK against Eigen) reaches 1e-7 in A after about 200 steps,
+    # through greedy actions; the checkpoints stop before that there.
+    checkpoints = (1, 7, 40, 120, 250) if p_e > 0 else (1, 7, 40, 120)
+    assert compare(agent, reference, transitions(12, checkpoints[-1]), checkpoints=checkpoints)
+    assert agent.failed_solves > 0  # the early solves of the singular A were skipped
+    # With extrapolation the grown blocks are not empty and A becomes regular; without it every
+    # new entry adds a zero block, and while the dictionary grows no solve succeeds (so theta
+    # stays 0 in both implementations).
+    assert np.any(agent.theta != 0.0) == (p_e > 0)
+    with pytest.raises(ValueError, match="direct solver"):
+        lspi.Aolspi(sigma, action_range=(-3, 3), A_start="zero", solver="sherman-morrison")
+    with pytest.raises(ValueError, match="A_start"):
+        lspi.Aolspi(sigma, action_range=(-3, 3), A_start="one")

@@ -142,3 +142,37 @@ def test_an_environment_callback_cannot_reenter_its_agent():
     with pytest.raises(RuntimeError, match="in use"):
         agent.learn(env, 1, 10)
     assert consistent(agent)
+
+
+def test_a_simulator_shared_by_two_environments_serves_one_loop():
+    """The hostile review drove one FMU instance from two threads through two TaskEnvironments
+    (a silently wrong score, spurious FmuErrors). The loops mark the simulator too."""
+    env1 = make_environment("pendulum_swingup", backend="native")
+    env2 = _core.TaskEnvironment(env1.task, env1.simulator)
+    a = lspi.Aolspi([0.2, 50.0], action_range=(-3, 3), seed=7)
+    b = lspi.Aolspi([0.2, 50.0], action_range=(-3, 3), seed=8)
+    states = np.tile([[np.pi, 0.0]], (3000, 1))
+    inside = threading.Event()
+
+    def first(_):
+        inside.set()
+        a.evaluate(env1, states, 50)
+
+    outcomes = run_two(first, lambda _: b.evaluate(env2, states[:10], 50), inside)
+    assert outcomes["first"] == "ok" and "in use: evaluate()" in outcomes["second"], outcomes
+    outcomes = run_two(first, lambda _: env1.simulator.step(0.0), inside)
+    assert "in use: evaluate()" in outcomes["second"], outcomes
+
+
+def test_one_gymnasium_env_serves_one_loop():
+    gym = pytest.importorskip("gymnasium")
+    import lspi.envs  # noqa: F401
+
+    env = gym.make("lspi/DcMotorPendulum-v0")
+    a = lspi.Aolspi([0.2, 50.0], action_range=(-3, 3), seed=9)
+    b = lspi.Aolspi([0.2, 50.0], action_range=(-3, 3), seed=10)
+    inside = threading.Event()
+    outcomes = run_two(lambda _: a.learn(env, 30, 150, callback=lambda ag, rec: inside.set()),
+                       lambda _: b.learn(env, 2, 150), inside)
+    assert outcomes["first"] == "ok" and "in use: learn()" in outcomes["second"], outcomes
+    assert all(h["steps"] == 150 for h in a.history)  # no trial cut short by the other agent's steps

@@ -33,6 +33,11 @@ struct LearningParameters {
   int k_theta = 5;         // policy improvement interval K_theta: theta = A^{-1} b every K_theta updates
   std::uint64_t seed = 0;  // exploration random numbers
   Solver solver = Solver::Direct;  // how theta = A^{-1} b is obtained (solvers.hpp)
+  // The paper's literal start (Table 3, line 3; (30) with an empty D~): A = 0, and a new entry's
+  // diagonal 0 where nothing is extrapolated, instead of beta. A is then singular at first: a
+  // solve whose LU is singular to working precision is skipped (theta kept, failed_solves counts
+  // it). Needs the direct solver (A^{-1} of A = 0 does not exist).
+  bool zero_start = false;
 };
 
 // Sparsification and extrapolation parameters of the kernel agents.

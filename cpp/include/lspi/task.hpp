@@ -73,6 +73,9 @@ class TaskEnvironment final : public Environment {
   void reset_to(ConstVectorRef initial_state, VectorRef state) override;
   StepOutcome step(double action, VectorRef next_state) override;
 
+  const Task& task() const noexcept { return task_; }
+  const Simulator& simulator() const noexcept { return simulator_; }
+
  private:
   const Task& task_;
   Simulator& simulator_;

@@ -36,7 +36,9 @@ class TdSystem {
  public:
   // block: P, the number of features per dictionary entry. beta: the diagonal of the initial
   // A = beta I, and of a new entry's block where nothing is extrapolated into it.
-  TdSystem(Index block, double beta, Solver solver = Solver::Direct);
+  // zero_start: the paper's A = 0 start and A_new = 0 where nothing is extrapolated, in place of
+  // beta (LearningParameters::zero_start); direct solver only.
+  TdSystem(Index block, double beta, Solver solver = Solver::Direct, bool zero_start = false);
 
   Index size() const noexcept { return size_; }
   Index capacity() const noexcept { return a_.rows(); }
@@ -44,6 +46,9 @@ class TdSystem {
   Index entries() const noexcept { return size_ / block_; }
   double beta() const noexcept { return beta_; }
   Solver solver() const noexcept { return solver_; }
+  bool zero_start() const noexcept { return zero_start_; }
+  // The diagonal of the start A and of a new entry's block where nothing is extrapolated.
+  double start_diagonal() const noexcept { return zero_start_ ? 0.0 : beta_; }
 
   // A itself (a copy; under Sherman-Morrison computed by inverting the stored A^{-1}), for
   // inspection only.
@@ -78,10 +83,13 @@ class TdSystem {
   void update(ConstVectorRef u, ConstVectorRef v, double reward) noexcept;
 
   // theta = A^{-1} b: LU with partial pivoting (direct), or one product with the kept inverse.
-  // If the result is not finite (A singular), theta keeps its previous value, false is returned
-  // and failed_solves() counts it.
+  // If the result is not finite (A singular), or the factorisation runs out of memory, theta keeps
+  // its previous value, false is returned and failed_solves() counts it.
   bool solve();
   long long failed_solves() const noexcept { return failed_solves_; }
+  // Allocates the direct solver's LU workspace for the current size (solve() does it after each
+  // growth). Strong guarantee: a bad_alloc leaves the old workspace.
+  void prepare_solve();
 
   // Makes the stored matrix exactly A (direct) or A^{-1} (Sherman-Morrison, pending term applied).
   // Changes the rounding of later updates, so it is done only where the algorithm needs it
@@ -114,6 +122,7 @@ class TdSystem {
   Index block_;
   double beta_;
   Solver solver_;
+  bool zero_start_;
   Index size_ = 0;
   Matrix a_;  // A (direct) or A^{-1} up to the pending term (Sherman-Morrison), top-left size_ x size_
   Vector diagonal_;  // diag(A), kept under Sherman-Morrison only
@@ -123,6 +132,7 @@ class TdSystem {
   Matrix theta_by_term_;  // capacity/P x P
   Vector solution_;  // workspace for the solve, so a failed solve leaves theta untouched
   Eigen::PartialPivLU<Matrix> lu_;
+  Index lu_size_ = -1;  // the size lu_'s buffers were allocated for
   std::vector<Index> order_;  // workspace for the trust-radius ranking
   Vector grow_diagonal_, grow_a_, grow_b_;  // workspace of grow(): diag(A) and the new block
   long long failed_solves_ = 0;

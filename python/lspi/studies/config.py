@@ -69,7 +69,7 @@ STUDIES: Dict[str, str] = {
 }
 
 AGENTS = ("olspi", "oklspi", "aolspi")
-_COMMON = ("gamma", "beta", "k_theta", "epsilon", "epsilon_min", "solver")
+_COMMON = ("gamma", "beta", "k_theta", "epsilon", "epsilon_min", "solver", "A_start")
 #: Parameters each agent accepts (the keyword names of lspi.Olspi / Oklspi / Aolspi).
 AGENT_PARAMETERS: Dict[str, Tuple[str, ...]] = {
     "olspi": ("sigma", "grid", "centers", "action_range", "M", "actions") + _COMMON,
@@ -354,6 +354,8 @@ def _variant_params(agent: str, shared: Mapping[str, Any], variant: Mapping[str,
                                            f"{where}.sparsification")
     if "solver" in params:
         params["solver"] = _choice(params["solver"], ("direct", "sherman-morrison"), f"{where}.solver")
+    if "A_start" in params:
+        params["A_start"] = _choice(params["A_start"], ("beta", "zero"), f"{where}.A_start")
     return params
 
 
