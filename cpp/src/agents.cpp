@@ -244,8 +244,8 @@ void KernelAgent::restore_dictionary(ConstMatrixRef points) {
   if (!points.allFinite()) throw_invalid("dictionary", "finite points");
   const Index m = points.rows();
   // Built aside and committed by swaps, so that a refused or failed restore changes nothing. The
-  // insertions are replayed through the rule: each point must be one the rule admits after the
-  // ones before it (as during learning), which also rebuilds the rule's state (ALD's K^{-1}).
+  // insertions are replayed through the rule, which rebuilds its state (ALD's Cholesky factor); a
+  // designed dictionary (a grid, say) need not be one the rule would have admitted.
   // Capacities as a learning run that reached m entries has them (grown by the same factor), so
   // that later growth, the strides of ALD's K^{-1} products, and so their rounding, are the same.
   Dictionary dictionary(dictionary_.dimension());
@@ -259,11 +259,7 @@ void KernelAgent::restore_dictionary(ConstMatrixRef points) {
     point = points.row(i).transpose();
     auto w = similarities.head(i);
     kernel_.similarities(dictionary.points(), point, w);
-    if (!rule->admits(w))
-      throw_invalid("dictionary", "points the " + rule->name() + " rule admits one after another; point " +
-                                      std::to_string(i) + " scores " + std::to_string(rule->last_score()) +
-                                      " against the threshold " + std::to_string(rule->threshold()));
-    rule->added(w);
+    rule->insert(w);  // ALD refuses a point dependent on the ones before it (its factor needs it)
     dictionary.append(point);
   }
   // The TD system of the new dictionary starts afresh (A = beta I, b = theta = 0, with |D| P

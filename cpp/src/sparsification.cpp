@@ -25,6 +25,19 @@ void SparsificationRule::added(ConstVectorRef similarities) {
   ++size_;
 }
 
+void SparsificationRule::insert(ConstVectorRef similarities) {
+  if (similarities.size() != size_)
+    throw_invalid("similarities", "one entry per dictionary point (" + std::to_string(size_) + "), got " +
+                                      std::to_string(similarities.size()));
+  test(similarities);
+  if (!insertable())
+    throw_invalid("dictionary", "points that are not linearly dependent on the ones before them (" + name() +
+                                    ": delta " + std::to_string(last_score_) + " is at rounding level)");
+  on_added(similarities);
+  admitted_ = false;
+  ++size_;
+}
+
 void SparsificationRule::clear() noexcept {
   size_ = 0;
   admitted_ = false;
@@ -78,6 +91,7 @@ bool AldRule::test(ConstVectorRef similarities) noexcept {
   if (n == 0) {
     delta_ = 1.0;  // k(x, x) of a unit-norm kernel
     last_score_ = delta_;
+    factorizable_ = true;
     return true;
   }
   // (10): delta = K** - K*^T K^{-1} K* = 1 - l^T l with L l = K*, K** = 1 for a unit-norm kernel (13).
@@ -88,7 +102,8 @@ bool AldRule::test(ConstVectorRef similarities) noexcept {
   delta_ = std::clamp(1.0 - squared, 0.0, 1.0);
   last_score_ = delta_;
   const double rounding = static_cast<double>(n) * std::numeric_limits<double>::epsilon() * (1.0 + squared);
-  return delta_ > delta0_ && delta_ > kRoundingMargin * rounding;
+  factorizable_ = delta_ > kRoundingMargin * rounding;
+  return delta_ > delta0_ && factorizable_;
 }
 
 void AldRule::reserve(Index entries) {

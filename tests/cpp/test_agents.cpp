@@ -154,8 +154,17 @@ TEST(Agents, RestoreRefusesADictionaryOrSystemThatDoesNotFit) {
   stacked << points, points;
 
   auto copy = make_aolspi();
-  EXPECT_THROW(copy->restore_dictionary(stacked), InvalidArgument);  // duplicates: coherence refuses
-  EXPECT_EQ(copy->dictionary().size(), 0);
+  // The stacked dictionary is a dictionary (coherence needs nothing of it), with |D| P features:
+  // the saved A no longer fits it.
+  copy->restore_dictionary(stacked);
+  EXPECT_EQ(copy->feature_count(), 2 * n);
+  EXPECT_THROW(copy->restore_system(source->td().A(), source->td().b(), source->td().theta(), 5), InvalidArgument);
+  // ALD cannot take duplicates (its Cholesky factor would be singular): refused, nothing changed.
+  LearningParameters p_ald;
+  Aolspi ald(2, std::make_unique<ChebyshevActions>(-3.0, 3.0, 2), vec2(0.2, 50.0), p_ald, {"ald", 0.01, 1.0});
+  EXPECT_THROW(ald.restore_dictionary(stacked), InvalidArgument);
+  EXPECT_EQ(ald.dictionary().size(), 0);
+  EXPECT_EQ(ald.rule().size(), 0);
   copy->restore_dictionary(points);
   ASSERT_EQ(copy->feature_count(), n);  // the TD system follows the dictionary: |D| P features
   EXPECT_EQ(Matrix(copy->td().A()), Matrix(1e-3 * Matrix::Identity(n, n)));  // afresh: beta I

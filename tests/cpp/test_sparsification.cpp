@@ -177,3 +177,20 @@ TEST(Sparsification, FactoryNamesAndErrors) {
   EXPECT_THROW(lspi::make_sparsification_rule("nope", 0.5), std::invalid_argument);
   EXPECT_THROW(lspi::make_sparsification_rule("ald", -1.0), std::invalid_argument);
 }
+
+// insert(): a designed or restored dictionary need not be one the rule would have admitted, but ALD
+// cannot take a point linearly dependent on the others (its Cholesky factor needs delta > 0).
+TEST(Sparsification, InsertTakesAnyPointButALinearlyDependentOneForAld) {
+  lspi::CoherenceRule coherence(0.5);
+  coherence.insert(Vector());
+  coherence.insert(vec({0.9}));  // coherence would refuse it (0.9 >= 0.5); insert records it
+  EXPECT_EQ(coherence.size(), 2);
+  lspi::AldRule ald(0.5);
+  ald.insert(Vector());
+  ald.insert(vec({0.9}));  // delta = 0.19 < delta0, yet independent: recorded
+  EXPECT_EQ(ald.size(), 2);
+  EXPECT_NEAR(ald.gram_factor()(1, 1), std::sqrt(1 - 0.81), 1e-15);
+  EXPECT_THROW(ald.insert(vec({1.0, 0.9})), lspi::InvalidArgument);  // a duplicate of the first point
+  EXPECT_EQ(ald.size(), 2);
+  EXPECT_THROW(ald.insert(vec({0.1})), lspi::InvalidArgument);  // wrong length
+}

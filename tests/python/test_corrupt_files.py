@@ -72,7 +72,7 @@ def test_stacked_dictionary_is_refused_not_a_heap_overflow(tmp_path):
             print("accepted")
     """)
     assert result.returncode == 0, result.stderr[-2000:]
-    assert "refused:" in result.stdout and "dictionary" in result.stdout, result.stdout
+    assert "refused:" in result.stdout, result.stdout  # by the checksum, and behind it by the size of A
 
 
 def test_ald_admits_with_too_many_similarities_is_refused_not_a_segfault():
@@ -115,6 +115,14 @@ def test_a_system_of_the_wrong_size_is_refused(kind, tmp_path):
     (lambda a: {"A": np.full_like(a["A"], np.nan)}, "finite"),
     (lambda a: {"dictionary": a["dictionary"][:, :1]}, "dictionary"),
     (lambda a: {"dictionary": a["dictionary"][:-2]}, "A: expected"),  # |D| P no longer matches A
+    # The hostile review found these converted silently: a wrapped RNG state, 3.7 steps as 3, an
+    # imaginary part dropped, a step counter that overflows on the next update.
+    (lambda a: {"rng_state": np.array([-1, -2, -3, -4])}, "rng_state"),
+    (lambda a: {"rng_state": a["rng_state"].astype(np.float64)}, "rng_state"),
+    (lambda a: {"steps": np.asarray(3.7)}, "steps"),
+    (lambda a: {"b": a["b"].astype(np.complex128)}, "b"),
+    (lambda a: {"steps": np.asarray(2**63 - 1)}, "steps"),
+    (lambda a: {"extra": np.zeros(2)}, "unexpected extra"),
 ])
 def test_inconsistent_files_are_refused_with_the_reason(change, argument, tmp_path):
     agent = lspi.Aolspi(SIGMA, action_range=(-3, 3), M=2)
@@ -153,7 +161,7 @@ def test_a_refused_restore_changes_nothing():
     with pytest.raises(ValueError, match="A: expected"):
         core.restore_system(np.eye(n - 3), np.zeros(n - 3), np.zeros(n - 3), 1)
     with pytest.raises(ValueError, match="dictionary"):
-        core.restore_dictionary(np.vstack([core.dictionary, core.dictionary]))
+        core.restore_dictionary(core.dictionary[:, :1])
     for x, y in zip(before, (core.A, core.b, core.theta, core.steps, core.dictionary)):
         np.testing.assert_array_equal(x, y)
 
@@ -197,29 +205,6 @@ def test_arrays_changed_after_the_save_are_refused_by_the_checksum(tmp_path):
     arrays["meta"] = np.asarray(json.dumps(meta))
     np.savez(path, **arrays)
     np.testing.assert_array_equal(lspi.load(path).theta, agent.theta)
-
-
-@pytest.mark.parametrize("change,argument", [
-    (lambda a: {"rng_state": np.array([-1, -2, -3, -4])}, "rng_state"),
-    (lambda a: {"rng_state": a["rng_state"].astype(np.float64)}, "rng_state"),
-    (lambda a: {"steps": np.asarray(3.7)}, "steps"),
-    (lambda a: {"b": a["b"].astype(np.complex128)}, "b"),
-    (lambda a: {"steps": np.asarray(2**63 - 1)}, "steps"),
-    (lambda a: {"extra": np.zeros(2)}, "unexpected extra"),
-])
-def test_lossy_or_wrapped_arrays_are_refused(change, argument, tmp_path):
-    """The hostile review found these converted silently (a wrapped RNG state, 3.7 steps as 3, an
-    imaginary part dropped, a step counter that overflows on the next update)."""
-    agent = lspi.Aolspi(SIGMA, action_range=(-3, 3), M=2)
-    feed(agent, 50, 7)
-    path = tmp_path / "agent.npz"
-    agent.save(path)
-    with np.load(path) as data:
-        arrays = {k: data[k] for k in data.files}
-    rewrite(path, **change(arrays))
-    with pytest.raises(ValueError, match="not a valid lspi agent file") as error:
-        lspi.load(path)
-    assert argument in str(error.value)
 
 
 def test_missing_config_keys_and_bad_history_are_refused(tmp_path):

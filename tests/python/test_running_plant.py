@@ -4,6 +4,7 @@ policy selection and stopping, and the errors of bad options."""
 
 from __future__ import annotations
 
+import importlib
 import math
 
 import numpy as np
@@ -247,3 +248,28 @@ def test_the_pendulum_runs_without_violations_on_its_fmu():
     assert sum(h["fallback_steps"] for h in learner.history) > 100  # exploration did push it out ...
     assert sum(h["violations"] for h in learner.history) == 0       # ... and the fallback kept it in
     assert learner.agent.dictionary_size > 10 and learner.stopped is None
+
+
+@pytest.mark.parametrize("host", ["fmpy", "gymnasium"])
+def test_the_running_learner_drives_fmpy_and_gymnasium_plants(host):
+    """One reset and a continuous trajectory on the other hosts too; the trajectory matches the
+    native host's step for step (same FMU, same actions)."""
+    from lspi.tasks import make_environment
+
+    def run(env):
+        learner = RunningPlantLearner(lspi.Aolspi([0.2, 50.0], action_range=(-3, 3), seed=4), env, horizon=600,
+                                      noise=2.0, initial_state=[-math.pi, 0.0], health=False)
+        learner.learn(600, segment=150)
+        return learner
+
+    if host == "gymnasium":
+        gym = pytest.importorskip("gymnasium")
+        importlib.import_module("lspi.envs")  # registers the environments
+
+        other = run(gym.make("lspi/DcMotorPendulum-v0", max_episode_steps=10**6))
+    else:
+        other = run(make_environment("pendulum_swingup", backend="fmpy"))
+    native = run(make_environment("pendulum_swingup", backend="native"))
+    assert other.total_steps == native.total_steps == 600
+    np.testing.assert_allclose(other.state, native.state, rtol=1e-9, atol=1e-9)
+    assert [h["total_reward"] for h in other.history] == pytest.approx([h["total_reward"] for h in native.history])

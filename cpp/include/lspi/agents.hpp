@@ -157,11 +157,12 @@ class KernelAgent : public OnlineAgent {
   const SparsificationRule& rule() const noexcept { return *rule_; }
   const DictionaryParameters& dictionary_parameters() const noexcept { return dictionary_parameters_; }
 
-  // Rebuilds a saved dictionary (one point per row, in insertion order) before restore_system();
-  // replays the insertions through the sparsification rule so that its state (ALD's K^{-1}) is the
-  // one the learning run had, and refuses (InvalidArgument, nothing changed) a point the rule would
-  // not have admitted after the ones before it. The TD system starts afresh on the new dictionary
-  // (A = beta I, b = theta = 0, |D| P features) until restore_system() sets its values.
+  // Rebuilds a saved dictionary (one point per row, in insertion order), or sets a designed one,
+  // before restore_system(); replays the insertions through the sparsification rule so that its
+  // state (ALD's Cholesky factor) is the one the learning run had. With ALD a point linearly
+  // dependent on the ones before it is refused (InvalidArgument, nothing changed). The TD system
+  // starts afresh on the new dictionary (A = beta I, b = theta = 0, |D| P features) until
+  // restore_system() sets its values.
   void restore_dictionary(ConstMatrixRef points);
 
   // Makes room for `entries` dictionary entries, so that no growth up to that size reallocates

@@ -34,6 +34,11 @@ class SparsificationRule {
   // similarities; anything else throws InvalidArgument and changes nothing. Rules with state (ALD)
   // update it here; they allocate only when their capacity is exceeded (see reserve()).
   void added(ConstVectorRef similarities);
+  // Records a point appended without the rule's decision (a restored or a designed dictionary):
+  // the rule's state is updated as by added(). Coherence and Babel take any point; ALD needs a
+  // delta above its rounding guard (a point not linearly dependent on the others), else it throws
+  // InvalidArgument and changes nothing. `similarities` has size() entries.
+  void insert(ConstVectorRef similarities);
   // Forgets all points (the dictionary was emptied).
   void clear() noexcept;
   // Makes room for a dictionary of `entries` points (ALD's inverse Gram matrix). Strong guarantee:
@@ -48,6 +53,8 @@ class SparsificationRule {
   // The state update of added(), after its checks; the rule then holds size() + 1 points.
   virtual void on_added(ConstVectorRef similarities) { (void)similarities; }
   virtual void on_clear() noexcept {}
+  // After test(): whether the point can join the rule's state even if the rule would not admit it.
+  virtual bool insertable() const noexcept { return true; }
 
   double last_score_ = 0.0;
 
@@ -113,8 +120,10 @@ class AldRule final : public SparsificationRule {
  private:
   bool test(ConstVectorRef similarities) noexcept override;
   void on_added(ConstVectorRef similarities) override;
+  bool insertable() const noexcept override { return factorizable_; }
 
   double delta0_;
+  bool factorizable_ = true;  // the last test's delta was above the rounding guard
   Matrix factor_;       // capacity x capacity, L in the lower triangle of the top-left size() x size()
   Vector projection_;   // l = L^{-1} w from the last admits()
   double delta_ = 1.0;  // delta from the last admits()

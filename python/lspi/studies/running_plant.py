@@ -189,8 +189,9 @@ def summarise(rows: List[Dict[str, Any]], runs: int, trials: int) -> str:
 
         sizes = [r["dictionary_size"] for r in group if r["dictionary_size"] != ""]
         reach = [r["trials_to_reset_level"] for r in group if r["trials_to_reset_level"] != ""]
+        has_curve = any(str(r["curve"]).strip() for r in group)
         reach_text = (f"{np.median(reach):.0f} (median, {len(reach)}/{len(group)} runs)" if reach else
-                      f"not reached in {trials}")
+                      f"not reached in {trials}" if has_curve else "-")
         lines.append(f"{variant:16s} {len(group):4d} {scores.mean():10.1f} ± {ci:5.1f} {total('violations'):>10s} "
                      f"{total('fallback_steps'):>14s} {total('rollbacks'):>9s} "
                      f"{(np.mean(sizes) if sizes else float('nan')):6.1f} {reach_text:>28s}")
