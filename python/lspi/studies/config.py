@@ -49,6 +49,8 @@ from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
+from .agent_factory import make_agent
+
 try:  # Python >= 3.11
     import tomllib as _toml
 except ModuleNotFoundError:  # pragma: no cover - Python < 3.11
@@ -412,8 +414,6 @@ def _expand_variants(doc: Mapping[str, Any]) -> List[Variant]:
 
 
 def _validate_agent(variant: Variant, state_dim: int) -> None:
-    from .runner import make_agent
-
     try:
         make_agent(variant, seed=0)
     except (ValueError, TypeError) as exc:

@@ -21,6 +21,7 @@ from typing import Any, Callable, Dict, List, Optional, Tuple
 import numpy as np
 
 from .. import _core
+from .agent_factory import make_agent
 from .config import Variant
 
 __all__ = ["RunJob", "make_agent", "make_environment", "resolve_backend", "run_one",
@@ -56,25 +57,6 @@ class RunJob:
 
 
 # ------------------------------------------------------------------------------ agents and plants
-def make_agent(variant: Variant, seed: int) -> Any:
-    """The agent of ``variant`` (an :class:`lspi.Olspi`, :class:`lspi.Oklspi` or :class:`lspi.Aolspi`)."""
-    import lspi
-
-    p = dict(variant.params)
-    if "action_range" in p:
-        p["action_range"] = tuple(p["action_range"])
-    if variant.agent == "olspi":
-        grid = p.pop("grid", None)
-        if grid is not None:
-            p["grid"] = (grid["low"], grid["high"], grid["counts"])
-        return lspi.Olspi(seed=int(seed), **p)
-    if variant.agent == "oklspi":
-        return lspi.Oklspi(seed=int(seed), **p)
-    if variant.agent == "aolspi":
-        return lspi.Aolspi(seed=int(seed), **p)
-    raise ValueError(f"agent: expected 'olspi', 'oklspi' or 'aolspi', got {variant.agent!r}")
-
-
 # One environment per thread and (task, backend): a plant instance is stateful, and a Dask worker
 # may run several tasks at once in threads (the C++ loop releases the GIL).
 _ENVIRONMENTS = threading.local()
