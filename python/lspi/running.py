@@ -185,6 +185,9 @@ class RunningPlantLearner:
             raise TypeError(f"health: expected a HealthMonitor or a bool, got {type(health).__name__}")
         if validation is not None and not isinstance(validation, Validation):
             raise TypeError(f"validation: expected an lspi.Validation, got {type(validation).__name__}")
+        if validation is not None and (validation.env is env or as_environment(validation.env) is self.environment):
+            raise ValueError("validation.env: expected a copy of the plant (a second instance), not the plant "
+                             "being learnt on")
         self.validation = validation
         self.history: List[Dict[str, Any]] = []
         self.stopped: Optional[str] = None

@@ -207,6 +207,7 @@ def test_patience_stops_a_run_that_no_longer_improves():
     ({"horizon": 0}, ValueError, "horizon"),
     ({"health": "yes"}, TypeError, "health"),
     ({"ou_theta": 0.0, "exploration": "ou"}, ValueError, "ou_theta"),
+    ({"validation": "copy"}, TypeError, "validation"),
 ])
 def test_bad_options_are_named(kwargs, error, argument):
     options = {"horizon": 100, "health": False, **kwargs}
@@ -273,3 +274,9 @@ def test_the_running_learner_drives_fmpy_and_gymnasium_plants(host):
     assert other.total_steps == native.total_steps == 600
     np.testing.assert_allclose(other.state, native.state, rtol=1e-9, atol=1e-9)
     assert [h["total_reward"] for h in other.history] == pytest.approx([h["total_reward"] for h in native.history])
+
+
+def test_validation_on_the_learning_plant_is_refused():
+    plant = CountingPlant()
+    with pytest.raises(ValueError, match="validation.env"):
+        RunningPlantLearner(agent(), plant, horizon=100, validation=Validation(plant, np.zeros((1, 2)), 5))

@@ -6,7 +6,8 @@
 - ``running plant``: the same number of steps as one trajectory from the pendulum hanging at rest,
   Gaussian exploration on the greedy action, the envelope |alpha_dot| <= 10 pi guarded by a braking
   fallback (u = -0.5 alpha_dot, clipped), health checks with rollback;
-- ``running plant, OU``: the same with Ornstein-Uhlenbeck exploration;
+- ``running plant, OU``: the same with Ornstein-Uhlenbeck exploration, and ``..., selected``: that,
+  keeping the best policy on 20 validation starts (not S_0) every 10 trial-equivalents;
 - ``PD alone`` and ``residual on PD``: a PD law u = -(4 alpha + 0.4 alpha_dot), clipped, and AOLSPI
   learning the residual on top of it on the running plant.
 
@@ -30,12 +31,15 @@ __all__ = ["run_running_plant", "PD_GAINS"]
 STEPS_PER_TRIAL = 150
 PD_GAINS = (4.0, 0.4)
 ENVELOPE_SPEED = 10.0 * math.pi
-VARIANTS = ("reset-based", "running plant", "running plant, OU", "PD alone", "residual on PD")
+VARIANTS = ("reset-based", "running plant", "running plant, OU", "running plant, OU, selected", "PD alone",
+            "residual on PD")
 # Exploration of each running variant: (kind, noise, noise_min, ou_theta). The Ornstein-Uhlenbeck
 # setting was the best of 11 tried on 3-5 of the study's seeds (docs/results.md): noise correlated
 # in time pumps energy into the pendulum, where independent draws mostly cancel.
 EXPLORATION = {"running plant": ("gaussian", 3.0, 0.15, 0.15), "running plant, OU": ("ou", 3.0, 0.3, 0.5),
-               "residual on PD": ("gaussian", 1.0, 0.15, 0.15)}
+               "running plant, OU, selected": ("ou", 3.0, 0.3, 0.5), "residual on PD": ("gaussian", 1.0, 0.15, 0.15)}
+# Variants that keep the best validated policy (lspi.Validation; never the score's S_0).
+SELECTED = ("running plant, OU, selected", "residual on PD")
 
 
 def _agent(seed: int) -> Any:
@@ -91,9 +95,9 @@ def _running(variant: str, agent: Any, backend: str, steps: int, baseline: Optio
 
     env = make_environment("pendulum_swingup", backend=backend)
     validation = None
-    if baseline is not None:
-        # Residual learning keeps the best validated controller (the PD law itself to begin with), on
-        # 20 starts drawn from S_p with their own seed, not the score's S_0, on a third plant instance.
+    if variant in SELECTED:
+        # The best validated controller is kept (for the residual, the PD law itself to begin with),
+        # on 20 starts drawn from S_p with their own seed, not the score's S_0, on a third plant instance.
         starts = np.random.default_rng(12345).uniform([-math.pi, -15 * math.pi], [math.pi, 15 * math.pi], (20, 2))
         validation = Validation(make_environment("pendulum_swingup", backend=backend), starts, 50, every=eval_every)
     kind, noise, noise_min, ou_theta = EXPLORATION[variant]
@@ -181,7 +185,7 @@ def run_running_plant(runs: int = 3, trials: int = 100, seed: int = 1, out: str 
 
 def summarise(rows: List[Dict[str, Any]], runs: int, trials: int) -> str:
     """One line per variant: mean score ± 95 % CI (t-free normal approximation), violations, ..."""
-    lines = [f"{'variant':18s} {'runs':>4s} {'score (37)':>18s} {'violations':>10s} {'fallback steps':>14s} "
+    lines = [f"{'variant':28s} {'runs':>4s} {'score (37)':>18s} {'violations':>10s} {'fallback steps':>14s} "
              f"{'rollbacks':>9s} {'|D|':>6s} {'trials to reset-based level':>28s}"]
     for variant in VARIANTS:
         group = [r for r in rows if r["variant"] == variant]
@@ -199,7 +203,7 @@ def summarise(rows: List[Dict[str, Any]], runs: int, trials: int) -> str:
         has_curve = any(str(r["curve"]).strip() for r in group)
         reach_text = (f"{np.median(reach):.0f} (median, {len(reach)}/{len(group)} runs)" if reach else
                       f"not reached in {trials}" if has_curve else "-")
-        lines.append(f"{variant:18s} {len(group):4d} {scores.mean():10.1f} ± {ci:5.1f} {total('violations'):>10s} "
+        lines.append(f"{variant:28s} {len(group):4d} {scores.mean():10.1f} ± {ci:5.1f} {total('violations'):>10s} "
                      f"{total('fallback_steps'):>14s} {total('rollbacks'):>9s} "
                      f"{(np.mean(sizes) if sizes else float('nan')):6.1f} {reach_text:>28s}")
     return "\n".join(lines)
