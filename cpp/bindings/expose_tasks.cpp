@@ -76,7 +76,9 @@ void expose_tasks(py::module_& m) {
       .def_property_readonly("score_states", &Task::score_states)
       .def_property_readonly("score_steps", &Task::score_steps)
       .def_property_readonly("score_discount", &Task::score_discount)
-      .def_property_readonly("score_discounts_first_reward", &Task::score_discounts_first_reward);
+      .def_property_readonly("score_discounts_first_reward", &Task::score_discounts_first_reward)
+      .def_property_readonly("state_low", &Task::state_low)
+      .def_property_readonly("state_high", &Task::state_high);
   py::class_<PendulumSwingup, Task>(m, "PendulumSwingup").def(py::init<>());
   py::class_<CarOnHill, Task>(m, "CarOnHill").def(py::init<double>(), py::arg("gamma") = 0.97);
 

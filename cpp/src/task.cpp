@@ -32,6 +32,11 @@ Matrix PendulumSwingup::score_states() const {
   return s;
 }
 
+Vector PendulumSwingup::state_low() const { return Eigen::Vector2d(-kPi, -15.0 * kPi); }
+Vector PendulumSwingup::state_high() const { return Eigen::Vector2d(kPi, 15.0 * kPi); }
+Vector CarOnHill::state_low() const { return Eigen::Vector2d(-1.0, -3.0); }
+Vector CarOnHill::state_high() const { return Eigen::Vector2d(1.0, 3.0); }
+
 CarOnHill::CarOnHill(double gamma) : gamma_(gamma) {
   require_in_range(gamma, 0.0, 1.0, false, true, "gamma");
 }

@@ -50,6 +50,27 @@ def _number(value: Any, name: str, integer: bool = False) -> Any:
     return float(value)
 
 
+def _sigma(sigma: Any, state_box: Any, width: Any, action_values: Optional[np.ndarray] = None) -> np.ndarray:
+    """sigma as given, or from a relative ``width`` over ``state_box`` (lspi.widths); for OKLSPI
+    (``action_values``) the last variance is the same width over the range of the action set."""
+    if sigma is not None:
+        if state_box is not None or width is not None:
+            raise ValueError("sigma: give either sigma or state_box with width, not both")
+        return _vector(sigma, "sigma")
+    if state_box is None or width is None:
+        raise ValueError("sigma: expected the kernel variances, or state_box=(low, high) with a relative width")
+    from .widths import relative_sigma, state_box as box_of
+
+    low, high = box_of(state_box)
+    if action_values is not None:
+        if action_values.size < 2 or action_values.max() == action_values.min():
+            raise ValueError("width: a relative width over the actions needs at least two action values")
+        low, high = np.r_[low, action_values.min()], np.r_[high, action_values.max()]
+        w = np.asarray(width, dtype=np.float64).ravel()
+        width = w if w.size != low.size - 1 else np.r_[w, w.mean()]
+    return relative_sigma((low, high), width)
+
+
 def _text(value: Any, name: str) -> str:
     if not isinstance(value, str):
         raise TypeError(f"{name}: expected a string, got {type(value).__name__} {value!r}")
@@ -492,6 +513,10 @@ class Olspi(_Agent):
     ----------
     sigma : array_like
         Diagonal of the RBF variance Sigma (34), one entry per state variable.
+    state_box, width : optional
+        Instead of ``sigma``: a state box ``(low, high)`` (or an environment, see
+        :func:`lspi.widths.state_box`) and a relative width, the kernel's standard deviation as a
+        fraction of each range: ``sigma = (width * (high - low))**2``.
     centers : array_like, optional
         RBF centres, shape ``(N, state_dim)``. Or give ``grid``.
     grid : tuple, optional
@@ -518,8 +543,10 @@ class Olspi(_Agent):
 
     def __init__(
         self,
-        sigma: ArrayLike,
+        sigma: Optional[ArrayLike] = None,
         *,
+        state_box: Any = None,
+        width: Optional[Union[float, Sequence[float]]] = None,
         centers: Optional[ArrayLike] = None,
         grid: Optional[Tuple[ArrayLike, ArrayLike, Sequence[int]]] = None,
         action_range: Optional[Tuple[float, float]] = None,
@@ -536,7 +563,7 @@ class Olspi(_Agent):
     ) -> None:
         super().__init__()
         c = _common(gamma, beta, k_theta, epsilon, epsilon_min, seed, solver, A_start)
-        sigma_v = _vector(sigma, "sigma")
+        sigma_v = _sigma(sigma, state_box, width)
         if (centers is None) == (grid is None):
             raise ValueError("centers: give exactly one of `centers` or `grid`")
         if grid is not None:
@@ -595,6 +622,10 @@ class Oklspi(_KernelAgentMixin, _Agent):
     sigma : array_like
         Diagonal of Sigma (34) over the joint point [s; a]: ``state_dim + 1`` entries, the
         last one for the action.
+    state_box, width : optional
+        Instead of ``sigma``: a state box (or an environment) and a relative width, as for
+        :class:`Olspi`; the action's variance takes the same width (or the mean of per-variable
+        widths) over the range of ``actions``.
     actions : array_like
         The discrete action set.
     mu0 : float
@@ -608,9 +639,11 @@ class Oklspi(_KernelAgentMixin, _Agent):
 
     def __init__(
         self,
-        sigma: ArrayLike,
+        sigma: Optional[ArrayLike] = None,
         *,
         actions: ArrayLike,
+        state_box: Any = None,
+        width: Optional[Union[float, Sequence[float]]] = None,
         mu0: float = 0.5,
         sparsification: str = "coherence",
         p_e: float = 1.0,
@@ -625,7 +658,7 @@ class Oklspi(_KernelAgentMixin, _Agent):
     ) -> None:
         super().__init__()
         c = _common(gamma, beta, k_theta, epsilon, epsilon_min, seed, solver, A_start)
-        sigma_v = _vector(sigma, "sigma")
+        sigma_v = _sigma(sigma, state_box, width, np.asarray(actions, dtype=np.float64).ravel())
         if sigma_v.size < 2:
             raise ValueError("sigma: expected state_dim + 1 >= 2 variances (the last for the action)")
         space = _action_space(None, None, actions)
@@ -642,6 +675,9 @@ class Aolspi(_KernelAgentMixin, _Agent):
     ----------
     sigma : array_like
         Diagonal of Sigma (34) over the state, one entry per state variable.
+    state_box, width : optional
+        Instead of ``sigma``: a state box (or an environment) and a relative width, as for
+        :class:`Olspi`.
     action_range : (float, float), optional
         Continuous action interval; Chebyshev polynomials of degree ``M``.
     M : int
@@ -656,8 +692,10 @@ class Aolspi(_KernelAgentMixin, _Agent):
 
     def __init__(
         self,
-        sigma: ArrayLike,
+        sigma: Optional[ArrayLike] = None,
         *,
+        state_box: Any = None,
+        width: Optional[Union[float, Sequence[float]]] = None,
         action_range: Optional[Tuple[float, float]] = None,
         M: Optional[int] = 2,
         actions: Optional[ArrayLike] = None,
@@ -675,7 +713,7 @@ class Aolspi(_KernelAgentMixin, _Agent):
     ) -> None:
         super().__init__()
         c = _common(gamma, beta, k_theta, epsilon, epsilon_min, seed, solver, A_start)
-        sigma_v = _vector(sigma, "sigma")
+        sigma_v = _sigma(sigma, state_box, width)
         dictionary, dictionary_config = _dictionary(sparsification, mu0, p_e)
         self._agent = _core.Aolspi(sigma_v.size, _action_space(action_range, M, actions), sigma_v, _learning(c),
                                    dictionary)

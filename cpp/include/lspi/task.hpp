@@ -25,6 +25,11 @@ class Task {
   virtual long long score_steps() const noexcept = 0;
   virtual double score_discount() const noexcept = 0;
   virtual bool score_discounts_first_reward() const noexcept = 0;
+
+  // The task's state space, a box (the learning trials start in it): the scale of relative
+  // kernel widths (python/lspi/widths.py).
+  virtual Vector state_low() const = 0;
+  virtual Vector state_high() const = 0;
 };
 
 // DC-motor pendulum swing-up (section 4.2): r = -s^T diag(5, 0.1) s - u^2 at the current state,
@@ -40,6 +45,8 @@ class PendulumSwingup final : public Task {
   long long score_steps() const noexcept override { return 50; }
   double score_discount() const noexcept override { return 1.0; }
   bool score_discounts_first_reward() const noexcept override { return false; }
+  Vector state_low() const override;   // S_p = [-pi, pi] x [-15 pi, 15 pi]
+  Vector state_high() const override;
 };
 
 // Car on the hill (section 4.1): terminal with reward -1 when p < -1 or |p'| > 3, terminal with +1
@@ -57,6 +64,8 @@ class CarOnHill final : public Task {
   long long score_steps() const noexcept override { return 100; }
   double score_discount() const noexcept override { return gamma_; }
   bool score_discounts_first_reward() const noexcept override { return true; }
+  Vector state_low() const override;   // [-1, 1] x [-3, 3]
+  Vector state_high() const override;
 
  private:
   double gamma_;
