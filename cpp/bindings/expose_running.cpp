@@ -32,6 +32,15 @@ void expose_running(py::module_& m) {
       .def(py::init([](ConstVectorRef low, ConstVectorRef high, double takeover, double handback) {
              return StateEnvelope::box(low, high, takeover, handback);
            }), py::arg("low"), py::arg("high"), py::arg("takeover") = 0.8, py::arg("handback") = 0.6)
+      // Three explicit boxes (for half-bounded variables, or margins of one's own); checked when set.
+      .def(py::init([](Vector allowed_low, Vector allowed_high, Vector takeover_low, Vector takeover_high,
+                       Vector handback_low, Vector handback_high) {
+             StateEnvelope e{std::move(allowed_low), std::move(allowed_high), std::move(takeover_low),
+                             std::move(takeover_high), std::move(handback_low), std::move(handback_high)};
+             e.validate(e.allowed_low.size());
+             return e;
+           }), py::arg("allowed_low"), py::arg("allowed_high"), py::arg("takeover_low"), py::arg("takeover_high"),
+           py::arg("handback_low"), py::arg("handback_high"))
       .def_readonly("allowed_low", &StateEnvelope::allowed_low)
       .def_readonly("allowed_high", &StateEnvelope::allowed_high)
       .def_readonly("takeover_low", &StateEnvelope::takeover_low)
@@ -71,6 +80,12 @@ void expose_running(py::module_& m) {
            }, py::arg("initial_state") = std::nullopt)
       .def("run", [](RunningLearner& r, long long steps) {
              InUse use({key(r.agent()), key(r.environment()), simulator_key(r.environment())}, "run");
+             // Ctrl-C reaches a long run: every RunningLearner::kInterruptInterval steps the loop
+             // takes the GIL back for a moment and lets Python deliver a pending signal.
+             r.set_interrupt_check([] {
+               py::gil_scoped_acquire gil;
+               if (PyErr_CheckSignals() != 0) throw py::error_already_set();
+             });
              py::gil_scoped_release release;
              return r.run(steps);
            }, py::arg("steps"))

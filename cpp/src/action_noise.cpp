@@ -23,7 +23,8 @@ ActionNoise::ActionNoise(Kind kind, double scale, double scale_min, long long ho
 }
 
 double ActionNoise::scale_at(long long t) const noexcept {
-  return std::max(scale_ * (1.0 - static_cast<double>(t) / (0.75 * static_cast<double>(horizon_))), scale_min_);
+  const double step = static_cast<double>(std::max(t, 0LL));  // a negative step is the start
+  return std::max(scale_ * (1.0 - step / (0.75 * static_cast<double>(horizon_))), scale_min_);
 }
 
 double ActionNoise::action(OnlineAgent& agent, ConstVectorRef state, long long t) {

@@ -13,6 +13,13 @@ RunningLearner::RunningLearner(OnlineAgent& agent, Environment& env, ActionNoise
     throw_invalid("env", "an environment with state dimension " + std::to_string(agent.state_dim()) + ", got " +
                              std::to_string(env.state_dim()));
   if (memory < 1) throw_invalid("memory", "at least one remembered transition");
+  if (safety_.state_dim() != agent.state_dim())
+    throw_invalid("safety", "a safety layer for " + std::to_string(agent.state_dim()) + " state variables, got " +
+                                std::to_string(safety_.state_dim()));
+  if (agent.actions().is_discrete() && (baseline_ || std::isfinite(safety_.max_rate())))
+    throw_invalid("baseline", "none, and no rate limit, for a discrete agent (they make inputs outside its action set)");
+  state_.setZero();
+  next_.setZero();
   memory_states_.resize(memory, agent.state_dim());
   memory_next_.resize(memory, agent.state_dim());
   memory_actions_.resize(memory);
@@ -28,6 +35,7 @@ void RunningLearner::start() {
   noise_.reset();
   started_ = true;
   terminated_ = false;
+  lost_ = false;
 }
 
 void RunningLearner::start(ConstVectorRef initial_state) {
@@ -42,6 +50,7 @@ void RunningLearner::start(ConstVectorRef initial_state) {
   noise_.reset();
   started_ = true;
   terminated_ = false;
+  lost_ = false;
 }
 
 double RunningLearner::learnt_action(double applied, double base) const {
@@ -60,6 +69,9 @@ SegmentRecord RunningLearner::run(long long steps) {
   if (!started_) start();
   if (terminated_)
     throw_invalid("run", "a plant that has not reached a terminal state (call start() to restart it)");
+  if (lost_)
+    throw_invalid("run", "a plant whose state is known: a step failed inside the environment (call start(), a "
+                         "reset, to go on)");
   SegmentRecord record;
   for (long long t = 0; t < steps; ++t) {
     double base = 0.0;
@@ -67,16 +79,30 @@ SegmentRecord RunningLearner::run(long long steps) {
       base = baseline_(state_);
       if (!std::isfinite(base)) throw_invalid("baseline", "a finite action, got " + std::to_string(base));
     }
+    if (interrupt_ && total_steps_ % kInterruptInterval == 0 && t > 0) interrupt_();
     const double proposed = base + noise_.action(agent_, state_, total_steps_);
     const double applied = safety_.apply(state_, proposed);
+    if (agent_.actions().is_discrete()) agent_.actions().validate(applied, "fallback action (one of the agent's set)");
     if (safety_.fallback_active()) ++record.fallback_steps;
     if (safety_.rate_limited()) ++record.rate_limited_steps;
-    const StepOutcome outcome = env_.step(applied, next_);
-    const double taken = learnt_action(applied, base);
-    agent_.update(state_, taken, outcome.reward, next_, outcome.terminal);
-    remember(state_, taken, outcome.reward, next_, outcome.terminal);
+    StepOutcome outcome;
+    try {
+      outcome = env_.step(applied, next_);
+    } catch (...) {
+      lost_ = true;  // the plant may or may not have moved: its state is unknown until start()
+      throw;
+    }
+    // The plant has moved: from here on the learner follows it even if learning the step fails.
     ++total_steps_;
     ++record.steps;
+    try {
+      const double taken = learnt_action(applied, base);
+      agent_.update(state_, taken, outcome.reward, next_, outcome.terminal);
+      remember(state_, taken, outcome.reward, next_, outcome.terminal);
+    } catch (...) {
+      state_.swap(next_);
+      throw;
+    }
     record.total_reward += outcome.reward;
     if (safety_.violated(next_)) ++record.violations;
     state_.swap(next_);

@@ -10,10 +10,14 @@ namespace {
 Vector shrunk(ConstVectorRef low, ConstVectorRef high, double fraction, bool upper) {
   Vector out(low.size());
   for (Index k = 0; k < low.size(); ++k) {
-    if (!std::isfinite(low[k]) || !std::isfinite(high[k])) {
-      out[k] = upper ? high[k] : low[k];  // a half-bounded or free variable keeps its bounds
+    if (std::isinf(low[k]) && std::isinf(high[k])) {
+      out[k] = upper ? high[k] : low[k];  // a free variable
       continue;
     }
+    if (!std::isfinite(low[k]) || !std::isfinite(high[k]))
+      throw_invalid("envelope", "bounds finite on both sides or on neither in variable " + std::to_string(k) +
+                                    " (a half-bounded variable has no centre to shrink about: give the "
+                                    "take-over and hand-back bounds explicitly)");
     const double centre = 0.5 * (low[k] + high[k]);
     const double half = 0.5 * (high[k] - low[k]) * fraction;
     out[k] = upper ? centre + half : centre - half;
@@ -34,8 +38,12 @@ std::string describe(ConstVectorRef state) {
 StateEnvelope StateEnvelope::box(ConstVectorRef low, ConstVectorRef high, double takeover, double handback) {
   if (low.size() != high.size() || low.size() < 1)
     throw_invalid("envelope", "low and high bounds of the same, positive length");
-  require_in_range(takeover, 0.0, 1.0, true, false, "takeover");
-  require_in_range(handback, 0.0, takeover, true, false, "handback");
+  require_in_range(takeover, 0.0, 1.0, true, true, "takeover");
+  require_in_range(handback, 0.0, takeover, true, true, "handback");
+  for (Index k = 0; k < low.size(); ++k)
+    if (std::isnan(low[k]) || std::isnan(high[k]) || !(high[k] > low[k]))
+      throw_invalid("envelope", "high > low in every variable, got [" + std::to_string(low[k]) + ", " +
+                                    std::to_string(high[k]) + "] in variable " + std::to_string(k));
   StateEnvelope e;
   e.allowed_low = low;
   e.allowed_high = high;
@@ -82,17 +90,21 @@ void SafetyLayer::set_envelope(const StateEnvelope& envelope, Controller fallbac
   fallback_active_ = false;
 }
 
-void SafetyLayer::restart(double initial_action) noexcept {
-  previous_ = initial_action;
+void SafetyLayer::restart(double initial_action) {
+  require_finite(initial_action, "initial_action");
+  previous_ = std::clamp(initial_action, low_, high_);
   has_previous_ = true;
   fallback_active_ = false;
 }
 
-bool SafetyLayer::violated(ConstVectorRef state) const noexcept {
+bool SafetyLayer::violated(ConstVectorRef state) const {
+  require_size(state, state_dim_, "state");
   return has_envelope() && !StateEnvelope::inside(state, envelope_.allowed_low, envelope_.allowed_high);
 }
 
 double SafetyLayer::apply(ConstVectorRef state, double proposed) {
+  require_size(state, state_dim_, "state");
+  require_finite(proposed, "proposed action");
   if (has_envelope()) {
     if (fallback_active_ && StateEnvelope::inside(state, envelope_.handback_low, envelope_.handback_high))
       fallback_active_ = false;

@@ -292,7 +292,11 @@ class ActionNoise:
     def scale_at(self, t: typing.SupportsInt | typing.SupportsIndex) -> float:
         ...
 class StateEnvelope:
+    @typing.overload
     def __init__(self, low: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], high: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], takeover: typing.SupportsFloat | typing.SupportsIndex = 0.8, handback: typing.SupportsFloat | typing.SupportsIndex = 0.6) -> None:
+        ...
+    @typing.overload
+    def __init__(self, allowed_low: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], allowed_high: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], takeover_low: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], takeover_high: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], handback_low: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"], handback_high: typing.Annotated[numpy.typing.ArrayLike, numpy.float64, "[m, 1]"]) -> None:
         ...
     @property
     def allowed_high(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:

@@ -25,8 +25,8 @@ class HealthMonitor:
 
     A segment is unhealthy when theta is not finite, when its TD error exceeds ``factor`` times the
     median TD error of the last ``window`` healthy segments, or when the norm of theta exceeds
-    ``factor`` times their median norm. The first ``warmup`` segments are healthy unless theta is not
-    finite (their signals are what the comparison starts from).
+    ``factor`` times their median norm. Only positive values count (zeros carry no scale), and a
+    comparison starts once ``warmup`` of them are there.
 
     Parameters
     ----------
@@ -48,11 +48,12 @@ class HealthMonitor:
     _norms: List[float] = field(default_factory=list, repr=False)
 
     def __post_init__(self) -> None:
-        if not (isinstance(self.factor, (int, float)) and math.isfinite(self.factor) and self.factor > 1.0):
+        if isinstance(self.factor, bool) or not (isinstance(self.factor, (int, float, np.integer, np.floating)) and math.isfinite(self.factor)
+                                                  and self.factor > 1.0):
             raise ValueError(f"factor: expected a finite ratio > 1, got {self.factor!r}")
         for name in ("warmup", "window", "max_rollbacks"):
             value = getattr(self, name)
-            if not isinstance(value, int) or isinstance(value, bool) or value < (0 if name == "warmup" else 1):
+            if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < (0 if name == "warmup" else 1):
                 raise ValueError(f"{name}: expected a {'non-negative' if name == 'warmup' else 'positive'} "
                                  f"integer, got {value!r}")
 
@@ -60,13 +61,15 @@ class HealthMonitor:
         """None if the segment is healthy (and then remembered), else the reason it is not."""
         if not (math.isfinite(td_error) and math.isfinite(theta_norm)):
             return "theta or the TD error is not finite"
-        if len(self._td) >= max(self.warmup, 1):
-            td_median = float(np.median(self._td[-self.window:]))
-            norm_median = float(np.median(self._norms[-self.window:]))
-            if td_error > self.factor * max(td_median, 1e-12):
-                return f"TD error {td_error:.4g} > {self.factor:g} x its recent median {td_median:.4g}"
-            if theta_norm > self.factor * max(norm_median, 1e-12):
-                return f"|theta| {theta_norm:.4g} > {self.factor:g} x its recent median {norm_median:.4g}"
+        # Zeros (a plant whose reward has been 0 so far, theta = 0) are no scale to judge by: each
+        # signal is compared with the median of its last `window` positive healthy values, once
+        # there are `warmup` of them, so the first real reward is not taken for a divergence.
+        for value, history, what in ((td_error, self._td, "TD error"), (theta_norm, self._norms, "|theta|")):
+            positive = [v for v in history if v > 0.0][-self.window:]
+            if len(positive) >= max(self.warmup, 1):
+                median = float(np.median(positive))
+                if value > self.factor * median:
+                    return f"{what} {value:.4g} > {self.factor:g} x its recent median {median:.4g}"
         self._td.append(td_error)
         self._norms.append(theta_norm)
         return None
@@ -95,8 +98,9 @@ class Validation:
     min_delta : float
         The improvement that counts.
     restore_best : bool
-        At the end of :meth:`~lspi.running.RunningPlantLearner.learn`, give the agent the best
-        validated policy (its whole learnt state).
+        When the run stops (patience, divergence, a terminal state, the callback), give the agent
+        the best validated policy (its whole learnt state); at any other time
+        :meth:`~lspi.running.RunningPlantLearner.select_best` does it.
     """
 
     env: Any
@@ -115,10 +119,13 @@ class Validation:
         self.states = states
         for name in ("steps", "every"):
             value = getattr(self, name)
-            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
+            if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or value < 1:
                 raise ValueError(f"{name}: expected a positive integer, got {value!r}")
-        if self.patience is not None and (not isinstance(self.patience, int) or self.patience < 1):
+        if self.patience is not None and (not isinstance(self.patience, (int, np.integer))
+                                          or isinstance(self.patience, bool) or self.patience < 1):
             raise ValueError(f"patience: expected a positive integer or None, got {self.patience!r}")
+        if isinstance(self.discount, (bool, str)) or not isinstance(self.discount, (int, float, np.integer, np.floating)):
+            raise ValueError(f"discount: expected a number in [0, 1], got {self.discount!r}")
         if not (0.0 <= float(self.discount) <= 1.0):
             raise ValueError(f"discount: expected a number in [0, 1], got {self.discount!r}")
         if not (math.isfinite(float(self.min_delta)) and float(self.min_delta) >= 0.0):

@@ -14,6 +14,7 @@ the greedy policy on a copy of the plant to keep the best one and to stop when i
 from __future__ import annotations
 
 import math
+import weakref
 from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -35,8 +36,12 @@ def _controller(function: Optional[Controller], name: str) -> Optional[Callable[
         raise TypeError(f"{name}: expected a callable state -> action, got {type(function).__name__}")
 
     def checked(state: np.ndarray) -> float:
-        value = np.asarray(function(np.asarray(state)), dtype=np.float64)
-        if value.size != 1:
+        result = function(np.asarray(state))
+        try:
+            value = np.asarray(result, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name}: expected a scalar action, got {type(result).__name__} {result!r}") from None
+        if result is None or value.size != 1:
             raise ValueError(f"{name}: expected a scalar action, got shape {value.shape}")
         action = float(value.reshape(()))
         if not math.isfinite(action):
@@ -44,6 +49,33 @@ def _controller(function: Optional[Controller], name: str) -> Optional[Callable[
         return action
 
     return checked
+
+
+# The running plant of each live learner: one trajectory per plant (a second learner would reset it
+# under the first one's feet).
+_LEARNERS: "weakref.WeakKeyDictionary[Any, Callable[[], Any]]" = weakref.WeakKeyDictionary()
+
+
+def _plant_identities(env: Any) -> set:
+    """Everything that is this plant: the object, its lspi environment, gymnasium's unwrapped env
+    and wrapped envs, a GymEnvironment's env, a TaskEnvironment's simulator."""
+    seen: set = set()
+    stack = [env]
+    while stack:
+        obj = stack.pop()
+        if obj is None or id(obj) in seen:
+            continue
+        seen.add(id(obj))
+        for attribute in ("unwrapped", "env", "environment", "simulator", "_env"):
+            inner = getattr(obj, attribute, None)
+            if inner is not None and not callable(inner) or isinstance(inner, _core.Environment):
+                stack.append(inner)
+        if not isinstance(obj, _core.Environment):
+            try:
+                stack.append(as_environment(obj))
+            except TypeError:
+                pass
+    return seen
 
 
 def _positive(value: Any, name: str) -> float:
@@ -132,6 +164,10 @@ class RunningPlantLearner:
         self.agent = agent
         self.environment = as_environment(env)
         core = agent._agent
+        previous = _LEARNERS.get(self.environment)
+        if previous is not None and previous() is not None:
+            raise ValueError("env: already the running plant of another RunningPlantLearner (one trajectory "
+                             "per plant: a second learner would reset it under the first); go on with that one")
         if hasattr(self.environment, "check_actions"):
             self.environment.check_actions(core.actions)
         actions = core.actions
@@ -152,10 +188,19 @@ class RunningPlantLearner:
                 raise ValueError(f"noise: expected a non-negative standard deviation, got {noise!r}")
             if not (math.isfinite(scale_min) and 0.0 <= scale_min <= scale):
                 raise ValueError(f"noise_min: expected a number in [0, noise], got {noise_min!r}")
-        if not isinstance(horizon, (int, np.integer)) or isinstance(horizon, bool) or int(horizon) < 1:
-            raise ValueError(f"horizon: expected a positive integer number of steps, got {horizon!r}")
+        if not isinstance(horizon, (int, np.integer)) or isinstance(horizon, bool) or not 1 <= int(horizon) < 2**62:
+            raise ValueError(f"horizon: expected a positive integer number of steps below 2**62, got {horizon!r}")
+        if not isinstance(memory, (int, np.integer)) or isinstance(memory, bool) or not 1 <= int(memory) < 2**31:
+            raise ValueError(f"memory: expected a positive integer number of transitions, got {memory!r}")
+        if action_range is not None and (not isinstance(action_range, (tuple, list, np.ndarray)) or len(action_range) != 2):
+            raise ValueError(f"action_range: expected (low, high), got {action_range!r}")
         self._noise = _core.ActionNoise(exploration, scale, scale_min, int(horizon), float(ou_theta))
         plant_low, plant_high = (low, high) if action_range is None else (float(action_range[0]), float(action_range[1]))
+        space = getattr(env, "action_space", None)
+        if space is not None and hasattr(space, "low") and np.size(space.low) == 1 and (
+                plant_low < float(np.min(space.low)) or plant_high > float(np.max(space.high))):
+            raise ValueError(f"action_range: [{plant_low}, {plant_high}] is wider than the env's action space "
+                             f"[{float(np.min(space.low))}, {float(np.max(space.high))}]")
         rate = math.inf if max_rate is None else _positive(max_rate, "max_rate")
         safety = _core.SafetyLayer(core.state_dim, plant_low, plant_high, rate)
         if envelope is not None:
@@ -177,6 +222,9 @@ class RunningPlantLearner:
         self._learner = _core.RunningLearner(core, self.environment, self._noise, safety,
                                              self._baseline, int(memory))  # type: ignore[arg-type]
         self._initial_state = None if initial_state is None else np.asarray(initial_state, dtype=np.float64)
+        if self._initial_state is not None and (self._initial_state.shape != (core.state_dim,)
+                                                or not np.isfinite(self._initial_state).all()):
+            raise ValueError(f"initial_state: expected {core.state_dim} finite numbers, got {initial_state!r}")
         if isinstance(health, bool):
             self.health: Optional[HealthMonitor] = HealthMonitor() if health else None
         elif isinstance(health, HealthMonitor):
@@ -185,9 +233,13 @@ class RunningPlantLearner:
             raise TypeError(f"health: expected a HealthMonitor or a bool, got {type(health).__name__}")
         if validation is not None and not isinstance(validation, Validation):
             raise TypeError(f"validation: expected an lspi.Validation, got {type(validation).__name__}")
-        if validation is not None and (validation.env is env or as_environment(validation.env) is self.environment):
-            raise ValueError("validation.env: expected a copy of the plant (a second instance), not the plant "
-                             "being learnt on")
+        if validation is not None:
+            if _plant_identities(validation.env) & _plant_identities(env):
+                raise ValueError("validation.env: expected a copy of the plant (a second instance), not the plant "
+                                 "being learnt on or a wrapper of it")
+            if validation.states.shape[1] != core.state_dim or not np.isfinite(validation.states).all():
+                raise ValueError(f"validation.states: expected finite states with {core.state_dim} variables, "
+                                 f"got shape {validation.states.shape}")
         self.validation = validation
         self.history: List[Dict[str, Any]] = []
         self.stopped: Optional[str] = None
@@ -198,6 +250,7 @@ class RunningPlantLearner:
         self._since_improvement = 0
         self._rollbacks_in_a_row = 0
         self._failed_solves = 0
+        _LEARNERS[self.environment] = weakref.ref(self)
 
     @property
     def total_steps(self) -> int:
@@ -206,8 +259,33 @@ class RunningPlantLearner:
 
     @property
     def state(self) -> np.ndarray:
-        """The plant's current state."""
+        """The plant's current state (ValueError before the run has started)."""
+        if not self._learner.started:
+            raise ValueError("state: the run has not started (learn() starts it)")
         return np.asarray(self._learner.state)
+
+    def restart(self, initial_state: Optional[Sequence[float]] = None) -> None:
+        """Start the run again: a reset of the plant (to ``initial_state``, or the learner's own,
+        or a random one). Needed after a step failed inside the environment (its state is then
+        unknown) or at a terminal state; the agent keeps what it learnt."""
+        state = self._initial_state if initial_state is None else np.asarray(initial_state, dtype=np.float64)
+        with self.agent._exclusive("restart"):
+            if state is None:
+                self._learner.start()
+            else:
+                self._learner.start(state)
+        if self.stopped == "the plant reached a terminal state":
+            self.stopped = None
+
+    def select_best(self) -> Optional[float]:
+        """Give the agent the best validated policy seen so far (its whole learnt state), and return
+        its validation score; None without validation. Learning goes on from it if learn() is
+        called again. learn() does this itself when the run stops and ``restore_best`` is set."""
+        if self._best is None:
+            return None
+        with self.agent._exclusive("select_best"):
+            self.agent._restore_arrays(self._best)
+        return self.best_validation_score
 
     def action(self, state: Sequence[float]) -> float:
         """The learnt controller without exploration or safety layer: baseline(s) + greedy(s),
@@ -245,7 +323,15 @@ class RunningPlantLearner:
             remaining = int(steps)
             while remaining > 0 and self.stopped is None:
                 theta_before = np.asarray(core.theta)
-                record = self._learner.run(min(int(segment), remaining))
+                steps_before = self.total_steps
+                try:
+                    record = self._learner.run(min(int(segment), remaining))
+                except BaseException as error:
+                    # The steps of the broken segment were taken (and, but for the failing one,
+                    # learnt): say so in the history, so that its steps add up to total_steps.
+                    self.history.append({"segment": len(self.history) + 1, "steps": self.total_steps - steps_before,
+                                         "total_steps": self.total_steps, "error": f"{type(error).__name__}: {error}"})
+                    raise
                 remaining -= record.steps
                 entry = self._segment_entry(core, record, theta_before)
                 self._check_health(agent, entry)
@@ -256,7 +342,8 @@ class RunningPlantLearner:
                 entry["stopped"] = self.stopped
                 if callback is not None and callback(self, entry) is False and self.stopped is None:
                     self.stopped = entry["stopped"] = "stopped by the callback"
-            if self.validation is not None and self.validation.restore_best and self._best is not None:
+            if self.stopped is not None and self.validation is not None and self.validation.restore_best \
+                    and self._best is not None:  # the run is over: hand over the best validated policy
                 agent._restore_arrays(self._best)
         return self
 
@@ -298,16 +385,18 @@ class RunningPlantLearner:
         """The validation return of the greedy policy (with the baseline underneath, if any)."""
         v = self.validation
         assert v is not None
-        if self._baseline is None:
+        low, high = self._plant_range
+        actions = core.actions
+        if self._baseline is None and low <= actions.low and actions.high <= high:  # nothing to clip: in C++
             return float(_core.evaluate(core, as_environment(v.env), v.states, v.steps, float(v.discount), False))
         env: Any = as_environment(v.env)  # reset_to/step: every lspi environment has them
-        low, high = self._plant_range
         total = 0.0
         for initial in v.states:
             state = np.asarray(env.reset_to(initial))
             weight = 1.0
             for _ in range(v.steps):
-                u = float(np.clip(self._baseline(state) + core.greedy(state), low, high))
+                base = 0.0 if self._baseline is None else self._baseline(state)
+                u = float(np.clip(base + core.greedy(state), low, high))
                 state, reward, terminal, truncated = env.step(u)
                 total += weight * reward
                 weight *= float(v.discount)

@@ -179,6 +179,7 @@ def test_policy_selection_never_returns_a_policy_worse_than_the_last_validated()
     learner.learn(4000, segment=200)
     scores = [h["validation_score"] for h in learner.history if h["validation_score"] is not None]
     assert len(scores) == 10
+    assert learner.select_best() == learner.best_validation_score
     final = learner.agent.evaluate(copy, starts, 40)
     assert final == pytest.approx(learner.best_validation_score)
     assert final >= max(scores[-1], learner.initial_validation_score) - 1e-12
@@ -280,3 +281,169 @@ def test_validation_on_the_learning_plant_is_refused():
     plant = CountingPlant()
     with pytest.raises(ValueError, match="validation.env"):
         RunningPlantLearner(agent(), plant, horizon=100, validation=Validation(plant, np.zeros((1, 2)), 5))
+
+
+# ----------------------------------------------------------------- the hostile review of issue 9
+class FaultyPlant(CountingPlant):
+    """Returns a NaN reward (a sensor glitch) at step `at`."""
+
+    def __init__(self, at: int) -> None:
+        super().__init__()
+        self.at = at
+
+    def step(self, action):
+        state, reward, terminal, truncated = super().step(action)
+        return state, (float("nan") if len(self.applied) == self.at else reward), terminal, truncated
+
+
+def test_a_step_that_fails_in_the_environment_needs_a_restart():
+    """A NaN reward is refused inside the environment's step: whether the plant moved is unknown,
+    so the learner does not go on from a guess; restart() (a reset) does."""
+    plant = FaultyPlant(at=30)
+    learner = RunningPlantLearner(agent(), plant, horizon=1000, health=False)
+    with pytest.raises(ValueError, match="reward"):
+        learner.learn(100, segment=50)
+    assert learner.total_steps == learner.agent.steps == 29  # the failed step neither counted nor learnt
+    assert sum(h["steps"] for h in learner.history) == learner.total_steps
+    assert "reward" in learner.history[-1]["error"]
+    with pytest.raises(ValueError, match="start"):
+        learner.learn(20, segment=20)
+    learner.restart()
+    learner.learn(20, segment=20)
+    assert learner.total_steps == 49 and plant.resets == 2
+
+
+def test_one_plant_has_one_running_learner():
+    plant = CountingPlant()
+    first = RunningPlantLearner(agent(), plant, horizon=100, health=False)
+    with pytest.raises(ValueError, match="another RunningPlantLearner"):
+        RunningPlantLearner(agent(2), plant, horizon=100, health=False)
+    del first
+    import gc
+
+    gc.collect()
+    RunningPlantLearner(agent(2), plant, horizon=100, health=False)  # once the first is gone
+
+
+def test_validation_on_a_wrapper_of_the_learning_plant_is_refused():
+    gym = pytest.importorskip("gymnasium")
+    importlib.import_module("lspi.envs")
+    env = gym.make("lspi/DcMotorPendulum-v0")
+    for same in (env.unwrapped, lspi.GymEnvironment(env), env):
+        with pytest.raises(ValueError, match="validation.env"):
+            RunningPlantLearner(lspi.Aolspi([0.2, 50.0], action_range=(-3, 3)), env, horizon=100,
+                                validation=Validation(same, np.zeros((1, 2)), 5))
+    with pytest.raises(ValueError, match="action_range"):
+        RunningPlantLearner(lspi.Aolspi([0.2, 50.0], action_range=(-3, 3)), gym.make("lspi/DcMotorPendulum-v0"),
+                            horizon=100, action_range=(-100, 100))
+
+
+def test_the_first_input_respects_the_range_and_the_rate_limit():
+    plant = CountingPlant()
+    learner = RunningPlantLearner(agent(), plant, horizon=100, action_range=(0.5, 1.0), max_rate=0.1, health=False)
+    learner.learn(50, segment=50)
+    u = np.asarray(plant.applied)
+    assert u.min() >= 0.5 and u.max() <= 1.0
+    assert np.abs(np.diff(np.r_[0.5, u])).max() <= 0.1 + 1e-12 or abs(u[0] - 0.5) <= 0.1 + 1e-12
+
+
+def test_the_safety_layer_checks_its_arguments():
+    from lspi import _core
+
+    safety = _core.SafetyLayer(2, -1.0, 1.0, 0.5)
+    with pytest.raises(ValueError, match="state"):
+        safety.apply(np.zeros(5), 0.0)
+    with pytest.raises(ValueError, match="proposed"):
+        safety.apply(np.zeros(2), float("nan"))
+    safety.restart(100.0)
+    assert safety.apply(np.zeros(2), 1.0) == 1.0  # the restart was clipped to the range
+    with pytest.raises(ValueError, match="half-bounded"):
+        _core.StateEnvelope(np.array([-np.inf, -1.0]), np.array([0.3, 1.0]))
+    with pytest.raises(ValueError, match="takeover"):
+        _core.StateEnvelope(np.array([-1.0]), np.array([1.0]), 1.0, 0.5)
+
+
+def test_a_half_bounded_envelope_with_explicit_boxes_is_kept():
+    """v <= 0.3 only: the three boxes given explicitly (take over above 0.2, hand back below 0.1)."""
+    from lspi import _core
+
+    inf = np.inf
+    envelope = _core.StateEnvelope(np.array([-inf, -inf]), np.array([inf, 0.3]), np.array([-inf, -inf]),
+                                   np.array([inf, 0.2]), np.array([-inf, -inf]), np.array([inf, 0.1]))
+    plant = CountingPlant()
+    learner = RunningPlantLearner(agent(), plant, horizon=10**6, exploration="epsilon-greedy", noise=1.0,
+                                  noise_min=1.0, envelope=envelope, fallback=lambda s: -1.0,
+                                  initial_state=[0.0, 0.0], health=False)
+    learner.learn(3000, segment=500)
+    assert np.asarray(plant.states)[:, 1].max() <= 0.3
+    assert sum(h["violations"] for h in learner.history) == 0 and sum(h["fallback_steps"] for h in learner.history) > 0
+
+
+def test_a_discrete_agent_takes_no_rate_limit_or_baseline():
+    discrete = lspi.Aolspi([0.05, 0.05], actions=[-1.0, 0.0, 1.0], seed=1)
+    for kwargs in ({"max_rate": 0.4}, {"baseline": lambda s: 0.0}):
+        with pytest.raises(ValueError, match="discrete"):
+            RunningPlantLearner(discrete, CountingPlant(), horizon=100, exploration="epsilon-greedy", **kwargs)
+
+
+def test_a_sparse_reward_is_not_taken_for_a_divergence():
+    """Reward 0 for 600 steps, then the real signal: the TD error's median was 0, which is no scale."""
+    class Sparse(CountingPlant):
+        def step(self, action):
+            state, reward, terminal, truncated = super().step(action)
+            return state, (0.0 if len(self.applied) <= 600 else reward), terminal, truncated
+
+    learner = RunningPlantLearner(agent(), Sparse(), horizon=2000)
+    learner.learn(900, segment=100)
+    first_signal = learner.history[6]  # steps 601-700: the first reward
+    assert first_signal["td_error"] > 0 and first_signal["healthy"]
+    assert all(h["healthy"] for h in learner.history[:7])
+
+
+def test_validation_applies_the_plants_input_range():
+    copy = CountingPlant()
+    learner = RunningPlantLearner(agent(), CountingPlant(), horizon=1000, action_range=(-0.2, 0.2), health=False,
+                                  validation=Validation(copy, np.random.default_rng(1).uniform(-1, 1, (4, 2)), 20))
+    learner.learn(600, segment=200)
+    assert copy.applied and max(abs(u) for u in copy.applied) <= 0.2
+
+
+def test_learning_accumulates_over_chunked_calls():
+    """The best validated policy is handed over when the run stops (or by select_best()), not at the
+    end of every learn() call."""
+    copy = CountingPlant()
+    learner = RunningPlantLearner(agent(), CountingPlant(), horizon=3000, health=False,
+                                  validation=Validation(copy, np.zeros((2, 2)) + 0.3, 20))
+    for _ in range(10):
+        learner.learn(150, segment=150)
+    assert learner.agent.steps == learner.total_steps == 1500
+
+
+def test_ctrl_c_reaches_a_long_run():
+    import signal
+    import time
+
+    from lspi.tasks import make_environment
+
+    learner = RunningPlantLearner(lspi.Aolspi([0.2, 50.0], action_range=(-3, 3), seed=1, solver="sherman-morrison"),
+                                  make_environment("pendulum_swingup"), horizon=10**8, health=False)
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGALRM, interrupt)
+    started = time.perf_counter()
+    signal.setitimer(signal.ITIMER_REAL, 0.3)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            learner.learn(10**8, segment=10**8)  # about two minutes if it were not interrupted
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+    assert time.perf_counter() - started < 20
+    assert learner.history[-1]["steps"] == learner.total_steps > 0 and "KeyboardInterrupt" in learner.history[-1]["error"]
+
+
+def test_the_state_before_the_start_is_an_error():
+    with pytest.raises(ValueError, match="not started"):
+        RunningPlantLearner(agent(), CountingPlant(), horizon=10, health=False).state

@@ -11,6 +11,13 @@
 //   rate limit is learnt from as the action that was really applied; for a discrete agent, the
 //   nearest action of its set).
 // The last `memory` transitions are kept, for the TD error of the current policy (a health signal).
+//
+// A step that fails after the plant moved (an out-of-memory growth, a NaN reward refused by the
+// agent) leaves the learner at the plant's new state with that transition not learnt, and
+// rethrows: the learner never loses track of the plant. A step that fails inside the environment
+// leaves the plant's state unknown: run() then refuses until start() (a reset). A discrete agent takes neither a baseline
+// nor a rate limit (they make inputs outside its set), and its fallback must return actions of
+// its set.
 #pragma once
 
 #include "lspi/action_noise.hpp"
@@ -45,6 +52,11 @@ class RunningLearner {
   // a truncation signal of the environment is ignored (a running plant has no time limit).
   SegmentRecord run(long long steps);
 
+  // Called every kInterruptInterval steps of run() (and may throw to stop it, e.g. on Ctrl-C from
+  // Python); the steps before it stay learnt and counted.
+  void set_interrupt_check(std::function<void()> check) { interrupt_ = std::move(check); }
+  static constexpr long long kInterruptInterval = 1024;
+
   // Root mean square TD error r + gamma Q(s', pi(s')) - Q(s, a) over the kept transitions, under
   // the current theta (0 before the first transition).
   double td_error() const;
@@ -55,6 +67,7 @@ class RunningLearner {
   long long total_steps() const noexcept { return total_steps_; }
   const Vector& state() const noexcept { return state_; }
   bool terminated() const noexcept { return terminated_; }
+  bool lost() const noexcept { return lost_; }
   const SafetyLayer& safety() const noexcept { return safety_; }
   const ActionNoise& noise() const noexcept { return noise_; }
 
@@ -67,8 +80,10 @@ class RunningLearner {
   ActionNoise noise_;
   SafetyLayer safety_;
   Controller baseline_;
+  std::function<void()> interrupt_;
   bool started_ = false;
   bool terminated_ = false;
+  bool lost_ = false;  // a step failed inside the environment: the plant's state is unknown
   long long total_steps_ = 0;
   Vector state_, next_;
   // Ring buffer of the last transitions.

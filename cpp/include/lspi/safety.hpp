@@ -22,8 +22,9 @@ struct StateEnvelope {
   Vector handback_low, handback_high;  // ... until the state is inside this one
 
   // The allowed box, with take-over and hand-back boxes shrunk about each bound's centre to
-  // `takeover` and `handback` of its half-width (0 < handback <= takeover <= 1); infinite bounds
-  // stay infinite.
+  // `takeover` and `handback` of its half-width (0 < handback < takeover < 1). A variable with
+  // one infinite bound has no centre: it is refused here (give the three boxes explicitly); a
+  // variable with both bounds infinite is free.
   static StateEnvelope box(ConstVectorRef low, ConstVectorRef high, double takeover = 0.8, double handback = 0.6);
 
   Index dimension() const noexcept { return allowed_low.size(); }
@@ -40,6 +41,7 @@ class SafetyLayer {
   SafetyLayer(Index state_dim, double action_low, double action_high, double max_rate = kUnlimited);
   static constexpr double kUnlimited = std::numeric_limits<double>::infinity();
 
+  Index state_dim() const noexcept { return state_dim_; }
   void set_envelope(const StateEnvelope& envelope, Controller fallback);
   bool has_envelope() const noexcept { return static_cast<bool>(fallback_); }
   const StateEnvelope& envelope() const noexcept { return envelope_; }
@@ -48,12 +50,14 @@ class SafetyLayer {
   // the input range, rate-limited from the previous applied action). Also decides whether the
   // fallback drives (then its action, clipped and rate-limited too, replaces the proposal).
   double apply(ConstVectorRef state, double proposed);
-  // Forgets the previous action (a new run starts from `initial_action`, e.g. the plant at rest).
-  void restart(double initial_action) noexcept;
+  // Forgets the previous action: a new run starts from `initial_action` (e.g. the plant at rest),
+  // clipped to the input range. `proposed` of apply() must be finite, `state` of state_dim().
+  void restart(double initial_action);
 
   bool fallback_active() const noexcept { return fallback_active_; }
   bool rate_limited() const noexcept { return rate_limited_; }  // the last apply() was limited
-  bool violated(ConstVectorRef state) const noexcept;
+  bool violated(ConstVectorRef state) const;
+  double max_rate() const noexcept { return max_rate_; }
   double action_low() const noexcept { return low_; }
   double action_high() const noexcept { return high_; }
 

@@ -112,6 +112,7 @@ def _running(variant: str, agent: Any, backend: str, steps: int, baseline: Optio
             curve.append(scorer.agent(agent) if baseline is None else scorer.controller(learner.action))
 
     learner.learn(steps, segment=STEPS_PER_TRIAL, callback=every_trial)
+    learner.select_best()  # the selected variants hand over the best validated policy (no-op otherwise)
     history = learner.history
     return {"violations": sum(h["violations"] for h in history),
             "fallback_steps": sum(h["fallback_steps"] for h in history),
