@@ -277,6 +277,15 @@ class RunningPlantLearner:
         if self.stopped == "the plant reached a terminal state":
             self.stopped = None
 
+    def resume(self) -> None:
+        """Go on after a stop by patience, divergence or the callback, from the agent as it is (call
+        :meth:`select_best` first for the best validated one); the plant is not reset."""
+        if self.stopped == "the plant reached a terminal state":
+            raise ValueError("resume: the plant is in a terminal state; restart() resets it")
+        self.stopped = None
+        self._since_improvement = 0
+        self._rollbacks_in_a_row = 0
+
     def select_best(self) -> Optional[float]:
         """Give the agent the best validated policy seen so far (its whole learnt state), and return
         its validation score; None without validation. Learning goes on from it if learn() is
@@ -307,7 +316,8 @@ class RunningPlantLearner:
             if not isinstance(value, (int, np.integer)) or isinstance(value, bool) or int(value) < 1:
                 raise ValueError(f"{name}: expected a positive integer, got {value!r}")
         if self.stopped is not None:
-            raise ValueError(f"learn: the run has stopped ({self.stopped}); make a new learner to go on")
+            raise ValueError(f"learn: the run has stopped ({self.stopped}); resume() goes on from here "
+                             "(restart(), a reset, after a terminal state)")
         agent = self.agent
         with agent._exclusive("learn_running") as core:
             if not self._learner.started:

@@ -193,6 +193,11 @@ def test_patience_stops_a_run_that_no_longer_improves():
     learner.learn(4000, segment=100)
     assert learner.stopped == "no improvement over the last 2 validations"
     assert len(learner.history) == 2 and learner.total_steps == 200
+    with pytest.raises(ValueError, match="resume"):
+        learner.learn(100)
+    learner.resume()  # goes on, on the same trajectory
+    learner.learn(200, segment=100)
+    assert learner.total_steps == 400 and plant.resets == 1
 
 
 @pytest.mark.parametrize("kwargs,error,argument", [
