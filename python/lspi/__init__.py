@@ -12,7 +12,7 @@ The numerics live in a C++17/Eigen core (:mod:`lspi._core`); this package is its
 their gymnasium environments.
 """
 
-from . import _core, tasks, widths
+from . import _core, problem, tasks, widths
 from .health import HealthMonitor, Validation
 from .running import RunningPlantLearner
 from .agents import Aolspi, Oklspi, Olspi, load
@@ -34,5 +34,6 @@ __all__ = [
     "Validation",
     "tasks",
     "widths",
+    "problem",
     "__version__",
 ]

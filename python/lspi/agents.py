@@ -494,6 +494,28 @@ class _Agent:
             raise
 
     @classmethod
+    def from_env(cls, env: Any, *, width: Union[float, Sequence[float]] = 0.075, **kwargs: Any) -> "_Agent":
+        """An agent for ``env``: the state box, the discount and the actions come from the
+        environment (:func:`lspi.problem.problem_of`), the kernel widths from ``width`` (relative,
+        :mod:`lspi.widths`; 0.075, the scale of Table 5's pendulum widths, until an automatic
+        method lands). Other keyword arguments go to the constructor and win over the environment's
+        (``gamma`` too)."""
+        from .problem import problem_of
+
+        if cls is Olspi:
+            raise TypeError("from_env: OLSPI's RBF grid is not chosen automatically; use Aolspi.from_env")
+        problem = problem_of(env, gamma=kwargs.pop("gamma", None))
+        if cls is Oklspi and "actions" not in problem and "actions" not in kwargs:
+            raise ValueError("env: OKLSPI needs a discrete action set; this env has the action range "
+                             f"{problem.get('action_range')} (use Aolspi.from_env, or pass actions=...)")
+        if "actions" in kwargs or "action_range" in kwargs:
+            problem.pop("actions", None)
+            problem.pop("action_range", None)
+        if cls is Oklspi:
+            problem.pop("action_range", None)
+        return cls(**{**problem, "width": width, **kwargs})
+
+    @classmethod
     def load(cls, path: PathLike) -> "_Agent":
         """Load an agent saved with :meth:`save`."""
         agent = load(path)

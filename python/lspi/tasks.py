@@ -41,6 +41,15 @@ TASKS: Dict[str, Tuple[str, Any]] = {
 }
 
 
+#: Task name -> what the task says about the problem besides reward and states: the discount and
+#: the plant's actions (Table 5: gamma 0.99, u in [-3, 3] V; Table 4: gamma 0.97, u in {-4, 4}).
+#: Agents' ``from_env`` take them from here (lspi.problem).
+PROBLEMS: Dict[str, Dict[str, Any]] = {
+    "pendulum_swingup": {"gamma": 0.99, "action_range": (-3.0, 3.0)},
+    "car_on_hill": {"gamma": 0.97, "actions": [-4.0, 4.0]},
+}
+
+
 class FmuPlantSimulator(_core.Simulator):
     """A :class:`lspi.plants.FmuPlant` (fmpy) as the simulator of a task.
 

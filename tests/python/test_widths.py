@@ -102,3 +102,30 @@ def test_fmu_state_box_reads_min_and_max():
     assert np.isinf(low).all() and np.isinf(high).all()
     with pytest.raises(ValueError, match="not a variable"):
         fmu_state_box(fmu_path("dc_motor_pendulum"), ["nope"])
+
+
+def test_from_env_takes_the_problem_from_the_environment():
+    from lspi.tasks import make_environment
+
+    pendulum = lspi.Aolspi.from_env(make_environment("pendulum_swingup"), seed=1)
+    assert pendulum.config["gamma"] == 0.99 and pendulum.config["action_range"] == [-3.0, 3.0]
+    np.testing.assert_allclose(pendulum.config["sigma"], relative_sigma(PENDULUM_BOX, 0.075), rtol=1e-15)
+    car = lspi.Oklspi.from_env(make_environment("car_on_hill"), width=0.1)
+    assert car.config["gamma"] == 0.97 and car.config["actions"] == [-4.0, 4.0]
+    np.testing.assert_allclose(car.config["sigma"], [0.2 ** 2, 0.6 ** 2, 0.8 ** 2], rtol=1e-15)
+    assert lspi.Aolspi.from_env(make_environment("pendulum_swingup"), gamma=0.9).config["gamma"] == 0.9
+    with pytest.raises(ValueError, match="discrete"):
+        lspi.Oklspi.from_env(make_environment("pendulum_swingup"))
+    with pytest.raises(TypeError, match="grid"):
+        lspi.Olspi.from_env(make_environment("pendulum_swingup"))
+
+
+def test_from_env_on_gymnasium_spaces():
+    gym = pytest.importorskip("gymnasium")
+    pendulum = lspi.Aolspi.from_env(gym.make("Pendulum-v1"), seed=2)
+    assert pendulum.config["action_range"] == [-2.0, 2.0] and pendulum.config["gamma"] == 0.99
+    cartpole = lspi.Aolspi.from_env(gym.make("CartPole-v1"), seed=3)
+    assert cartpole.config["actions"] == [0.0, 1.0] and len(cartpole.config["sigma"]) == 4
+    env = gym.make("CartPole-v1")
+    cartpole.learn(env, 2, 50)  # the agent fits its env: GymEnvironment.check_actions accepts it
+    assert cartpole.steps > 0
