@@ -312,10 +312,11 @@ def test_reading_a_sherman_morrison_agent_changes_nothing():
 def test_other_threads_cannot_touch_an_agent_while_it_learns():
     import threading
 
-    started, errors = threading.Event(), []
+    started, tried, errors = threading.Event(), threading.Event(), []
 
     def step(x, u):
         started.set()
+        tried.wait(10)  # the loop stays inside this step until the reader has made its attempt
         return x * 0.9, -float(x @ x), False
 
     env = lspi.FunctionEnvironment(step, lambda rng: rng.uniform(-1, 1, size=2), 2)
@@ -327,6 +328,8 @@ def test_other_threads_cannot_touch_an_agent_while_it_learns():
             _ = agent.A_inverse
         except RuntimeError as error:
             errors.append(str(error))
+        finally:
+            tried.set()
 
     thread = threading.Thread(target=reader)
     thread.start()

@@ -19,11 +19,25 @@ from lspi import _core
 from lspi.tasks import make_environment
 
 
+# The hand-shake of run_two: once the first thread's loop has set `inside`, its next plant step
+# (hold()) blocks until the second thread has made its attempt, so the attempt always meets a loop
+# that is still running, however the machine schedules the two threads.
+_HANDSHAKE: dict = {"first": None, "inside": None, "done": None}
+
+
+def hold() -> None:
+    h = _HANDSHAKE
+    if (h["first"] == threading.get_ident() and h["inside"] is not None and h["inside"].is_set()
+            and not h["done"].is_set()):
+        h["done"].wait(20)
+
+
 def slow_env(pause: float = 0.0, inside: threading.Event | None = None) -> lspi.FunctionEnvironment:
     """A plant whose step sleeps `pause` s (so a loop on it lasts) and sets `inside` once it runs."""
     def step(x, u):
         if inside is not None:
             inside.set()
+        hold()
         if pause:
             time.sleep(pause)
         return 0.9 * x + 0.05 * u, -float(x @ x), False
@@ -43,13 +57,19 @@ def run_two(first, second, inside: threading.Event | None = None):
     `inside` (from inside its loop: a callback or a plant step)."""
     outcomes: dict = {}
     inside = inside or threading.Event()
+    done = threading.Event()
 
     def wrap(name, call):
+        if name == "first":
+            _HANDSHAKE.update(first=threading.get_ident(), inside=inside, done=done)
         try:
             call(inside)
             outcomes[name] = "ok"
         except RuntimeError as error:
             outcomes[name] = f"RuntimeError: {error}"
+        finally:
+            if name == "second":
+                done.set()
 
     a = threading.Thread(target=wrap, args=("first", first))
     b = threading.Thread(target=wrap, args=("second", lambda _: (inside.wait(20), second(inside))))
@@ -57,6 +77,7 @@ def run_two(first, second, inside: threading.Event | None = None):
     b.start()
     a.join(120)
     b.join(120)
+    _HANDSHAKE.update(first=None, inside=None, done=None)
     return outcomes
 
 
@@ -147,20 +168,34 @@ def test_an_environment_callback_cannot_reenter_its_agent():
 def test_a_simulator_shared_by_two_environments_serves_one_loop():
     """The hostile review drove one FMU instance from two threads through two TaskEnvironments
     (a silently wrong score, spurious FmuErrors). The loops mark the simulator too."""
-    env1 = make_environment("pendulum_swingup", backend="native")
-    env2 = _core.TaskEnvironment(env1.task, env1.simulator)
+    class Holding(_core.Simulator):  # a plant that lets run_two's second thread in mid-loop
+        def __init__(self, inside):
+            super().__init__()
+            self.inside, self.x = inside, np.zeros(2)
+
+        def state_dim(self):
+            return 2
+
+        def set_state(self, state):
+            self.x = np.asarray(state, dtype=float).copy()
+
+        def step(self, action):
+            self.inside.set()
+            hold()
+            self.x = 0.9 * self.x
+            return self.x.copy()
+
+    task = _core.PendulumSwingup()
     a = lspi.Aolspi([0.2, 50.0], action_range=(-3, 3), seed=7)
     b = lspi.Aolspi([0.2, 50.0], action_range=(-3, 3), seed=8)
-    states = np.tile([[np.pi, 0.0]], (3000, 1))
+    states = np.tile([[np.pi, 0.0]], (5, 1))
     inside = threading.Event()
-
-    def first(_):
-        inside.set()
-        a.evaluate(env1, states, 50)
-
-    outcomes = run_two(first, lambda _: b.evaluate(env2, states[:10], 50), inside)
+    simulator = Holding(inside)
+    env1, env2 = _core.TaskEnvironment(task, simulator), _core.TaskEnvironment(task, simulator)
+    outcomes = run_two(lambda _: a.evaluate(env1, states, 20), lambda _: b.evaluate(env2, states, 20), inside)
     assert outcomes["first"] == "ok" and "in use: evaluate()" in outcomes["second"], outcomes
-    outcomes = run_two(first, lambda _: env1.simulator.step(0.0), inside)
+    inside.clear()
+    outcomes = run_two(lambda _: a.evaluate(env1, states, 20), lambda _: env1.step(0.0), inside)
     assert "in use: evaluate()" in outcomes["second"], outcomes
 
 
@@ -168,7 +203,12 @@ def test_one_gymnasium_env_serves_one_loop():
     gym = pytest.importorskip("gymnasium")
     import lspi.envs  # noqa: F401
 
-    env = gym.make("lspi/DcMotorPendulum-v0")
+    class Holding(gym.Wrapper):
+        def step(self, action):
+            hold()
+            return self.env.step(action)
+
+    env = Holding(gym.make("lspi/DcMotorPendulum-v0"))
     a = lspi.Aolspi([0.2, 50.0], action_range=(-3, 3), seed=9)
     b = lspi.Aolspi([0.2, 50.0], action_range=(-3, 3), seed=10)
     inside = threading.Event()
