@@ -13,14 +13,6 @@ namespace py = pybind11;
 
 namespace lspi::bindings {
 
-namespace {
-// A learner is busy while a run() (or a loop of its agent) is under way.
-const RunningLearner& idle(const RunningLearner& r) {
-  InUse::require_idle(key(r.agent()));
-  return r;
-}
-}  // namespace
-
 void expose_running(py::module_& m) {
   py::class_<ActionNoise>(m, "ActionNoise")
       .def(py::init([](const std::string& kind, double scale, double scale_min, long long horizon, double ou_theta) {
@@ -89,12 +81,12 @@ void expose_running(py::module_& m) {
              py::gil_scoped_release release;
              return r.run(steps);
            }, py::arg("steps"))
-      .def("td_error", [](const RunningLearner& r) { return idle(r).td_error(); })
-      .def_property_readonly("started", [](const RunningLearner& r) { return idle(r).started(); })
-      .def_property_readonly("terminated", [](const RunningLearner& r) { return idle(r).terminated(); })
-      .def_property_readonly("total_steps", [](const RunningLearner& r) { return idle(r).total_steps(); })
-      .def_property_readonly("remembered", [](const RunningLearner& r) { return idle(r).remembered(); })
-      .def_property_readonly("state", [](const RunningLearner& r) { return Vector(idle(r).state()); });
+      .def("td_error", when_idle(&RunningLearner::td_error))
+      .def_property_readonly("started", when_idle(&RunningLearner::started))
+      .def_property_readonly("terminated", when_idle(&RunningLearner::terminated))
+      .def_property_readonly("total_steps", when_idle(&RunningLearner::total_steps))
+      .def_property_readonly("remembered", when_idle(&RunningLearner::remembered))
+      .def_property_readonly("state", when_idle([](const RunningLearner& r) { return Vector(r.state()); }));
 }
 
 }  // namespace lspi::bindings

@@ -9,6 +9,7 @@
 
 #include "lspi/agents.hpp"
 #include "lspi/learning.hpp"
+#include "lspi/running.hpp"
 #include "lspi/simulator.hpp"
 #include "lspi/task.hpp"
 
@@ -29,6 +30,8 @@ class InUseError : public std::runtime_error {
 inline const void* key(const OnlineAgent& agent) noexcept { return &agent; }
 inline const void* key(const Environment& env) noexcept { return &env; }
 inline const void* key(const Simulator& simulator) noexcept { return &simulator; }
+// A running learner is busy while its agent is (a run() marks the agent).
+inline const void* key(const RunningLearner& learner) noexcept { return key(learner.agent()); }
 // The simulator inside a TaskEnvironment (the loop drives it too), or nullptr.
 inline const void* simulator_key(const Environment& env) noexcept {
   const auto* task_env = dynamic_cast<const TaskEnvironment*>(&env);

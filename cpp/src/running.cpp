@@ -31,11 +31,7 @@ void RunningLearner::start() {
   env_.reset(agent_.rng().next_u64(), state_);
   if (safety_.violated(state_))
     throw_invalid("envelope", "a box that contains the plant's start state");
-  safety_.restart(baseline_ ? std::clamp(baseline_(state_), safety_.action_low(), safety_.action_high()) : 0.0);
-  noise_.reset();
-  started_ = true;
-  terminated_ = false;
-  lost_ = false;
+  begin();
 }
 
 void RunningLearner::start(ConstVectorRef initial_state) {
@@ -46,22 +42,22 @@ void RunningLearner::start(ConstVectorRef initial_state) {
   if (safety_.violated(state))
     throw_invalid("envelope", "a box that contains the start state (initial_state is outside it)");
   state_ = state;
-  safety_.restart(baseline_ ? std::clamp(baseline_(state_), safety_.action_low(), safety_.action_high()) : 0.0);
+  begin();
+}
+
+void RunningLearner::begin() {
+  safety_.restart(base_action(state_));  // the plant "at rest" under its baseline (clipped to the range)
   noise_.reset();
   started_ = true;
   terminated_ = false;
   lost_ = false;
 }
 
-double RunningLearner::learnt_action(double applied, double base) const {
-  const ActionSpace& actions = agent_.actions();
-  const double a = std::clamp(applied - base, actions.low(), actions.high());
-  if (!actions.is_discrete()) return a;
-  const auto& values = static_cast<const DiscreteActions&>(actions).values();
-  double best = values.front();
-  for (double v : values)
-    if (std::abs(v - a) < std::abs(best - a)) best = v;
-  return best;
+double RunningLearner::base_action(ConstVectorRef state) const {
+  if (!baseline_) return 0.0;
+  const double base = baseline_(state);
+  if (!std::isfinite(base)) throw_invalid("baseline", "a finite action, got " + std::to_string(base));
+  return base;
 }
 
 SegmentRecord RunningLearner::run(long long steps) {
@@ -74,11 +70,7 @@ SegmentRecord RunningLearner::run(long long steps) {
                          "reset, to go on)");
   SegmentRecord record;
   for (long long t = 0; t < steps; ++t) {
-    double base = 0.0;
-    if (baseline_) {
-      base = baseline_(state_);
-      if (!std::isfinite(base)) throw_invalid("baseline", "a finite action, got " + std::to_string(base));
-    }
+    const double base = base_action(state_);
     if (interrupt_ && total_steps_ % kInterruptInterval == 0 && t > 0) interrupt_();
     const double proposed = base + noise_.action(agent_, state_, total_steps_);
     const double applied = safety_.apply(state_, proposed);
@@ -96,7 +88,10 @@ SegmentRecord RunningLearner::run(long long steps) {
     ++total_steps_;
     ++record.steps;
     try {
-      const double taken = learnt_action(applied, base);
+      // The action really taken, in the agent's terms: u - u_base within its range (a discrete
+      // agent has no baseline, and its applied action was checked to be one of its set).
+      const ActionSpace& actions = agent_.actions();
+      const double taken = std::clamp(applied - base, actions.low(), actions.high());
       agent_.update(state_, taken, outcome.reward, next_, outcome.terminal);
       remember(state_, taken, outcome.reward, next_, outcome.terminal);
     } catch (...) {

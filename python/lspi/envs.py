@@ -25,14 +25,15 @@ from . import tasks as _tasks
 __all__ = ["FmuEnv"]
 
 _PI = float(np.pi)
+_PENDULUM_U = _tasks.PROBLEMS["pendulum_swingup"]["action_range"]
+_CAR_U = np.array(_tasks.PROBLEMS["car_on_hill"]["actions"])
 _SPACES = {
-    # observation bounds, action space
+    # observation bounds, action space (the task's actions, lspi.tasks.PROBLEMS)
     "pendulum_swingup": ((np.array([-_PI, -15 * _PI]), np.array([_PI, 15 * _PI])),
-                         spaces.Box(-3.0, 3.0, shape=(1,), dtype=np.float64), None),
+                         spaces.Box(_PENDULUM_U[0], _PENDULUM_U[1], shape=(1,), dtype=np.float64), None),
     # The car leaves [-1, 1] x [-3, 3] only in its terminal step, by less than 0.1 s times its
     # largest speed (|p'| < 5) or acceleration (|p''| < 20): inside this box.
-    "car_on_hill": ((np.array([-2.0, -6.0]), np.array([2.0, 6.0])),
-                    spaces.Discrete(2), np.array([-4.0, 4.0])),
+    "car_on_hill": ((np.array([-2.0, -6.0]), np.array([2.0, 6.0])), spaces.Discrete(len(_CAR_U)), _CAR_U),
 }
 
 

@@ -78,6 +78,25 @@ def _plant_identities(env: Any) -> set:
     return seen
 
 
+def controller_return(env: Any, policy: Callable[[np.ndarray], float], states: np.ndarray, steps: int,
+                      discount: float = 1.0) -> float:
+    """Mean over the start ``states`` (rows) of sum_j discount^j r_j under the state feedback
+    ``policy`` for at most ``steps`` steps, stopping at a terminal or truncated state (the greedy
+    evaluation of (37) for a controller that is not an agent, e.g. baseline + learnt residual)."""
+    environment: Any = as_environment(env)  # reset_to/step: every lspi environment has them
+    total = 0.0
+    for initial in states:
+        state = np.asarray(environment.reset_to(initial))
+        weight = 1.0
+        for _ in range(steps):
+            state, reward, terminal, truncated = environment.step(policy(state))
+            total += weight * reward
+            weight *= discount
+            if terminal or truncated:
+                break
+    return total / len(states)
+
+
 def _positive(value: Any, name: str) -> float:
     number = float(value)
     if not (math.isfinite(number) and number > 0.0):
@@ -399,20 +418,12 @@ class RunningPlantLearner:
         actions = core.actions
         if self._baseline is None and low <= actions.low and actions.high <= high:  # nothing to clip: in C++
             return float(_core.evaluate(core, as_environment(v.env), v.states, v.steps, float(v.discount), False))
-        env: Any = as_environment(v.env)  # reset_to/step: every lspi environment has them
-        total = 0.0
-        for initial in v.states:
-            state = np.asarray(env.reset_to(initial))
-            weight = 1.0
-            for _ in range(v.steps):
-                base = 0.0 if self._baseline is None else self._baseline(state)
-                u = float(np.clip(base + core.greedy(state), low, high))
-                state, reward, terminal, truncated = env.step(u)
-                total += weight * reward
-                weight *= float(v.discount)
-                if terminal or truncated:
-                    break
-        return total / len(v.states)
+        baseline = self._baseline
+
+        def policy(state: np.ndarray) -> float:
+            return float(np.clip((0.0 if baseline is None else baseline(state)) + core.greedy(state), low, high))
+
+        return controller_return(v.env, policy, v.states, v.steps, float(v.discount))
 
     def _validate(self, agent: Any, core: Any, entry: Dict[str, Any]) -> None:
         v = self.validation

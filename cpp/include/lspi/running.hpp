@@ -8,8 +8,7 @@
 //   u = safety.apply(s, u_base + a)  (input range, rate limit, fallback outside the envelope),
 //   the plant steps with u, and the agent learns from (s, a_taken, r, s') with
 //   a_taken = u - u_base, clipped to the agent's range (so a transition under the fallback or the
-//   rate limit is learnt from as the action that was really applied; for a discrete agent, the
-//   nearest action of its set).
+//   rate limit is learnt from as the action that was really applied).
 // The last `memory` transitions are kept, for the TD error of the current policy (a health signal).
 //
 // A step that fails after the plant moved (an out-of-memory growth, a NaN reward refused by the
@@ -73,7 +72,10 @@ class RunningLearner {
 
  private:
   void remember(ConstVectorRef state, double action, double reward, ConstVectorRef next, bool terminal);
-  double learnt_action(double applied, double base) const;
+  // The rest of start(): the safety layer, the noise and the flags of a new run.
+  void begin();
+  // baseline(s), checked finite; 0 without a baseline.
+  double base_action(ConstVectorRef state) const;
 
   OnlineAgent& agent_;
   Environment& env_;

@@ -76,15 +76,9 @@ class _Scorer:
         return float(score(agent, self.env))
 
     def controller(self, policy: Callable[[Any], float]) -> float:
-        total = 0.0
-        for initial in self.states:
-            state = np.asarray(self.env.reset_to(initial))
-            for _ in range(self.steps):
-                state, reward, terminal, truncated = self.env.step(policy(state))
-                total += reward
-                if terminal or truncated:
-                    break
-        return total / len(self.states)
+        from ..running import controller_return
+
+        return controller_return(self.env, policy, self.states, self.steps)
 
 
 def _running(variant: str, agent: Any, backend: str, steps: int, baseline: Optional[Callable[[np.ndarray], float]],
