@@ -14,6 +14,8 @@ add_library(lspi STATIC
   src/exploration.cpp
   src/agents.cpp
   src/learning.cpp
+  src/population.cpp
+  src/widths.cpp
   src/action_noise.cpp
   src/safety.cpp
   src/running.cpp

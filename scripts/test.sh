@@ -22,6 +22,7 @@ cmake -S examples/cpp -B build/cpp-example -G Ninja -DCMAKE_PREFIX_PATH="$prefix
 cmake --build build/cpp-example
 ./build/cpp-example/aolspi_example
 ./build/cpp-example/minimal
+./build/cpp-example/width_population
 
 # The Python package is typed (py.typed, _core.pyi): check it.
 python3 -m mypy --ignore-missing-imports python/lspi

@@ -6,6 +6,7 @@ python_add_library(_core MODULE
   expose_agents.cpp
   expose_learning.cpp
   expose_running.cpp
+  expose_population.cpp
   expose_tasks.cpp
   expose_fmi.cpp
   WITH_SOABI)

@@ -20,26 +20,23 @@ std::unordered_map<const void*, const char*> g_in_use;
 }
 }  // namespace
 
-InUse::InUse(std::initializer_list<const void*> objects, const char* loop) {
+InUse::InUse(const std::vector<const void*>& objects, const char* loop) {
+  objects_.reserve(objects.size());  // before marking: no bad_alloc can come between mark and record
   std::lock_guard<std::mutex> lock(g_mutex);
   for (const void* object : objects)
     if (const auto found = g_in_use.find(object); object != nullptr && found != g_in_use.end()) refuse(found->second);
-  if (objects.size() > 3) throw std::logic_error("InUse: at most three objects");
-  std::size_t i = 0;
   try {
     for (const void* object : objects)
-      if (object != nullptr && g_in_use.emplace(object, loop).second) objects_[i++] = object;  // once each
+      if (object != nullptr && g_in_use.emplace(object, loop).second) objects_.push_back(object);  // once each
   } catch (...) {  // bad_alloc in the map: leave nothing marked
-    for (const void* object : objects_)
-      if (object != nullptr) g_in_use.erase(object);
+    for (const void* object : objects_) g_in_use.erase(object);
     throw;
   }
 }
 
 InUse::~InUse() {
   std::lock_guard<std::mutex> lock(g_mutex);
-  for (const void* object : objects_)
-    if (object != nullptr) g_in_use.erase(object);
+  for (const void* object : objects_) g_in_use.erase(object);
 }
 
 void InUse::require_idle(const void* object) {

@@ -16,6 +16,7 @@
 #include <initializer_list>
 #include <stdexcept>
 #include <utility>
+#include <vector>
 
 namespace lspi::bindings {
 
@@ -40,10 +41,12 @@ inline const void* simulator_key(const Environment& env) noexcept {
 
 class InUse {
  public:
-  // Marks `objects` (up to three; nullptr entries are skipped) as used by `loop` ("learn",
-  // "evaluate", "score"). Call with the GIL held. Throws InUseError, marking nothing, if one of
-  // them is in use already.
-  InUse(std::initializer_list<const void*> objects, const char* loop);
+  // Marks `objects` (nullptr entries are skipped) as used by `loop` ("learn", "evaluate",
+  // "score"). Call with the GIL held. Throws InUseError, marking nothing, if one of them is in use
+  // already.
+  InUse(std::initializer_list<const void*> objects, const char* loop)
+      : InUse(std::vector<const void*>(objects), loop) {}
+  InUse(const std::vector<const void*>& objects, const char* loop);
   ~InUse();
   InUse(const InUse&) = delete;
   InUse& operator=(const InUse&) = delete;
@@ -52,7 +55,7 @@ class InUse {
   static void require_idle(const void* object);
 
  private:
-  const void* objects_[3] = {nullptr, nullptr, nullptr};
+  std::vector<const void*> objects_;  // the ones this mark set (each once)
 };
 
 // Binding helpers: the callable (member function pointer, function pointer, or lambda taking the

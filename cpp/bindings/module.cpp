@@ -9,6 +9,7 @@ PYBIND11_MODULE(_core, m) {
   lspi::bindings::expose_agents(m);
   lspi::bindings::expose_learning(m);
   lspi::bindings::expose_running(m);
+  lspi::bindings::expose_population(m);
   lspi::bindings::expose_tasks(m);
   lspi::bindings::expose_fmi(m);  // after expose_tasks: FmuSimulator derives from Simulator
 }

@@ -84,6 +84,14 @@ double OnlineAgent::act(ConstVectorRef state, double epsilon) {
   return greedy_unchecked(state);
 }
 
+double OnlineAgent::td_error(ConstVectorRef state, double action, double reward, ConstVectorRef next_state,
+                             bool terminal) const {
+  validate_transition(state, action, reward, next_state);
+  double target = reward;
+  if (!terminal) target += parameters_.gamma * q(next_state, greedy_unchecked(next_state));
+  return target - q(state, action);
+}
+
 void OnlineAgent::update(ConstVectorRef state, double action, double reward,
                          ConstVectorRef next_state, bool terminal) {
   validate_transition(state, action, reward, next_state);

@@ -1,5 +1,7 @@
 #include "lspi/learning.hpp"
 
+#include "trial_loop.hpp"
+
 namespace lspi {
 
 namespace {
@@ -19,25 +21,8 @@ std::vector<TrialRecord> learn(OnlineAgent& agent, Environment& env, long long t
   Vector state(d), next_state(d);
   std::vector<TrialRecord> records;
   records.reserve(static_cast<std::size_t>(trials));
-  for (long long trial = 0; trial < trials; ++trial) {
-    TrialRecord record;
-    env.reset(agent.rng().next_u64(), state);
-    for (long long t = 0; t < steps_per_trial; ++t) {
-      const double action = agent.act(state, schedule.at(t, agent.steps()));
-      const StepOutcome outcome = env.step(action, next_state);
-      agent.update(state, action, outcome.reward, next_state, outcome.terminal);
-      record.total_reward += outcome.reward;
-      ++record.steps;
-      if (outcome.terminal || outcome.truncated) {
-        record.terminated = outcome.terminal;
-        record.truncated = !outcome.terminal;
-        break;
-      }
-      state.swap(next_state);
-    }
-    record.dictionary_size = agent.td().entries();
-    records.push_back(record);
-  }
+  for (long long trial = 0; trial < trials; ++trial)
+    records.push_back(detail::run_trial(agent, env, steps_per_trial, schedule, state, next_state));
   return records;
 }
 

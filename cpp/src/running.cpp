@@ -122,14 +122,12 @@ void RunningLearner::remember(ConstVectorRef state, double action, double reward
 
 double RunningLearner::td_error() const {
   if (filled_ == 0) return 0.0;
-  const double gamma = agent_.parameters().gamma;
   double sum = 0.0;
   for (Index i = 0; i < filled_; ++i) {
     const auto s = memory_states_.row(i).transpose();
     const auto s2 = memory_next_.row(i).transpose();
-    double target = memory_rewards_[i];
-    if (!memory_terminal_[static_cast<std::size_t>(i)]) target += gamma * agent_.q(s2, agent_.greedy(s2));
-    const double delta = target - agent_.q(s, memory_actions_[i]);
+    const double delta =
+        agent_.td_error(s, memory_actions_[i], memory_rewards_[i], s2, memory_terminal_[static_cast<std::size_t>(i)]);
     sum += delta * delta;
   }
   return std::sqrt(sum / static_cast<double>(filled_));

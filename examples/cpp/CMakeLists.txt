@@ -8,3 +8,6 @@ target_link_libraries(aolspi_example PRIVATE lspi::lspi)
 # The README's 15-line example, kept compiling (tests/python/test_readme.py checks they are the same).
 add_executable(minimal minimal.cpp)
 target_link_libraries(minimal PRIVATE lspi::lspi)
+# Kernel widths that set themselves: a population of widths learning together.
+add_executable(width_population width_population.cpp)
+target_link_libraries(width_population PRIVATE lspi::lspi)

@@ -15,6 +15,7 @@ their gymnasium environments.
 from . import _core, problem, tasks, widths
 from .health import HealthMonitor, Validation
 from .running import RunningPlantLearner
+from .population import WidthPopulation
 from .agents import Aolspi, Oklspi, Olspi, load
 from .environments import Environment, FunctionEnvironment, GymEnvironment, as_environment
 
@@ -25,6 +26,7 @@ __all__ = [
     "Oklspi",
     "Aolspi",
     "load",
+    "WidthPopulation",
     "Environment",
     "GymEnvironment",
     "FunctionEnvironment",

@@ -497,9 +497,9 @@ class _Agent:
     def from_env(cls, env: Any, *, width: Union[float, Sequence[float]] = 0.075, **kwargs: Any) -> "_Agent":
         """An agent for ``env``: the state box, the discount and the actions come from the
         environment (:func:`lspi.problem.problem_of`), the kernel widths from ``width`` (relative,
-        :mod:`lspi.widths`; 0.075, the scale of Table 5's pendulum widths, until an automatic
-        method lands). Other keyword arguments go to the constructor and win over the environment's
-        (``gamma`` too)."""
+        :mod:`lspi.widths`; 0.075 is the scale of Table 5's pendulum widths). For widths chosen
+        automatically, use :meth:`lspi.WidthPopulation.from_env`. Other keyword arguments go to the
+        constructor and win over the environment's (``gamma`` too)."""
         from .problem import problem_of
 
         if cls is Olspi:

@@ -63,6 +63,8 @@ def relative_sigma(state_box: Any, width: Union[float, Sequence[float]]) -> np.n
     sigma : numpy.ndarray
         ``(width * (high - low)) ** 2``, one variance per variable.
     """
+    from . import _core
+
     if not isinstance(state_box, (tuple, list)) or len(state_box) != 2:
         raise ValueError(f"state_box: expected (low, high), got {state_box!r}")
     lo, hi = _checked_box(state_box[0], state_box[1])
@@ -70,15 +72,11 @@ def relative_sigma(state_box: Any, width: Union[float, Sequence[float]]) -> np.n
         raise ValueError("state_box: expected finite bounds for a relative width (state_box(env) estimates "
                          "the range of an unbounded variable)")
     w = np.asarray(width, dtype=np.float64).ravel()
-    if w.size == 1:
-        w = np.full(lo.size, float(w[0]))
-    if w.size != lo.size:
+    if w.size not in (1, lo.size):
         raise ValueError(f"width: expected one number or one per state variable ({lo.size}), got {w.size}")
     if not (np.isfinite(w).all() and (w > 0).all()):
         raise ValueError(f"width: expected positive, finite fractions of the range, got {w.tolist()}")
-    sigma = (w * (hi - lo)) ** 2
-    if not (np.isfinite(sigma).all() and (sigma > 0).all() and np.isfinite(0.5 / sigma).all()):
-        raise ValueError(f"width: the variances {sigma.tolist()} are not usable (overflow or underflow)")
+    sigma = np.asarray(_core.relative_sigma(lo, hi, w))  # the mapping, in C++ (lspi/widths.hpp)
     return sigma
 
 

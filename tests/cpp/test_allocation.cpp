@@ -2,6 +2,7 @@
 // dictionary has stopped growing: Eigen's allocations are forbidden with EIGEN_RUNTIME_NO_MALLOC
 // (the library under test is compiled with it) and every operator new is counted.
 #include "lspi/agents.hpp"
+#include "lspi/population.hpp"
 
 #include <gtest/gtest.h>
 
@@ -132,4 +133,30 @@ TEST(Allocation, ReservedAolspiGrowsWithoutEigenAllocation) {
   Eigen::internal::set_is_malloc_allowed(true);
   EXPECT_GT(agent.dictionary().size(), 30);
   EXPECT_EQ(agent.td().capacity(), capacity);
+}
+
+// The width population's step (every member's TD error and update) allocates nothing either.
+TEST(Allocation, PopulationStepWithoutGrowthDoesNotAllocate) {
+  LearningParameters p;
+  DictionaryParameters d{"coherence", 0.5, 1.0};
+  Aolspi narrow(2, std::make_unique<ChebyshevActions>(-3.0, 3.0, 2), vec2(0.2, 50.0), p, d);
+  Aolspi wide(2, std::make_unique<ChebyshevActions>(-3.0, 3.0, 2), vec2(0.8, 200.0), p, d);
+  Rng rng(2);
+  Vector s(2), s2(2);
+  run_steps(narrow, rng, 3000, s, s2);
+  Rng rng2(2);
+  run_steps(wide, rng2, 3000, s, s2);
+  AgentPopulation population({&narrow, &wide}, PopulationParameters{});
+  const Vector probe = narrow.dictionary().points().row(0).transpose();
+  const Vector probe_next = probe;
+  population.update(probe, 0.0, -1.0, probe_next, false);  // a point of the wide dictionary too, maybe
+  const auto sizes = std::make_pair(narrow.dictionary().size(), wide.dictionary().size());
+  NoAllocation guard;
+  for (int i = 0; i < 25; ++i) {
+    const double a = population.act(probe, 0.3);
+    population.update(probe, a, -1.0, probe_next, false);
+    (void)population.greedy(probe);
+  }
+  EXPECT_EQ(std::make_pair(narrow.dictionary().size(), wide.dictionary().size()), sizes);
+  EXPECT_EQ(guard.news(), 0);
 }

@@ -64,6 +64,10 @@ class OnlineAgent {
   double q(ConstVectorRef state, double action) const;
   // epsilon-greedy (Tables 2-3, line 6) with the agent's own random numbers.
   double act(ConstVectorRef state, double epsilon);
+  // The TD error delta = r + gamma Q(s', pi(s')) - Q(s, a) of a transition under the current theta
+  // (no bootstrap when `terminal`): the residual of (4) for one sample. Validates like update().
+  double td_error(ConstVectorRef state, double action, double reward, ConstVectorRef next_state,
+                  bool terminal) const;
 
   // One online step for the transition (s, a, r, s'): sparsification and growth (lines 8-12, kernel
   // agents), the TD update (lines 13-14; no bootstrap when `terminal`), and theta = A^{-1} b after
@@ -75,11 +79,16 @@ class OnlineAgent {
   void update_batch(ConstMatrixRef states, ConstVectorRef actions, ConstVectorRef rewards,
                     ConstMatrixRef next_states, const std::vector<bool>& terminals);
 
+  // Throws InvalidArgument naming `argument` unless `state` has state_dim() finite values.
+  void validate_state(ConstVectorRef state, const char* argument) const;
+
   // Number of TD updates so far (the t of Tables 2-3).
   long long steps() const noexcept { return steps_; }
   long long failed_solves() const noexcept { return td_.failed_solves(); }
   const TdSystem& td() const noexcept { return td_; }
   Index feature_count() const noexcept { return td_.size(); }
+  // Dictionary entries (kernel agents) or basis functions (OLSPI).
+  Index dictionary_size() const noexcept { return td_.entries(); }
   Rng& rng() noexcept { return rng_; }
   const Rng& rng() const noexcept { return rng_; }
 
@@ -111,7 +120,6 @@ class OnlineAgent {
   // argmax_a phi(s, a)^T theta, without argument checks.
   virtual double greedy_unchecked(ConstVectorRef state) const = 0;
 
-  void validate_state(ConstVectorRef state, const char* argument) const;
   void validate_transition(ConstVectorRef state, double action, double reward, ConstVectorRef next_state) const;
   // The online step of update() on a validated transition.
   void step(ConstVectorRef state, double action, double reward, ConstVectorRef next_state, bool terminal);

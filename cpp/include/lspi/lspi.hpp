@@ -12,6 +12,7 @@
 #include "lspi/kernel.hpp"
 #include "lspi/learning.hpp"
 #include "lspi/model_description.hpp"
+#include "lspi/population.hpp"
 #include "lspi/running.hpp"
 #include "lspi/safety.hpp"
 #include "lspi/sparsification.hpp"
@@ -21,3 +22,4 @@
 #include "lspi/td_system.hpp"
 #include "lspi/types.hpp"
 #include "lspi/version.hpp"
+#include "lspi/widths.hpp"

@@ -65,7 +65,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     study = sub.add_parser("study", help="run (or finish) a study", epilog=_EPILOG,
                            formatter_class=argparse.RawDescriptionHelpFormatter)
-    study.add_argument("name", metavar="NAME", help=f"one of: {', '.join(STUDIES)}, running-plant")
+    study.add_argument("name", metavar="NAME", help=f"one of: {', '.join(STUDIES)}, running-plant, widths")
     study.add_argument("--runs", type=_positive_int, help="independent runs per variant (preset: a few; --full: 90)")
     study.add_argument("--trials", type=_positive_int, help="trials per run (overrides the preset)")
     study.add_argument("--seed", type=_seed, help="base seed; run k uses a seed derived from it and k (default 1)")
@@ -122,6 +122,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             return 0
         if args.name == "running-plant":
             return _running_plant(args)
+        if args.name == "widths":
+            return _widths(args)
         result = run_study(
             args.name, config=args.config, out=args.out, runs=args.runs, seed=args.seed, trials=args.trials,
             full=args.full, workers=args.workers, scheduler=args.scheduler, backend=args.backend,
@@ -173,6 +175,26 @@ def _running_plant(args: argparse.Namespace) -> int:
     print(result["summary_text"])
     print()
     print(f"results in {result['path']}")
+    return 0
+
+
+def _widths(args: argparse.Namespace) -> int:
+    """`lspi study widths`: hand-set kernel widths against the automatic population (studies/widths.py)."""
+    from .widths import PLANTS, run_widths
+
+    default = {"pendulum": 4, "car": 20, "cartpole": 10} if args.full else {"pendulum": 2, "car": 10, "cartpole": 2}
+    runs = {plant: args.runs or default[plant] for plant in PLANTS}
+    out = args.out or "results/widths"
+    started = time.perf_counter()
+    result = run_widths(runs, seed=1 if args.seed is None else args.seed, out=out, workers=args.workers,
+                        progress=not args.quiet)
+    print()
+    print(f"Widths study (AOLSPI from_env, hand-set relative widths against the population), "
+          f"{time.perf_counter() - started:.1f} s")
+    print()
+    print(result["summary_text"])
+    print()
+    print(f"results in {result['path']}" + (f", figure {result['figure']}" if result["figure"] else ""))
     return 0
 
 

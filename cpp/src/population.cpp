@@ -1,0 +1,164 @@
+#include "lspi/population.hpp"
+
+#include "trial_loop.hpp"
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+namespace lspi {
+
+namespace {
+void check_members(const std::vector<OnlineAgent*>& members) {
+  if (members.empty()) throw_invalid("members", "at least one agent");
+  for (std::size_t k = 0; k < members.size(); ++k)
+    if (members[k] == nullptr) throw_invalid("members", "agents, got none at position " + std::to_string(k));
+  const OnlineAgent& first = *members.front();
+  for (std::size_t k = 1; k < members.size(); ++k) {
+    const OnlineAgent& m = *members[k];
+    for (std::size_t j = 0; j < k; ++j)
+      if (members[j] == members[k]) throw_invalid("members", "distinct agents, got one twice");
+    const ActionSpace& a = m.actions();
+    const ActionSpace& b = first.actions();
+    if (m.state_dim() != first.state_dim() || m.parameters().gamma != first.parameters().gamma ||
+        a.is_discrete() != b.is_discrete() || a.basis_size() != b.basis_size() || a.low() != b.low() ||
+        a.high() != b.high())
+      throw_invalid("members", "agents of one problem (the same state dimension, action space and gamma); "
+                               "member " + std::to_string(k) + " differs from member 0");
+  }
+}
+}  // namespace
+
+AgentPopulation::AgentPopulation(std::vector<OnlineAgent*> members, const PopulationParameters& parameters)
+    : members_(std::move(members)), parameters_(parameters), rng_(parameters.seed) {
+  check_members(members_);
+  if (parameters_.select_every < 1) throw_invalid("select_every", "a positive number of trials");
+  if (parameters_.validation_episodes < 1 || parameters_.validation_episodes > (1 << 20))
+    throw_invalid("validation_episodes", "a number of episodes in [1, 2^20]");
+  if (parameters_.validation_steps < 0 || parameters_.validation_steps >= (1LL << 62))
+    throw_invalid("validation_steps", "a number of steps in [0, 2^62) (0: learn()'s steps_per_trial)");
+  if (!(parameters_.td_memory >= 1.0) || !std::isfinite(parameters_.td_memory))
+    throw_invalid("td_memory", "a finite number of transitions >= 1");
+  validation_seeds_.reserve(static_cast<std::size_t>(parameters_.validation_episodes));
+  for (Index i = 0; i < parameters_.validation_episodes; ++i) validation_seeds_.push_back(rng_.next_u64());
+  validation_ = Vector::Constant(size(), std::numeric_limits<double>::quiet_NaN());
+  td_square_ = Vector::Zero(size());
+  deltas_ = Vector::Zero(size());
+}
+
+const OnlineAgent& AgentPopulation::member(Index k) const {
+  if (k < 0 || k >= size()) throw_invalid("k", "a member in [0, " + std::to_string(size()) + ")");
+  return *members_[static_cast<std::size_t>(k)];
+}
+
+void AgentPopulation::choose(Index k) {
+  member(k);  // range check
+  selected_ = k;
+}
+
+double AgentPopulation::act(ConstVectorRef state, double epsilon) {
+  const OnlineAgent& agent = policy();
+  agent.validate_state(state, "state");
+  require_in_range(epsilon, 0.0, 1.0, false, false, "epsilon");
+  // The draws of OnlineAgent::act: one uniform decides, a second one picks the random action.
+  if (rng_.uniform() < epsilon) return agent.actions().sample(rng_);
+  return agent.greedy(state);
+}
+
+void AgentPopulation::update(ConstVectorRef state, double action, double reward, ConstVectorRef next_state,
+                             bool terminal) {
+  // Every member validates alike (one problem), so member 0's refusal comes before any change.
+  // The forgetting factor of the mean square: weight 1/td_memory on the newest transition, and
+  // 1/(steps + 1) while fewer transitions than that were seen (a plain mean at the start).
+  const double weight = 1.0 / std::min(parameters_.td_memory, static_cast<double>(steps_ + 1));
+  for (Index k = 0; k < size(); ++k)
+    deltas_[k] = members_[static_cast<std::size_t>(k)]->td_error(state, action, reward, next_state, terminal);
+  for (Index k = 0; k < size(); ++k)
+    members_[static_cast<std::size_t>(k)]->update(state, action, reward, next_state, terminal);
+  td_square_ += weight * (deltas_.array().square().matrix() - td_square_);
+  ++steps_;
+}
+
+void AgentPopulation::restore(long long steps, long long trials, Index selected, ConstVectorRef td_square,
+                              ConstVectorRef validation) {
+  if (steps < 0 || steps >= (1LL << 62)) throw_invalid("steps", "a step count in [0, 2^62)");
+  if (trials < 0 || trials >= (1LL << 62)) throw_invalid("trials", "a trial count in [0, 2^62)");
+  member(selected);  // range check, named k
+  require_size(td_square, size(), "td_square");
+  require_size(validation, size(), "validation");
+  if (!td_square.allFinite() || (td_square.array() < 0.0).any())
+    throw_invalid("td_square", "finite, non-negative mean squares");
+  if ((validation.array().isInf()).any()) throw_invalid("validation", "finite returns (NaN: not validated)");
+  steps_ = steps;
+  trials_ = trials;
+  selected_at_trial_ = trials;
+  selected_ = selected;
+  td_square_ = td_square;
+  validation_ = validation;
+}
+
+Vector AgentPopulation::td_errors() const { return td_square_.cwiseSqrt(); }
+
+Index AgentPopulation::select(Environment& env, long long steps) {
+  selected_at_trial_ = trials_;
+  if (parameters_.selection == WidthSelection::TdError) {
+    if (steps_ > 0) td_square_.minCoeff(&selected_);  // the first minimum: ties go to the earlier member
+    return selected_;
+  }
+  const long long episode_steps = parameters_.validation_steps > 0 ? parameters_.validation_steps : steps;
+  require_positive_count(episode_steps, "steps");
+  Vector returns(size());
+  for (Index k = 0; k < size(); ++k) {
+    const OnlineAgent& agent = *members_[static_cast<std::size_t>(k)];
+    double total = 0.0;
+    for (const std::uint64_t seed : validation_seeds_)
+      total += greedy_return(agent, env, seed, episode_steps, agent.parameters().gamma);
+    returns[k] = total / static_cast<double>(validation_seeds_.size());
+  }
+  validation_ = returns;
+  returns.maxCoeff(&selected_);  // the first maximum
+  return selected_;
+}
+
+double greedy_return(const OnlineAgent& agent, Environment& env, std::uint64_t seed, long long steps,
+                     double discount) {
+  require_positive_count(steps, "steps");
+  require_in_range(discount, 0.0, 1.0, false, false, "discount");
+  if (env.state_dim() != agent.state_dim())
+    throw_invalid("env", "an environment with state dimension " + std::to_string(agent.state_dim()));
+  Vector state(agent.state_dim()), next_state(agent.state_dim());
+  env.reset(seed, state);
+  double total = 0.0, weight = 1.0;
+  for (long long j = 0; j < steps; ++j) {
+    const StepOutcome outcome = env.step(agent.greedy(state), next_state);
+    total += weight * outcome.reward;
+    weight *= discount;
+    if (outcome.terminal || outcome.truncated) break;
+    state.swap(next_state);
+  }
+  return total;
+}
+
+std::vector<TrialRecord> learn(AgentPopulation& population, Environment& env, long long trials,
+                               long long steps_per_trial, const ExplorationSchedule& schedule,
+                               bool select_at_end) {
+  require_positive_count(trials, "trials");
+  require_positive_count(steps_per_trial, "steps_per_trial");
+  if (env.state_dim() != population.state_dim())
+    throw_invalid("env", "an environment with state dimension " + std::to_string(population.state_dim()));
+  Vector state(population.state_dim()), next_state(population.state_dim());
+  std::vector<TrialRecord> records;
+  records.reserve(static_cast<std::size_t>(trials));
+  for (long long trial = 0; trial < trials; ++trial) {
+    records.push_back(detail::run_trial(population, env, steps_per_trial, schedule, state, next_state));
+    population.count_trial();
+    const bool last = select_at_end && trial + 1 == trials;
+    if (population.trials_since_selection() >= population.parameters().select_every || last) {
+      population.select(env, steps_per_trial);
+      records.back().dictionary_size = population.policy().dictionary_size();
+    }
+  }
+  return records;
+}
+
+}  // namespace lspi

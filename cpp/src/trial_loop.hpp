@@ -1,0 +1,33 @@
+// One trial of the interaction loop of Tables 2-3 (lines 5-7), written once for every learner that
+// acts and learns online: an OnlineAgent (learning.cpp) or an AgentPopulation (population.cpp).
+// A Learner has rng(), act(state, epsilon), steps(), update(s, a, r, s', terminal) and
+// dictionary_size().
+#pragma once
+
+#include "lspi/learning.hpp"
+
+namespace lspi::detail {
+
+template <typename Learner>
+TrialRecord run_trial(Learner& learner, Environment& env, long long steps_per_trial,
+                      const ExplorationSchedule& schedule, Vector& state, Vector& next_state) {
+  TrialRecord record;
+  env.reset(learner.rng().next_u64(), state);
+  for (long long t = 0; t < steps_per_trial; ++t) {
+    const double action = learner.act(state, schedule.at(t, learner.steps()));
+    const StepOutcome outcome = env.step(action, next_state);
+    learner.update(state, action, outcome.reward, next_state, outcome.terminal);
+    record.total_reward += outcome.reward;
+    ++record.steps;
+    if (outcome.terminal || outcome.truncated) {
+      record.terminated = outcome.terminal;
+      record.truncated = !outcome.terminal;
+      break;
+    }
+    state.swap(next_state);
+  }
+  record.dictionary_size = learner.dictionary_size();
+  return record;
+}
+
+}  // namespace lspi::detail
