@@ -16,6 +16,7 @@ add_library(lspi STATIC
   src/learning.cpp
   src/population.cpp
   src/widths.cpp
+  src/agent_file.cpp
   src/action_noise.cpp
   src/safety.cpp
   src/running.cpp

@@ -23,6 +23,8 @@ cmake --build build/cpp-example
 ./build/cpp-example/aolspi_example
 ./build/cpp-example/minimal
 ./build/cpp-example/width_population
+# A policy learnt in Python, run by C++ on the FMU: the same score (37) (issue 11).
+python3 examples/python/deploy_check.py build/cpp-example/deploy_policy
 
 # The Python package is typed (py.typed, _core.pyi): check it.
 python3 -m mypy --ignore-missing-imports python/lspi

@@ -1,12 +1,15 @@
 #include "expose.hpp"
 #include "in_use.hpp"
 
+#include "lspi/agent_file.hpp"
 #include "lspi/agents.hpp"
 
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
 #include <array>
+#include <map>
+#include <string>
 
 namespace py = pybind11;
 
@@ -117,6 +120,27 @@ void expose_agents(py::module_& m) {
              return std::make_unique<Aolspi>(state_dim, actions.clone(), sigma, p, d);
            }), py::arg("state_dim"), py::arg("actions"), py::arg("sigma"), py::arg("parameters"),
            py::arg("dictionary"));
+
+  // The policy file (agent_file.hpp): the C++ format that Python's save/load use too. `extra`
+  // holds text records of the caller (Python's own settings and history).
+  m.def("save_agent", [](const OnlineAgent& agent, const std::string& path, const std::map<std::string, std::string>& extra) {
+          InUse::require_idle(key(agent));
+          RecordFile records;
+          for (const auto& [name, text] : extra) records.put_text(name, text);
+          save(agent, path, records);
+        }, py::arg("agent"), py::arg("path"), py::arg("extra") = std::map<std::string, std::string>());
+  m.def("load_agent", [](const std::string& path) {
+          RecordFile all;
+          std::unique_ptr<OnlineAgent> agent = load(path, &all);
+          std::map<std::string, std::string> texts;
+          for (const auto& [name, record] : all.records())
+            if (record.type == RecordFile::Type::Text) texts.emplace(name, record.text);
+          return py::make_tuple(py::cast(std::move(agent)), texts);
+        }, py::arg("path"));
+  m.def("same_configuration", when_idle([](const OnlineAgent& a, const OnlineAgent& b) {
+          InUse::require_idle(key(b));
+          return same_configuration(a, b);
+        }), py::arg("a"), py::arg("b"));
 }
 
 }  // namespace lspi::bindings

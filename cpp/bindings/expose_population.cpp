@@ -116,7 +116,7 @@ void expose_population(py::module_& m) {
              InUse use(p.objects(&env), "select");
              py::gil_scoped_release release;
              return p.select(env, steps);
-           }, py::arg("env"), py::arg("steps"))
+           }, py::arg("env"), py::arg("steps") = 0)
       .def_property("rng_state", idle([](PyPopulation& p) {
              const auto s = p.rng().state();
              return std::array<std::uint64_t, 4>{s.s[0], s.s[1], s.s[2], s.s[3]};
@@ -124,19 +124,26 @@ void expose_population(py::module_& m) {
            idle([](PyPopulation& p, const std::array<std::uint64_t, 4>& words) {
              p.rng().set_state(Rng::State{{words[0], words[1], words[2], words[3]}});
            }))
-      .def("restore_counters", idle([](PyPopulation& p, long long steps, long long trials, Index selected,
-                                       const Vector& td_square, const Vector& validation) {
-             p.restore(steps, trials, selected, td_square, validation);
-           }), py::arg("steps"), py::arg("trials"), py::arg("selected"), py::arg("td_square"), py::arg("validation"))
+      .def("restore_counters", idle([](PyPopulation& p, long long steps, long long trials, long long trials_since_selection,
+                                       Index selected, const Vector& td_square, const Vector& validation) {
+             p.restore(steps, trials, trials_since_selection, selected, td_square, validation);
+           }), py::arg("steps"), py::arg("trials"), py::arg("trials_since_selection"), py::arg("selected"),
+           py::arg("td_square"), py::arg("validation"))
+      .def_property_readonly("trials_since_selection", idle([](PyPopulation& p) { return p.trials_since_selection(); }))
       .def_property_readonly("td_square", idle([](PyPopulation& p) { return Vector(p.td_square()); }));
 
   m.def("learn", [](PyPopulation& population, Environment& env, long long trials, long long steps_per_trial,
-                    const ExplorationSchedule& schedule, bool select_at_end) {
+                    const ExplorationSchedule& schedule) {
           InUse use(population.objects(&env), "learn");
           py::gil_scoped_release release;
-          return learn(population, env, trials, steps_per_trial, schedule, select_at_end);
-        }, py::arg("population"), py::arg("env"), py::arg("trials"), py::arg("steps_per_trial"), py::arg("schedule"),
-        py::arg("select_at_end") = true);
+          return learn(population, env, trials, steps_per_trial, schedule);
+        }, py::arg("population"), py::arg("env"), py::arg("trials"), py::arg("steps_per_trial"), py::arg("schedule"));
+  m.def("learn_trial", [](PyPopulation& population, Environment& env, long long steps_per_trial,
+                          const ExplorationSchedule& schedule) {
+          InUse use(population.objects(&env), "learn");
+          py::gil_scoped_release release;
+          return learn_trial(population, env, steps_per_trial, schedule);
+        }, py::arg("population"), py::arg("env"), py::arg("steps_per_trial"), py::arg("schedule"));
   m.def("greedy_return", [](const OnlineAgent& agent, Environment& env, std::uint64_t seed, long long steps,
                             double discount) {
           InUse use({key(agent), key(env), simulator_key(env)}, "evaluate");

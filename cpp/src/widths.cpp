@@ -17,6 +17,9 @@ Vector relative_sigma(ConstVectorRef low, ConstVectorRef high, ConstVectorRef wi
     if (!(high[d] > low[d]))
       throw_invalid("state_box", "high > low in every variable, got [" + std::to_string(low[d]) + ", " +
                                      std::to_string(high[d]) + "] for variable " + std::to_string(d));
+    if (!std::isfinite(high[d] - low[d]))
+      throw_invalid("state_box", "a range high - low that is a finite number (variable " + std::to_string(d) +
+                                     " overflows)");
   }
   if (width.size() != 1 && width.size() != n)
     throw_invalid("width", "one number or one per state variable (" + std::to_string(n) + "), got " +

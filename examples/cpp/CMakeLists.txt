@@ -11,3 +11,6 @@ target_link_libraries(minimal PRIVATE lspi::lspi)
 # Kernel widths that set themselves: a population of widths learning together.
 add_executable(width_population width_population.cpp)
 target_link_libraries(width_population PRIVATE lspi::lspi)
+# From Python to the controller: a policy saved in Python, run greedily on the pendulum FMU.
+add_executable(deploy_policy deploy_policy.cpp)
+target_link_libraries(deploy_policy PRIVATE lspi::lspi)

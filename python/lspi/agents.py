@@ -476,22 +476,12 @@ class _Agent:
         agent.rng_state = [int(x) for x in np.asarray(arrays["rng_state"], dtype=np.uint64)]
 
     def save(self, path: PathLike) -> None:
-        """Save the agent (configuration and learnt state) to an ``.npz`` file."""
-        state = self.__getstate__()
-        meta = json.dumps({"format": _FORMAT, "class": state["class"], "config": state["config"],
-                           "history": state["history"], "sha256": _digest(state["arrays"])})
-        target = os.fspath(path)
-        if os.path.isdir(target):
-            raise ValueError(f"path: {target!r} is a directory; give a file name such as agent.npz")
-        tmp = target + ".tmp"
-        try:
-            with open(tmp, "wb") as handle:
-                np.savez(handle, meta=np.asarray(meta), **state["arrays"])
-            os.replace(tmp, target)  # never leaves a half-written file in place of the old one
-        except BaseException:
-            if os.path.exists(tmp):
-                os.remove(tmp)
-            raise
+        """Save the agent (configuration and learnt state) to ``path`` in the policy file format
+        that the C++ library reads too (``lspi::load``; docs/file_format.md), e.g. ``agent.lspi``.
+        A loaded agent continues exactly as this one would."""
+        from .agent_file import save_agent
+
+        save_agent(self, path)
 
     @classmethod
     def from_env(cls, env: Any, *, width: Union[float, Sequence[float]] = 0.075, **kwargs: Any) -> "_Agent":
@@ -789,13 +779,23 @@ def _digest(arrays: Dict[str, np.ndarray]) -> str:
 
 
 def load(path: PathLike) -> _Agent:
-    """Load any agent saved with ``save``.
+    """Load any agent saved with ``save`` (the policy file format, or the ``.npz`` files of
+    earlier versions of this package), or written by ``lspi::save`` in C++.
 
     Raises
     ------
     ValueError
         ``path`` is not a readable lspi agent file (naming the reason).
     """
+    from .agent_file import is_agent_file, load_agent
+
+    if is_agent_file(path):
+        return load_agent(path)
+    return _load_npz(path)
+
+
+def _load_npz(path: PathLike) -> _Agent:
+    """An agent file of lspi 0.1's ``save`` (``.npz``, still read)."""
     name = os.fspath(path)
     try:
         with open(name, "rb") as handle, np.load(handle, allow_pickle=False) as data:

@@ -20,7 +20,9 @@ narrowest member's on its own (bench/, "population").
 from __future__ import annotations
 
 import contextlib
+import hashlib
 import json
+import math
 import os
 import threading
 from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple, Union
@@ -33,6 +35,20 @@ from .environments import as_environment
 
 __all__ = ["WidthPopulation", "DEFAULT_WIDTHS"]
 
+
+def _population_digest(meta: Dict[str, Any], arrays: Dict[str, Any]) -> str:
+    """SHA-256 over the meta record (without its checksum) and the arrays."""
+    text = json.dumps({k: v for k, v in meta.items() if k != "sha256"}, sort_keys=True)
+    return hashlib.sha256(text.encode() + _digest({k: np.asarray(v) for k, v in arrays.items()}).encode()).hexdigest()
+
+
+def _exact(value: Any, dtype: Any, shape: Tuple[int, ...], name: str) -> np.ndarray:
+    """``value`` as an array of exactly this dtype and shape (no lossy cast)."""
+    array = np.asarray(value)
+    if array.dtype != np.dtype(dtype) or array.shape != shape:
+        raise ValueError(f"{name}: expected {np.dtype(dtype).name} of shape {shape}, got {array.dtype.name} {array.shape}")
+    return array
+
 #: Relative widths of the default candidates (fractions of each state variable's range).
 DEFAULT_WIDTHS: Tuple[float, ...] = (0.05, 0.1, 0.2, 0.4)
 
@@ -42,16 +58,31 @@ ArrayLike = Union[Sequence[float], np.ndarray]
 PathLike = Union[str, "os.PathLike[str]"]
 
 
-def _validation_steps(env: Any, steps_per_trial: int) -> int:
+def _widths(widths: Any) -> List[float]:
+    """Relative widths: a non-empty sequence of positive, finite numbers."""
+    if isinstance(widths, (str, bytes)) or not hasattr(widths, "__len__"):
+        raise ValueError(f"widths: expected a sequence of relative widths, got {widths!r}")
+    values = [_number(w, "widths") for w in widths]
+    if not values or not all(math.isfinite(w) and w > 0 for w in values):
+        raise ValueError(f"widths: expected one or more positive, finite relative widths, got {widths!r}")
+    return [float(w) for w in values]
+
+
+def _validation_steps(env: Any, default: Optional[int]) -> int:
     """The horizon a task or gymnasium env judges a policy by: the task's score horizon, the
-    env's time limit, else the trial length."""
+    env's time limit, else ``default`` (the trial length in learn); ValueError if none is known."""
     inner = getattr(getattr(env, "unwrapped", env), "environment", env)
     task = getattr(inner, "task", None)
     if isinstance(inner, _core.TaskEnvironment) and task is not None:
         return int(task.score_steps)
     spec = getattr(env, "spec", None)
     limit = getattr(spec, "max_episode_steps", None)
-    return int(limit) if limit else int(steps_per_trial)
+    if limit:
+        return int(limit)
+    if default is None:
+        raise ValueError("steps: this environment gives no horizon to validate over; pass steps=..., or build the "
+                         "population with validation_steps=...")
+    return int(default)
 
 
 class WidthPopulation:
@@ -84,20 +115,26 @@ class WidthPopulation:
     def __init__(self, members: Sequence[_Agent], *, selection: str = "validation", select_every: int = 10,
                  validation_episodes: int = 30, validation_steps: int = 0, td_memory: float = 1000.0,
                  seed: int = 0, widths: Optional[Sequence[float]] = None) -> None:
-        members = list(members)
+        members = tuple(members)
         if not members or not all(isinstance(m, (Aolspi, Oklspi)) for m in members):
             raise ValueError("members: expected one or more Aolspi or Oklspi agents")
-        if widths is not None and len(widths) != len(members):
-            raise ValueError(f"widths: expected one per member ({len(members)}), got {len(widths)}")
-        self.members: List[_Agent] = members
-        self.widths = None if widths is None else [float(w) for w in widths]
+        schedules = {(m.config["epsilon"], m.config["epsilon_min"]) for m in members}
+        if len(schedules) != 1:
+            raise ValueError(f"members: expected one exploration schedule (33) for all, got (epsilon, epsilon_min) "
+                             f"{sorted(schedules)}")
+        if widths is not None:
+            widths = _widths(widths)
+            if len(widths) != len(members):
+                raise ValueError(f"widths: expected one per member ({len(members)}), got {len(widths)}")
+        self.members: Tuple[_Agent, ...] = members  # fixed: the core population refers to them in this order
+        self.widths = widths
         self._settings = {"selection": selection, "select_every": _number(select_every, "select_every", integer=True),
                           "validation_episodes": _number(validation_episodes, "validation_episodes", integer=True),
                           "validation_steps": _number(validation_steps, "validation_steps", integer=True),
                           "td_memory": _number(td_memory, "td_memory"),
                           "seed": _number(seed, "seed", integer=True)}
-        if self._settings["seed"] < 0:
-            raise ValueError(f"seed: expected a non-negative integer, got {seed}")
+        if not 0 <= self._settings["seed"] < 2**64:
+            raise ValueError(f"seed: expected an integer in [0, 2**64), got {seed}")
         parameters = _core.PopulationParameters(**self._settings)
         self._population = _core.AgentPopulation([m._core_agent for m in members], parameters)
         self.history: List[Dict[str, Any]] = []
@@ -112,9 +149,7 @@ class WidthPopulation:
         (``mu0``, ``M``, ``solver``, ...), ``population`` to this constructor."""
         if kind not in _KINDS:
             raise ValueError(f"kind: expected one of {sorted(_KINDS)}, got {kind!r}")
-        widths = [float(w) for w in widths]
-        if not widths:
-            raise ValueError("widths: expected at least one relative width")
+        widths = _widths(widths)
         members = [_KINDS[kind].from_env(env, width=w, seed=int(seed) + k, **kwargs) for k, w in enumerate(widths)]
         return cls(members, seed=seed, widths=widths, **(population or {}))
 
@@ -184,10 +219,23 @@ class WidthPopulation:
                             _number(reward, "reward"), np.asarray(next_state, dtype=np.float64), bool(terminal))
 
     def select(self, env: Any, steps: Optional[int] = None) -> int:
-        """Select now (validation episodes on ``env``); returns the selected member."""
+        """Select now, by validation episodes of ``steps`` steps on ``env`` (default: the
+        population's ``validation_steps``, else the task's score horizon or the env's time limit)
+        or by TD error; returns the selected member."""
         environment = as_environment(env)
-        horizon = _validation_steps(env, 1) if steps is None else _number(steps, "steps", integer=True)
-        return int(self._core().select(environment, int(horizon)))
+        return int(self._core().select(environment, self._horizon(env, steps, None)))
+
+    def _horizon(self, env: Any, steps: Optional[int], default: Optional[int]) -> int:
+        if steps is not None:
+            value = _number(steps, "steps", integer=True)
+            if value < 1:
+                raise ValueError(f"steps: expected a positive number of validation steps, got {steps}")
+            return int(value)
+        if self._settings["validation_steps"] > 0:
+            return int(self._settings["validation_steps"])
+        if self._settings["selection"] != "validation":
+            return 1  # not used by the TD-error criterion
+        return _validation_steps(env, default)
 
     def learn(self, env: Any, trials: int, steps_per_trial: int, *, clock: str = "per_trial",
               horizon: Optional[int] = None,
@@ -211,8 +259,8 @@ class WidthPopulation:
         environment = as_environment(env)
         if hasattr(environment, "check_actions"):
             environment.check_actions(self.members[0]._core_agent.actions)
-        if self._settings["validation_steps"] == 0:  # the horizon the task judges by
-            self._rebuild_validation_steps(_validation_steps(env, steps_per_trial))
+        horizon_steps = self._horizon(env, None, steps_per_trial)
+        select_every = int(self._settings["select_every"])
         if not self._use_lock.acquire(blocking=False):
             raise RuntimeError("WidthPopulation: learn() refused, another learn() is running on it")
         try:
@@ -220,16 +268,18 @@ class WidthPopulation:
             with contextlib.ExitStack() as hold:
                 for member in self.members:  # no member may be used elsewhere meanwhile
                     hold.enter_context(member._exclusive("learn"))
+                population = self._population
                 for trial in range(trials):
-                    (record,) = _core.learn(self._population, environment, 1, steps_per_trial, schedule,
-                                            trial + 1 == trials)
-                    selected = int(self._population.selected)
-                    entry = {"trial": len(self.history) + 1, "steps": record.steps,
+                    record = _core.learn_trial(population, environment, steps_per_trial, schedule)
+                    entry: Dict[str, Any] = {"trial": len(self.history) + 1, "steps": record.steps,
                              "total_reward": record.total_reward, "dictionary_size": record.dictionary_size,
-                             "terminated": record.terminated, "truncated": record.truncated,
-                             "selected": selected,
-                             "width": None if self.widths is None else self.widths[selected]}
-                    self.history.append(entry)
+                             "terminated": record.terminated, "truncated": record.truncated}
+                    self.history.append(entry)  # before the selection: a failing validation loses no record
+                    if population.trials_since_selection >= select_every or trial + 1 == trials:
+                        population.select(environment, horizon_steps)
+                    selected = int(population.selected)
+                    entry.update(selected=selected, dictionary_size=int(self.members[selected]._agent.dictionary_size),
+                                 width=None if self.widths is None else self.widths[selected])
                     if callback is not None and callback(self, entry) is False:
                         break  # the callback runs on this thread and may read the population
         finally:
@@ -237,45 +287,49 @@ class WidthPopulation:
             self._use_lock.release()
         return self
 
-    def _rebuild_validation_steps(self, steps: int) -> None:
-        """The core parameters are fixed at construction: a population whose validation horizon
-        comes from the env learns with one rebuilt for it (nothing learnt yet is lost: counters
-        and statistics are carried over)."""
-        if int(self._population.parameters.validation_steps) == steps:
-            return
-        old = self._population
-        parameters = _core.PopulationParameters(**{**self._settings, "validation_steps": int(steps)})
-        new = _core.AgentPopulation([m._core_agent for m in self.members], parameters)
-        new.rng_state = old.rng_state
-        new.restore_counters(old.steps, old.trials, old.selected, old.td_square, old.validation_returns)
-        self._population = new
-
     # ------------------------------------------------------------------------------- saving
     def save(self, path: PathLike) -> None:
-        """Save the members and the population's state to one ``.npz`` file."""
+        """Save the members and the population's state to one ``.npz`` file (a Python container;
+        each member's policy can be saved on its own in the shared format with its ``save``)."""
         arrays: Dict[str, Any] = {}
-        for k, member in enumerate(self.members):
-            arrays.update({f"member{k}.{name}": value for name, value in member._arrays().items()})
-        p = self._population
-        arrays.update({"population.counters": np.asarray([p.steps, p.trials, p.selected], dtype=np.int64),
-                       "population.td_square": np.asarray(p.td_square),
-                       "population.validation": np.asarray(p.validation_returns),
-                       "population.rng_state": np.asarray(p.rng_state, dtype=np.uint64),
-                       "population.validation_steps": np.asarray(p.parameters.validation_steps, dtype=np.int64)})
-        meta = json.dumps({"format": _FORMAT, "settings": self._settings, "widths": self.widths,
-                           "members": [{"class": type(m).__name__, "config": m._config, "history": m.history}
-                                       for m in self.members],
-                           "history": self.history, "sha256": _digest(arrays)})
+        with self._held("save"):
+            for k, member in enumerate(self.members):
+                arrays.update({f"member{k}.{name}": value for name, value in member._arrays().items()})
+            p = self._population
+            arrays.update({
+                "population.counters": np.asarray([p.steps, p.trials, p.trials_since_selection, p.selected],
+                                                  dtype=np.int64),
+                "population.td_square": np.asarray(p.td_square, dtype=np.float64),
+                "population.validation": np.asarray(p.validation_returns, dtype=np.float64),
+                "population.rng_state": np.asarray(p.rng_state, dtype=np.uint64)})
+            meta = {"format": _FORMAT, "settings": self._settings, "widths": self.widths,
+                    "members": [{"class": type(m).__name__, "config": m._config, "history": m.history}
+                                for m in self.members],
+                    "history": self.history}
+        meta["sha256"] = _population_digest(meta, arrays)
         target = os.fspath(path)
         tmp = target + ".tmp"
         try:
             with open(tmp, "wb") as handle:
-                np.savez(handle, meta=np.asarray(meta), **arrays)
+                np.savez(handle, meta=np.asarray(json.dumps(meta)), **arrays)
             os.replace(tmp, target)
         except BaseException:
             if os.path.exists(tmp):
                 os.remove(tmp)
             raise
+
+    @contextlib.contextmanager
+    def _held(self, what: str) -> Iterator[None]:
+        """Refuses (RuntimeError) while learn() runs on another thread; holds the lock meanwhile."""
+        if self._owner == threading.get_ident():  # from a learn callback
+            yield
+            return
+        if not self._use_lock.acquire(blocking=False):
+            raise RuntimeError(f"WidthPopulation: {what}() refused, learn() is running on it")
+        try:
+            yield
+        finally:
+            self._use_lock.release()
 
     @classmethod
     def load(cls, path: PathLike) -> "WidthPopulation":
@@ -285,31 +339,59 @@ class WidthPopulation:
             with open(name, "rb") as handle, np.load(handle, allow_pickle=False) as data:
                 meta = json.loads(str(data["meta"]))
                 arrays = {k: data[k] for k in data.files if k != "meta"}
-            if not isinstance(meta, dict) or meta.get("format") != _FORMAT:
-                raise ValueError(f"not an {_FORMAT} file")
-            if meta.get("sha256") != _digest(arrays):
-                raise ValueError("the arrays do not match the checksum written with them")
-            members = []
-            for k, spec in enumerate(meta["members"]):
-                kind = {"Aolspi": Aolspi, "Oklspi": Oklspi}[spec["class"]]
-                member = kind(**spec["config"])
-                prefix = f"member{k}."
-                own = {n[len(prefix):]: v for n, v in arrays.items() if n.startswith(prefix)}
-                member._restore_arrays(_checked_arrays(own, member))
-                member.history = list(spec.get("history", []))
-                members.append(member)
-            population = cls(members, widths=meta.get("widths"), **meta["settings"])
-            population._rebuild_validation_steps(int(arrays["population.validation_steps"]))
-            steps, trials, selected = (int(x) for x in np.asarray(arrays["population.counters"], dtype=np.int64))
-            population._population.restore_counters(steps, trials, selected, arrays["population.td_square"],
-                                                    arrays["population.validation"])
-            population._population.rng_state = [int(x) for x in np.asarray(arrays["population.rng_state"])]
-            population.history = list(meta.get("history", []))
+            population = cls._from_saved(meta, arrays)
         except FileNotFoundError:
             raise
         except Exception as error:
             raise ValueError(f"path: {name!r} is not a valid lspi population file "
                              f"({type(error).__name__}: {error})") from None
+        return population
+
+    @classmethod
+    def _from_saved(cls, meta: Any, arrays: Dict[str, np.ndarray]) -> "WidthPopulation":
+        if not isinstance(meta, dict) or meta.get("format") != _FORMAT:
+            raise ValueError(f"not an {_FORMAT} file")
+        if meta.get("sha256") != _population_digest(meta, arrays):
+            raise ValueError("the file does not match the checksum written with it (changed after the save)")
+        specs, history = meta.get("members"), meta.get("history")
+        if not isinstance(specs, list) or not specs or not all(isinstance(x, dict) for x in specs):
+            raise ValueError("members: expected a list of member records")
+        if not isinstance(history, list) or not all(isinstance(h, dict) for h in history):
+            raise ValueError("history: expected a list of records (mappings)")
+        expected = {"population.counters", "population.td_square", "population.validation", "population.rng_state"}
+        members = []
+        for k, spec in enumerate(specs):
+            if spec.get("class") not in ("Aolspi", "Oklspi") or not isinstance(spec.get("config"), dict):
+                raise ValueError(f"members[{k}]: expected an Aolspi or Oklspi with its config")
+            member = _KINDS[spec["class"].lower()](**spec["config"])
+            missing = sorted(set(member._config) - set(spec["config"]) - {"A_start"})
+            if missing:
+                raise ValueError(f"members[{k}].config: missing {', '.join(missing)}")
+            prefix = f"member{k}."
+            own = {n[len(prefix):]: v for n, v in arrays.items() if n.startswith(prefix)}
+            expected |= {prefix + n for n in own}
+            member._restore_arrays(_checked_arrays(own, member))
+            member_history = spec.get("history", [])
+            if not isinstance(member_history, list) or not all(isinstance(h, dict) for h in member_history):
+                raise ValueError(f"members[{k}].history: expected a list of records")
+            member.history = list(member_history)
+            members.append(member)
+        unexpected = sorted(set(arrays) - expected)
+        if unexpected:
+            raise ValueError(f"arrays: unexpected {', '.join(unexpected)}")
+        settings = meta.get("settings")
+        if not isinstance(settings, dict):
+            raise ValueError("settings: expected a mapping")
+        population = cls(members, widths=meta.get("widths"), **settings)
+        counters = _exact(arrays["population.counters"], np.int64, (4,), "population.counters")
+        rng_state = _exact(arrays["population.rng_state"], np.uint64, (4,), "population.rng_state")
+        n = len(members)
+        td_square = _exact(arrays["population.td_square"], np.float64, (n,), "population.td_square")
+        validation = _exact(arrays["population.validation"], np.float64, (n,), "population.validation")
+        steps, trials, since, selected = (int(x) for x in counters)
+        population._population.restore_counters(steps, trials, since, selected, td_square, validation)
+        population._population.rng_state = [int(x) for x in rng_state]
+        population.history = list(history)
         return population
 
     def __repr__(self) -> str:

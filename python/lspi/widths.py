@@ -34,6 +34,9 @@ Box = Tuple[np.ndarray, np.ndarray]
 
 
 def _checked_box(low: Any, high: Any, name: str = "state_box") -> Box:
+    if np.ndim(low) > 1 or np.ndim(high) > 1:
+        raise ValueError(f"{name}: expected 1-D low and high bounds (one per state variable), got shapes "
+                         f"{np.shape(low)} and {np.shape(high)}")
     lo = np.asarray(low, dtype=np.float64).ravel()
     hi = np.asarray(high, dtype=np.float64).ravel()
     if lo.size == 0 or lo.shape != hi.shape:

@@ -54,6 +54,7 @@ add_executable(lspi_tests
   test_learning.cpp
   test_running.cpp
   test_population.cpp
+  test_agent_file.cpp
   test_allocation.cpp
 )
 target_link_libraries(lspi_tests PRIVATE lspi_checked GTest::gtest)

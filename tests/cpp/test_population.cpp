@@ -195,10 +195,36 @@ TEST(Population, RefusesBadInputAndARefusedUpdateChangesNothing) {
   EXPECT_THROW(population.update(s, 0.0, std::nan(""), s, false), std::invalid_argument);
   EXPECT_THROW(population.act(s, 1.5), std::invalid_argument);
   EXPECT_THROW(population.choose(3), std::invalid_argument);
-  EXPECT_THROW(population.restore(0, 0, 0, Vector::Zero(2), Vector::Zero(3)), std::invalid_argument);
-  EXPECT_THROW(population.restore(0, 0, 0, Vector::Constant(3, -1.0), Vector::Zero(3)), std::invalid_argument);
+  EXPECT_THROW(population.restore(0, 0, 0, 0, Vector::Zero(2), Vector::Zero(3)), std::invalid_argument);
+  EXPECT_THROW(population.restore(0, 0, 0, 0, Vector::Constant(3, -1.0), Vector::Zero(3)), std::invalid_argument);
+  EXPECT_THROW(population.restore(0, 1, 2, 0, Vector::Zero(3), Vector::Zero(3)), std::invalid_argument);
+  EXPECT_THROW(population.restore(5, 0, 0, 0, Vector::Zero(3), Vector::Zero(3)), std::invalid_argument);  // > members'
+  lspi_test::PointMass env;
+  EXPECT_THROW(population.select(env, -1), std::invalid_argument);
+  EXPECT_THROW(population.select(env, 0), std::invalid_argument);  // no horizon anywhere
   EXPECT_EQ(population.steps(), 0);
   for (const auto& agent : m.agents) EXPECT_EQ(agent->steps(), 0);
+  EXPECT_TRUE(std::isnan(population.validation_returns()[0]));  // the refused selections changed nothing
+
+  // A member that learns behind the population's back is noticed at the next update.
+  population.update(s, 0.0, -1.0, s, false);
+  m.agents[1]->update(s, 0.0, -1.0, s, false);
+  EXPECT_THROW(population.update(s, 0.0, -1.0, s, false), std::invalid_argument);
+  // Two discrete members with different action values are not one problem.
+  lspi::LearningParameters q;
+  lspi::Aolspi d1(2, std::make_unique<lspi::DiscreteActions>(std::vector<double>{-3, 0, 3}), Vector::Constant(2, 0.1), q, {});
+  lspi::Aolspi d2(2, std::make_unique<lspi::DiscreteActions>(std::vector<double>{-3, 1, 3}), Vector::Constant(2, 0.1), q, {});
+  EXPECT_THROW(lspi::AgentPopulation({&d1, &d2}, params), std::invalid_argument);
+}
+
+TEST(Population, HugeRewardsKeepTheStatisticsFiniteAndRestorable) {
+  Members m = three_widths();
+  lspi::AgentPopulation population(m.pointers(), lspi::PopulationParameters{});
+  const Vector s = Vector::Zero(2), s2 = Vector::Constant(2, 0.1);
+  population.update(s, 0.0, 1e160, s2, false);
+  population.update(s, 0.0, -1e300, s2, false);
+  EXPECT_TRUE(population.td_square().allFinite());
+  population.restore(population.steps(), 0, 0, 0, population.td_square(), population.validation_returns());
 }
 
 TEST(Widths, RelativeSigmaIsTheSquaredFractionOfTheRange) {

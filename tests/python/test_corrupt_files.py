@@ -1,11 +1,13 @@
-"""Files that are valid .npz but hold an inconsistent agent are refused by load() with a ValueError
-naming what is wrong (issue 8, item 1), and the _core entry points that once crashed on wrong sizes
-refuse them. The crash reproductions run in a subprocess, so that a regression fails the test instead
+"""Files of the .npz format (lspi 0.1's save, still read by load()) that are valid .npz but hold an
+inconsistent agent are refused by load() with a ValueError naming what is wrong (issue 8, item 1),
+and the _core entry points that once crashed on wrong sizes refuse them. (The policy file format of
+today's save has its own tests, test_agent_file.py.) The crash reproductions run in a subprocess, so that a regression fails the test instead
 of killing the test run."""
 
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 import textwrap
@@ -17,6 +19,15 @@ import lspi
 from lspi.agents import _digest
 
 SIGMA = [0.2, 50.0]
+
+
+def legacy_save(agent, path) -> None:
+    """An agent file as lspi 0.1's save wrote it: the arrays and a JSON meta record in an .npz."""
+    state = agent.__getstate__()
+    meta = json.dumps({"format": state["format"], "class": state["class"], "config": state["config"],
+                       "history": state["history"], "sha256": _digest(state["arrays"])})
+    with open(path, "wb") as handle:
+        np.savez(handle, meta=np.asarray(meta), **state["arrays"])
 
 
 def feed(agent, n: int, seed: int) -> None:
@@ -41,8 +52,9 @@ def rewrite(path, checksum: bool = True, **changes) -> None:
 
 
 def run_isolated(code: str) -> subprocess.CompletedProcess:
+    here = os.path.dirname(os.path.abspath(__file__))  # the isolated code may import this module
     return subprocess.run([sys.executable, "-c", textwrap.dedent(code)], capture_output=True, text=True,
-                          timeout=120)
+                          timeout=120, env={**os.environ, "PYTHONPATH": here})
 
 
 def test_stacked_dictionary_is_refused_not_a_heap_overflow(tmp_path):
@@ -56,7 +68,8 @@ def test_stacked_dictionary_is_refused_not_a_heap_overflow(tmp_path):
         for _ in range(300):
             s = rng.uniform([-np.pi, -47], [np.pi, 47])
             agent.update(s, agent.act(s, 0.5), -0.01 * float(s @ s), s + rng.normal(0, [0.1, 1.0]), False)
-        agent.save({str(path)!r})
+        from test_corrupt_files import legacy_save
+        legacy_save(agent, {str(path)!r})
         with np.load({str(path)!r}) as data:
             arrays = {{k: data[k] for k in data.files}}
         arrays["dictionary"] = np.vstack([arrays["dictionary"], arrays["dictionary"]])
@@ -100,7 +113,7 @@ def test_a_system_of_the_wrong_size_is_refused(kind, tmp_path):
              else lspi.Olspi(SIGMA, grid=([-np.pi, -47], [np.pi, 47], [4, 4]), action_range=(-3, 3), M=2))
     feed(agent, 100, 1)
     path = tmp_path / "agent.npz"
-    agent.save(path)
+    legacy_save(agent, path)
     n = agent.feature_count
     rewrite(path, A=np.eye(n + 3), b=np.zeros(n + 3), theta=np.zeros(n + 3))
     with pytest.raises(ValueError, match=rf"A: expected a {n} x {n} matrix"):
@@ -128,7 +141,7 @@ def test_inconsistent_files_are_refused_with_the_reason(change, argument, tmp_pa
     agent = lspi.Aolspi(SIGMA, action_range=(-3, 3), M=2)
     feed(agent, 200, 2)
     path = tmp_path / "agent.npz"
-    agent.save(path)
+    legacy_save(agent, path)
     with np.load(path) as data:
         arrays = {k: data[k] for k in data.files}
     rewrite(path, **change(arrays))
@@ -141,11 +154,11 @@ def test_a_sherman_morrison_file_with_a_bad_pending_term_is_refused(tmp_path):
     agent = lspi.Aolspi(SIGMA, action_range=(-3, 3), M=2, solver="sherman-morrison")
     feed(agent, 100, 3)
     path = tmp_path / "agent.npz"
-    agent.save(path)
+    legacy_save(agent, path)
     rewrite(path, sm_d=np.asarray(0.0), sm_pending=np.asarray(True))
     with pytest.raises(ValueError, match="pending"):
         lspi.load(path)
-    agent.save(path)
+    legacy_save(agent, path)
     rewrite(path, sm_z=np.zeros(3), sm_pending=np.asarray(True))
     with pytest.raises(ValueError, match="pending z"):
         lspi.load(path)
@@ -187,17 +200,17 @@ def test_arrays_changed_after_the_save_are_refused_by_the_checksum(tmp_path):
     agent = lspi.Aolspi(SIGMA, action_range=(-3, 3), M=2, solver="sherman-morrison")
     feed(agent, 100, 6)
     path = tmp_path / "agent.npz"
-    agent.save(path)
+    legacy_save(agent, path)
     with np.load(path) as data:
         diagonal, b = data["A_diagonal"], data["b"]
     rewrite(path, checksum=False, A_diagonal=-diagonal)
     with pytest.raises(ValueError, match="checksum"):
         lspi.load(path)
-    agent.save(path)
+    legacy_save(agent, path)
     rewrite(path, checksum=False, b=2 * b)
     with pytest.raises(ValueError, match="checksum"):
         lspi.load(path)
-    agent.save(path)
+    legacy_save(agent, path)
     with np.load(path) as data:
         arrays = {k: data[k] for k in data.files}
     meta = json.loads(str(arrays["meta"]))
@@ -213,7 +226,7 @@ def test_missing_config_keys_and_bad_history_are_refused(tmp_path):
     path = tmp_path / "agent.npz"
     for edit, argument in ((lambda m: m["config"].pop("gamma"), "missing gamma"),
                            (lambda m: m.__setitem__("history", "abc"), "history")):
-        agent.save(path)
+        legacy_save(agent, path)
         with np.load(path) as data:
             arrays = {k: data[k] for k in data.files}
         meta = json.loads(str(arrays["meta"]))

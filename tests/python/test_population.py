@@ -4,6 +4,7 @@ it never changes an entry a member has, save/load continues exactly, bad input i
 
 from __future__ import annotations
 
+import json
 import threading
 
 import gymnasium as gym
@@ -139,7 +140,7 @@ def test_cartpole_gym_env_works_through_the_adapter():
     pop.learn(env, 4, 100)
     assert pop.selected in (0, 1) and np.isfinite(pop.validation_returns).all()
     # The gym env's time limit is the validation horizon.
-    assert pop._population.parameters.validation_steps == 500
+    assert pop._horizon(env, None, 100) == 500
     action, _ = pop.predict(env.reset(seed=0)[0])
     assert action in (0, 1)
 
@@ -214,3 +215,117 @@ def test_members_are_refused_to_other_threads_while_the_population_learns():
     pop.learn(env, 2, 20, callback=during)
     assert started.is_set() and len(errors) == 2
     assert all("thread" in e for e in errors)
+
+
+def test_a_population_stopped_mid_schedule_resumes_exactly(tmp_path):
+    """The trials since the last selection are saved: a loaded population selects when the saved
+    one would have (the review found the schedule restarted on load)."""
+    env, pop = _pendulum_population(seed=8, select_every=3, validation_episodes=2)
+    pop.learn(env, 5, 30, callback=lambda p, e: e["trial"] < 2)  # stops after 2 trials
+    pop.save(tmp_path / "p.npz")
+    copy = lspi.WidthPopulation.load(tmp_path / "p.npz")
+    pop.learn(env, 4, 30)
+    copy.learn(make_environment("pendulum_swingup"), 4, 30)
+    assert [h["selected"] for h in copy.history] == [h["selected"] for h in pop.history]
+    for a, b in zip(copy.members, pop.members):
+        np.testing.assert_array_equal(a.theta, b.theta)
+
+
+def test_select_honours_its_steps_and_asks_for_a_horizon_it_cannot_know():
+    env, pop = _pendulum_population(seed=1, validation_episodes=2)
+    pop.update([0.1, 0.0], 0.5, -1.0, [0.1, 0.2])
+    plain = lspi.FunctionEnvironment(lambda s, a: (0.9 * s, -float(s @ s), False), lambda rng: rng.uniform(-1, 1, 2), 2)
+    with pytest.raises(ValueError, match="steps"):
+        pop.select(plain)
+    pop.select(plain, steps=5)
+    five = pop.validation_returns.copy()
+    pop.select(plain, steps=6)
+    assert not np.array_equal(five, pop.validation_returns)  # 6 steps give other returns than 5
+
+
+def test_huge_rewards_keep_the_population_savable(tmp_path):
+    env, pop = _pendulum_population()
+    pop.update([0.0, 0.0], 0.0, 1e160, [0.1, 0.0])
+    pop.update([0.0, 0.0], 0.0, -1e300, [0.1, 0.0])
+    assert np.isfinite(pop.td_errors).all()
+    pop.save(tmp_path / "p.npz")
+    assert lspi.WidthPopulation.load(tmp_path / "p.npz").steps == 2
+
+
+def _edit_saved(path, edit_meta=None, **arrays_changes):
+    """Rewrites a population file with edits and a matching checksum (a buggy writer's file)."""
+    from lspi.population import _population_digest
+    with np.load(path) as data:
+        meta = json.loads(str(data["meta"]))
+        arrays = {k: data[k] for k in data.files if k != "meta"}
+    for name, value in arrays_changes.items():
+        if value is None:
+            del arrays[name]
+        else:
+            arrays[name] = value
+    if edit_meta is not None:
+        edit_meta(meta)
+    meta["sha256"] = _population_digest(meta, arrays)
+    np.savez(path, meta=np.asarray(json.dumps(meta)), **arrays)
+
+
+@pytest.mark.parametrize("edit,argument", [
+    (dict(edit_meta=lambda m: m["members"][0]["config"].pop("gamma")), "missing gamma"),
+    (dict(edit_meta=lambda m: m.__setitem__("history", "zzz")), "history"),
+    (dict(**{"population.counters": np.array([60.7, 2.9, 1.9, 0.0])}), "population.counters"),
+    (dict(**{"population.counters": np.array([1, 1, 0], dtype=np.int64)}), "population.counters"),
+    (dict(**{"population.counters": np.array([12345, 1, 0, 0], dtype=np.int64)}), "steps"),
+    (dict(**{"population.counters": np.array([4, 1, 0, 7], dtype=np.int64)}), "selected"),
+    (dict(**{"population.rng_state": np.array([1.5, 2, 3, 4])}), "population.rng_state"),
+    (dict(**{"population.junk": np.zeros(2)}), "unexpected population.junk"),
+    (dict(**{"population.td_square": None}), "population.td_square"),
+    (dict(edit_meta=lambda m: m["settings"].__setitem__("select_every", 0)), "select_every"),
+])
+def test_inconsistent_population_files_are_refused_with_the_reason(edit, argument, tmp_path):
+    env, pop = _pendulum_population(seed=2, select_every=2, validation_episodes=2)
+    pop.learn(env, 2, 2)
+    pop.save(tmp_path / "p.npz")
+    _edit_saved(tmp_path / "p.npz", **edit)
+    with pytest.raises(ValueError, match="not a valid lspi population file") as error:
+        lspi.WidthPopulation.load(tmp_path / "p.npz")
+    assert argument in str(error.value)
+
+
+def test_a_changed_meta_record_fails_the_checksum(tmp_path):
+    env, pop = _pendulum_population(seed=2)
+    pop.save(tmp_path / "p.npz")
+    with np.load(tmp_path / "p.npz") as data:
+        meta = json.loads(str(data["meta"]))
+        arrays = {k: data[k] for k in data.files if k != "meta"}
+    meta["widths"] = [0.3, 0.3, 0.3, 0.3]
+    np.savez(tmp_path / "p.npz", meta=np.asarray(json.dumps(meta)), **arrays)
+    with pytest.raises(ValueError, match="checksum"):
+        lspi.WidthPopulation.load(tmp_path / "p.npz")
+
+
+def test_members_learn_only_through_their_population():
+    env, pop = _pendulum_population()
+    assert isinstance(pop.members, tuple)
+    pop.update([0.0, 0.0], 0.0, -1.0, [0.1, 0.0])
+    pop.members[1].update([0.0, 0.0], 0.0, -1.0, [0.1, 0.0])  # behind the population's back
+    with pytest.raises(ValueError, match="members: expected members that learn only through their population"):
+        pop.update([0.0, 0.0], 0.0, -1.0, [0.1, 0.0])
+
+
+def test_one_problem_means_the_same_action_values_and_schedule():
+    a = lspi.Aolspi([1.0, 1.0], actions=[-3, 0, 3])
+    b = lspi.Aolspi([2.0, 2.0], actions=[-3, 1, 3])
+    with pytest.raises(ValueError, match="members"):
+        lspi.WidthPopulation([a, b])
+    c = lspi.Aolspi([2.0, 2.0], actions=[-3, 0, 3], epsilon=0.5)
+    with pytest.raises(ValueError, match="exploration schedule"):
+        lspi.WidthPopulation([a, c])
+
+
+@pytest.mark.parametrize("kwargs,argument", [
+    ({"widths": 0.1}, "widths"), ({"widths": ["a", "b"]}, "widths"), ({"widths": [0.1, -1.0]}, "widths"),
+    ({"seed": 2**64}, "seed"),
+])
+def test_bad_from_env_arguments_are_named(kwargs, argument):
+    with pytest.raises((ValueError, TypeError), match=argument):
+        lspi.WidthPopulation.from_env(make_environment("pendulum_swingup"), **kwargs)

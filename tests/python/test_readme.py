@@ -17,11 +17,11 @@ def block(heading: str, language: str) -> str:
 
 
 def test_python_example_runs(tmp_path, monkeypatch):
-    monkeypatch.chdir(tmp_path)  # it saves aolspi.npz
+    monkeypatch.chdir(tmp_path)  # it saves auto.npz and aolspi.lspi
     code = block("Python in 15 lines", "python")
     assert len(code.strip().splitlines()) <= 20
     exec(compile(code, "README.md", "exec"), {})
-    assert (tmp_path / "aolspi.npz").is_file()
+    assert (tmp_path / "aolspi.lspi").is_file() and (tmp_path / "auto.npz").is_file()
 
 
 def test_cpp_example_is_the_compiled_one():

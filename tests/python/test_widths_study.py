@@ -41,3 +41,17 @@ def test_the_cli_refuses_bad_runs(capsys):
     with pytest.raises(SystemExit) as exit_info:
         main(["study", "widths", "--runs", "0"])
     assert exit_info.value.code == 2 and "--runs" in capsys.readouterr().err
+
+
+def test_a_rerun_reuses_the_finished_rows_and_options_it_lacks_are_refused(tmp_path, capsys):
+    first = study.run_widths({"car": 1}, plants=("car",), out=str(tmp_path), workers=1, progress=False, trials=5)
+    assert first["computed"] == len(study.GRID) + 1 and all(r["trials"] == 5 for r in first["rows"])
+    # A kill leaves a partial row at the end: it is recomputed, the others are reused.
+    with open(tmp_path / "results.csv", "a") as handle:
+        handle.write("car,0.1,1,")
+    again = study.run_widths({"car": 1}, plants=("car",), out=str(tmp_path), workers=1, progress=False, trials=5)
+    assert again["computed"] == 0 and again["reused"] == len(study.GRID) + 1
+    assert sorted(r["score"] for r in again["rows"]) == sorted(r["score"] for r in first["rows"])
+    for option in (["--backend", "fmpy"], ["--config", "x.toml"]):
+        assert main(["study", "widths", "--out", str(tmp_path), *option]) == 2
+        assert option[0] in capsys.readouterr().err

@@ -2,6 +2,7 @@
 #pragma once
 
 #include "lspi/action_noise.hpp"
+#include "lspi/agent_file.hpp"
 #include "lspi/action_space.hpp"
 #include "lspi/agents.hpp"
 #include "lspi/chebyshev.hpp"

@@ -20,8 +20,9 @@
 //   averaged in squares with an exponential forgetting of `td_memory` transitions. The member with
 //   the smallest root mean square acts. Needs no simulator, but is a worse guide (docs/results.md).
 //
-// Members are referenced, not owned: they must outlive the population, and must not be updated
-// except through it (the population would not know). Not thread-safe, as the agents.
+// Members are referenced, not owned: they must outlive the population, and learn only through it:
+// update() refuses (InvalidArgument naming `members`) once a member's step count changed behind
+// its back. Not thread-safe, as the agents.
 #pragma once
 
 #include "lspi/learning.hpp"
@@ -44,7 +45,8 @@ struct PopulationParameters {
 
 class AgentPopulation {
  public:
-  // All members must have the same state dimension, action space and gamma; at least one.
+  // All members must have the same state dimension, action space (a discrete one: the same values)
+  // and gamma; at least one, each once.
   AgentPopulation(std::vector<OnlineAgent*> members, const PopulationParameters& parameters);
 
   Index size() const noexcept { return static_cast<Index>(members_.size()); }
@@ -65,9 +67,11 @@ class AgentPopulation {
   void update(ConstVectorRef state, double action, double reward, ConstVectorRef next_state, bool terminal);
 
   // Selection by the criterion of the parameters. `env` serves the validation episodes (a copy of
-  // the plant, or the learning plant between trials); `steps` replaces validation_steps when that
-  // is 0. Returns the selected member.
-  Index select(Environment& env, long long steps);
+  // the plant, or the learning plant between trials) of `steps` steps, or validation_steps when
+  // `steps` is 0. Returns the selected member. A refused or failed selection changes nothing.
+  Index select(Environment& env, long long steps = 0);
+  // The validation horizon of later selections (0: the one learn() or select() is given).
+  void set_validation_steps(long long steps);
   // Makes member k act (a user's choice, or a restored one).
   void choose(Index k);
 
@@ -79,8 +83,8 @@ class AgentPopulation {
   const Vector& td_square() const noexcept { return td_square_; }
   // Restores what the population learnt besides its members (a load): counters, the selected
   // member and the selection statistics. Checks sizes and ranges; a refused call changes nothing.
-  void restore(long long steps, long long trials, Index selected, ConstVectorRef td_square,
-               ConstVectorRef validation);
+  void restore(long long steps, long long trials, long long trials_since_selection, Index selected,
+               ConstVectorRef td_square, ConstVectorRef validation);
   const std::vector<std::uint64_t>& validation_seeds() const noexcept { return validation_seeds_; }
 
   Rng& rng() noexcept { return rng_; }
@@ -95,7 +99,12 @@ class AgentPopulation {
   long long trials_since_selection() const noexcept { return trials_ - selected_at_trial_; }
 
  private:
+  // Members' step counts as the population left them: a member that learnt elsewhere is refused.
+  void snapshot_member_steps();
+  void require_members_unchanged() const;
+
   std::vector<OnlineAgent*> members_;
+  std::vector<long long> member_steps_;
   PopulationParameters parameters_;
   Rng rng_;
   std::vector<std::uint64_t> validation_seeds_;
@@ -105,11 +114,13 @@ class AgentPopulation {
 };
 
 // learn() of learning.hpp for a population: the selected member acts, all learn, and the
-// population selects every select_every trials (counted over its life) and, with
-// `select_at_end`, after the last trial (validation on `env`, between trials).
+// population selects every select_every trials (counted over its life) and after the last trial
+// (validation on `env`, between trials, over validation_steps or else steps_per_trial steps).
 std::vector<TrialRecord> learn(AgentPopulation& population, Environment& env, long long trials,
-                               long long steps_per_trial, const ExplorationSchedule& schedule,
-                               bool select_at_end = true);
+                               long long steps_per_trial, const ExplorationSchedule& schedule);
+// One trial of learn(), counted, without a selection (for a caller that selects itself).
+TrialRecord learn_trial(AgentPopulation& population, Environment& env, long long steps_per_trial,
+                        const ExplorationSchedule& schedule);
 
 // Greedy discounted return of `agent` from env.reset(seed) over at most `steps` steps, stopping at
 // a terminal or truncated state: the validation return of one episode.

@@ -85,11 +85,11 @@ def _reference(plant: str) -> float:
     return float(np.mean([_rollout_score(plant, env, lambda s: values[int(rng.integers(2))]) for _ in range(20)]))
 
 
-def _one_run(job: Tuple[str, str, int, int]) -> Dict[str, Any]:
+def _one_run(job: Tuple[str, str, int, int, int]) -> Dict[str, Any]:
     from .. import Aolspi, WidthPopulation
 
-    plant, variant, run, seed = job
-    trials, steps = PLANTS[plant]
+    plant, variant, run, seed, trials = job
+    steps = PLANTS[plant][1]
     env = _env(plant)
     started = time.perf_counter()
     if variant == AUTOMATIC:
@@ -107,44 +107,83 @@ def _one_run(job: Tuple[str, str, int, int]) -> Dict[str, Any]:
 
 
 def run_widths(runs: Dict[str, int], seed: int = 1, out: str = "results/widths", workers: Optional[int] = None,
-               plants: Sequence[str] = tuple(PLANTS), progress: bool = True) -> Dict[str, Any]:
-    """Run the study; ``runs`` maps each plant to its number of runs per variant."""
+               plants: Sequence[str] = tuple(PLANTS), progress: bool = True,
+               trials: Optional[int] = None) -> Dict[str, Any]:
+    """Run the study; ``runs`` maps each plant to its number of runs per variant, ``trials``
+    (optional) replaces every plant's number of trials. Rows of ``out/results.csv`` with the same
+    plant, variant, run, seed and trials are reused: a killed study continues where it stopped."""
     for plant in plants:
         if plant not in PLANTS:
             raise ValueError(f"plants: expected some of {sorted(PLANTS)}, got {plant!r}")
         if not isinstance(runs.get(plant), int) or runs[plant] < 1:
             raise ValueError(f"runs: expected a positive integer for {plant}, got {runs.get(plant)!r}")
+    if trials is not None and (not isinstance(trials, int) or trials < 1):
+        raise ValueError(f"trials: expected a positive integer, got {trials!r}")
     os.makedirs(out, exist_ok=True)
     path = os.path.join(out, "results.csv")
     fields = ["plant", "variant", "run", "seed", "trials", "score", "dictionary_size", "selected_width",
               "learn_seconds", "steps"]
     jobs = []
     for plant in plants:
+        plant_trials = trials or PLANTS[plant][0]
         for k in range(runs[plant]):
             run_seed = int(np.random.SeedSequence(seed, spawn_key=(k,)).generate_state(1, np.uint32)[0])
-            jobs += [(plant, variant, k + 1, run_seed) for variant in [str(w) for w in GRID] + [AUTOMATIC]]
+            jobs += [(plant, variant, k + 1, run_seed, plant_trials) for variant in [str(w) for w in GRID] + [AUTOMATIC]]
+    rows = _stored_rows(path, fields)
+    done = {(r["plant"], r["variant"], r["run"], r["seed"], r["trials"]) for r in rows}
+    wanted = set(jobs)
+    rows = [r for r in rows if (r["plant"], r["variant"], r["run"], r["seed"], r["trials"]) in wanted]
+    todo = [j for j in jobs if j not in done]
     # The slowest runs (the narrowest width, with the largest dictionaries) first, for a good packing.
-    jobs.sort(key=lambda j: (j[1] != "0.02", j[0] != "pendulum"))
-    rows: List[Dict[str, Any]] = []
+    todo.sort(key=lambda j: (j[1] != "0.02", j[0] != "pendulum"))
     workers = workers or os.cpu_count() or 1
     with open(path, "w", newline="") as handle:
         writer = csv.DictWriter(handle, fieldnames=fields)
         writer.writeheader()
-        context = multiprocessing.get_context("spawn")
-        with context.Pool(workers) as pool:
-            for row in pool.imap_unordered(_one_run, jobs):
+        writer.writerows(rows)  # the reused rows first, then each new one as soon as it ends
+        handle.flush()
+        if workers == 1:
+            results: Any = map(_one_run, todo)
+            pool = None
+        else:
+            pool = multiprocessing.get_context("spawn").Pool(workers)
+            results = pool.imap_unordered(_one_run, todo)
+        try:
+            for row in results:
                 rows.append(row)
                 writer.writerow(row)
                 handle.flush()
                 if progress:
                     print(f"  {row['plant']:9s} {row['variant']:9s} run {row['run']}: score {row['score']:.3f} "
                           f"({row['learn_seconds']:.1f} s)", flush=True)
+        finally:
+            if pool is not None:
+                pool.terminate()
     references = {plant: _reference(plant) for plant in plants}
     summary = summarise(rows, references)
     with open(os.path.join(out, "summary.md"), "w") as handle:
         handle.write(summary + "\n")
     figure = _plot(rows, references, out)
-    return {"rows": rows, "path": path, "summary_text": summary, "references": references, "figure": figure}
+    return {"rows": rows, "path": path, "summary_text": summary, "references": references, "figure": figure,
+            "reused": len(rows) - len(todo), "computed": len(todo)}
+
+
+def _stored_rows(path: str, fields: List[str]) -> List[Dict[str, Any]]:
+    """The rows of an earlier run of the study (none if there is no readable file)."""
+    if not os.path.exists(path):
+        return []
+    rows = []
+    with open(path, newline="") as handle:
+        for raw in csv.DictReader(handle):
+            try:
+                rows.append({"plant": raw["plant"], "variant": raw["variant"], "run": int(raw["run"]),
+                             "seed": int(raw["seed"]), "trials": int(raw["trials"]), "score": float(raw["score"]),
+                             "dictionary_size": int(raw["dictionary_size"]),
+                             "selected_width": float(raw["selected_width"]),
+                             "learn_seconds": float(raw["learn_seconds"]), "steps": int(raw["steps"])})
+            except (KeyError, TypeError, ValueError):
+                continue  # a row cut short by a kill: recomputed
+    return rows
 
 
 def _mean_ci(values: Sequence[float]) -> Tuple[float, float]:
@@ -164,7 +203,7 @@ def summarise(rows: List[Dict[str, Any]], references: Dict[str, float]) -> str:
         best = max(means.values())
         span = best - references[plant]
         n = len([r for r in group if r["variant"] == AUTOMATIC])
-        lines += [f"**{plant}** ({n} runs per variant, {PLANTS[plant][0]} trials x {PLANTS[plant][1]} steps; "
+        lines += [f"**{plant}** ({n} runs per variant, {group[0]['trials']} trials x {PLANTS[plant][1]} steps; "
                   f"reference {references[plant]:.3f})", "",
                   "| width | score ± 95 % CI | normalised | final \\|D\\| | learn s/run |", "|---|---|---|---|---|"]
         for variant in [str(w) for w in GRID] + [AUTOMATIC]:

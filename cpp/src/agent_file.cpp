@@ -1,0 +1,430 @@
+#include "lspi/agent_file.hpp"
+
+#include <array>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <limits>
+
+namespace lspi {
+
+namespace {
+
+constexpr char kMagic[8] = {'L', 'S', 'P', 'I', 'F', 'I', 'L', 'E'};
+constexpr std::size_t kMaxName = 4096;
+constexpr std::uint64_t kMaxRecords = 1u << 20;
+
+[[noreturn]] void bad_file(const std::string& path, const std::string& why) {
+  throw InvalidArgument("path: '" + path + "' is not a valid lspi file (" + why + ")");
+}
+
+// ---------------------------------------------------------------- little-endian byte encoding
+void put_u64(std::string& out, std::uint64_t v) {
+  for (int i = 0; i < 8; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xFF));
+}
+void put_u32(std::string& out, std::uint32_t v) {
+  for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xFF));
+}
+void put_u16(std::string& out, std::uint16_t v) {
+  out.push_back(static_cast<char>(v & 0xFF));
+  out.push_back(static_cast<char>(v >> 8));
+}
+std::uint64_t bits_of(double x) {
+  std::uint64_t u;
+  std::memcpy(&u, &x, sizeof u);
+  return u;
+}
+
+class Reader {
+ public:
+  Reader(const std::string& bytes, std::size_t end, const std::string& path) : bytes_(bytes), end_(end), path_(path) {}
+  std::uint64_t u(int width) {
+    need(static_cast<std::uint64_t>(width));
+    std::uint64_t v = 0;
+    for (int i = 0; i < width; ++i) v |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes_[pos_ + i])) << (8 * i);
+    pos_ += static_cast<std::size_t>(width);
+    return v;
+  }
+  std::string take(std::uint64_t n) {
+    need(n);
+    std::string s = bytes_.substr(pos_, static_cast<std::size_t>(n));
+    pos_ += static_cast<std::size_t>(n);
+    return s;
+  }
+  void need(std::uint64_t n) const {
+    if (n > end_ - pos_) bad_file(path_, "truncated: a record runs past the end of the file");
+  }
+  std::size_t remaining() const noexcept { return end_ - pos_; }
+
+ private:
+  const std::string& bytes_;
+  std::size_t end_, pos_ = 0;
+  const std::string& path_;
+};
+
+std::array<std::uint32_t, 256> crc_table() {
+  std::array<std::uint32_t, 256> table{};
+  for (std::uint32_t n = 0; n < 256; ++n) {
+    std::uint32_t c = n;
+    for (int k = 0; k < 8; ++k) c = (c & 1u) != 0 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
+    table[n] = c;
+  }
+  return table;
+}
+
+}  // namespace
+
+std::uint32_t crc32(const unsigned char* data, std::size_t size, std::uint32_t crc) noexcept {
+  static const std::array<std::uint32_t, 256> table = crc_table();
+  crc = ~crc;
+  for (std::size_t i = 0; i < size; ++i) crc = table[(crc ^ data[i]) & 0xFFu] ^ (crc >> 8);
+  return ~crc;
+}
+
+// --------------------------------------------------------------------------------- RecordFile
+void RecordFile::put(const std::string& name, double value) {
+  Record r;
+  r.type = Type::Float64;
+  r.reals = {value};
+  records_[name] = std::move(r);
+}
+void RecordFile::put_integer(const std::string& name, std::int64_t value) {
+  Record r;
+  r.type = Type::Int64;
+  r.integers = {value};
+  records_[name] = std::move(r);
+}
+void RecordFile::put_vector(const std::string& name, ConstVectorRef values) {
+  Record r;
+  r.type = Type::Float64;
+  r.dims = {static_cast<std::uint64_t>(values.size())};
+  r.reals.assign(values.data(), values.data() + values.size());
+  records_[name] = std::move(r);
+}
+void RecordFile::put_matrix(const std::string& name, ConstMatrixRef values) {
+  Record r;
+  r.type = Type::Float64;
+  r.dims = {static_cast<std::uint64_t>(values.rows()), static_cast<std::uint64_t>(values.cols())};
+  r.reals.reserve(static_cast<std::size_t>(values.size()));
+  for (Index i = 0; i < values.rows(); ++i)
+    for (Index j = 0; j < values.cols(); ++j) r.reals.push_back(values(i, j));
+  records_[name] = std::move(r);
+}
+void RecordFile::put_words(const std::string& name, const std::vector<std::uint64_t>& words) {
+  Record r;
+  r.type = Type::UInt64;
+  r.dims = {static_cast<std::uint64_t>(words.size())};
+  r.words = words;
+  records_[name] = std::move(r);
+}
+void RecordFile::put_text(const std::string& name, const std::string& text) {
+  Record r;
+  r.type = Type::Text;
+  r.dims = {static_cast<std::uint64_t>(text.size())};
+  r.text = text;
+  records_[name] = std::move(r);
+}
+
+const RecordFile::Record& RecordFile::find(const std::string& name, Type type, std::size_t rank) const {
+  const auto found = records_.find(name);
+  if (found == records_.end()) throw_invalid(name, "a record of this name (the file has none)");
+  if (found->second.type != type || found->second.dims.size() != rank)
+    throw_invalid(name, "a record of another type or rank (" + std::to_string(rank) + ")");
+  return found->second;
+}
+
+double RecordFile::number(const std::string& name) const { return find(name, Type::Float64, 0).reals.front(); }
+std::int64_t RecordFile::integer(const std::string& name) const { return find(name, Type::Int64, 0).integers.front(); }
+Vector RecordFile::vector(const std::string& name) const {
+  const Record& r = find(name, Type::Float64, 1);
+  return Eigen::Map<const Vector>(r.reals.data(), static_cast<Index>(r.reals.size()));
+}
+Matrix RecordFile::matrix(const std::string& name) const {
+  const Record& r = find(name, Type::Float64, 2);
+  Matrix m(static_cast<Index>(r.dims[0]), static_cast<Index>(r.dims[1]));
+  std::size_t k = 0;
+  for (Index i = 0; i < m.rows(); ++i)
+    for (Index j = 0; j < m.cols(); ++j) m(i, j) = r.reals[k++];
+  return m;
+}
+std::vector<std::uint64_t> RecordFile::words(const std::string& name) const { return find(name, Type::UInt64, 1).words; }
+std::string RecordFile::text(const std::string& name) const { return find(name, Type::Text, 1).text; }
+
+void RecordFile::write(const std::string& path) const {
+  std::string out(kMagic, sizeof kMagic);
+  put_u32(out, kFileMajorVersion);
+  put_u32(out, kFileMinorVersion);
+  put_u64(out, records_.size());
+  for (const auto& [name, r] : records_) {
+    if (name.empty() || name.size() > kMaxName) throw_invalid("name", "record names of 1 to 4096 bytes");
+    put_u16(out, static_cast<std::uint16_t>(name.size()));
+    out += name;
+    out.push_back(static_cast<char>(r.type));
+    out.push_back(static_cast<char>(r.dims.size()));
+    for (const std::uint64_t d : r.dims) put_u64(out, d);
+    switch (r.type) {
+      case Type::Float64: for (const double x : r.reals) put_u64(out, bits_of(x)); break;
+      case Type::Int64: for (const std::int64_t x : r.integers) put_u64(out, static_cast<std::uint64_t>(x)); break;
+      case Type::UInt64: for (const std::uint64_t x : r.words) put_u64(out, x); break;
+      case Type::Text: out += r.text; break;
+    }
+  }
+  put_u32(out, crc32(reinterpret_cast<const unsigned char*>(out.data()), out.size()));
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream file(tmp, std::ios::binary | std::ios::trunc);
+    if (!file) throw_invalid("path", "a file that can be written, got '" + path + "'");
+    file.write(out.data(), static_cast<std::streamsize>(out.size()));
+    file.flush();
+    if (!file) {
+      std::remove(tmp.c_str());
+      throw_invalid("path", "a file that can be written (writing '" + path + "' failed)");
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    throw_invalid("path", "a file that can be written (renaming onto '" + path + "' failed)");
+  }
+}
+
+RecordFile RecordFile::read(const std::string& path) {
+  std::ifstream file(path, std::ios::binary);
+  if (!file) throw InvalidArgument("path: '" + path + "' cannot be opened");
+  const std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  if (bytes.size() < sizeof kMagic + 4 + 4 + 8 + 4 || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
+    bad_file(path, "no LSPIFILE header");
+  const std::size_t body = bytes.size() - 4;
+  Reader crc_reader(bytes, bytes.size(), path);
+  crc_reader.take(body);
+  const auto stored_crc = static_cast<std::uint32_t>(crc_reader.u(4));
+  if (crc32(reinterpret_cast<const unsigned char*>(bytes.data()), body) != stored_crc)
+    bad_file(path, "the CRC-32 does not match: the file was truncated or changed");
+  Reader in(bytes, body, path);
+  in.take(sizeof kMagic);
+  const auto major = static_cast<std::uint32_t>(in.u(4));
+  in.u(4);  // minor: records this reader does not know are ignored
+  if (major != kFileMajorVersion)
+    bad_file(path, "format version " + std::to_string(major) + ", this library reads version " +
+                       std::to_string(kFileMajorVersion));
+  const std::uint64_t count = in.u(8);
+  if (count > kMaxRecords) bad_file(path, "too many records");
+  RecordFile result;
+  for (std::uint64_t k = 0; k < count; ++k) {
+    const auto name_length = static_cast<std::size_t>(in.u(2));
+    if (name_length == 0) bad_file(path, "a record without a name");
+    std::string name = in.take(name_length);
+    Record r;
+    const auto type = static_cast<std::uint8_t>(in.u(1));
+    if (type < 1 || type > 4) bad_file(path, "record '" + name + "' has an unknown type " + std::to_string(type));
+    r.type = static_cast<Type>(type);
+    const auto rank = static_cast<std::size_t>(in.u(1));
+    if (rank > 2 || (r.type == Type::Text && rank != 1)) bad_file(path, "record '" + name + "' has a bad rank");
+    std::uint64_t count_values = 1;
+    for (std::size_t d = 0; d < rank; ++d) {
+      const std::uint64_t dim = in.u(8);
+      if (dim != 0 && count_values > std::numeric_limits<std::uint64_t>::max() / dim)
+        bad_file(path, "record '" + name + "' has impossible sizes");
+      count_values *= dim;
+      r.dims.push_back(dim);
+    }
+    if (rank == 2 && (r.dims[0] > static_cast<std::uint64_t>(std::numeric_limits<Index>::max()) ||
+                      r.dims[1] > static_cast<std::uint64_t>(std::numeric_limits<Index>::max())))
+      bad_file(path, "record '" + name + "' has impossible sizes");
+    const std::uint64_t width = r.type == Type::Text ? 1 : 8;
+    if (count_values > in.remaining() / width) bad_file(path, "truncated: record '" + name + "' runs past the end");
+    const auto n = static_cast<std::size_t>(count_values);
+    switch (r.type) {
+      case Type::Float64:
+        r.reals.resize(n);
+        for (std::size_t i = 0; i < n; ++i) {
+          const std::uint64_t u = in.u(8);
+          std::memcpy(&r.reals[i], &u, sizeof u);
+        }
+        break;
+      case Type::Int64:
+        r.integers.resize(n);
+        for (std::size_t i = 0; i < n; ++i) r.integers[i] = static_cast<std::int64_t>(in.u(8));
+        break;
+      case Type::UInt64:
+        r.words.resize(n);
+        for (std::size_t i = 0; i < n; ++i) r.words[i] = in.u(8);
+        break;
+      case Type::Text: r.text = in.take(n); break;
+    }
+    if (!result.records_.emplace(std::move(name), std::move(r)).second) bad_file(path, "a record name appears twice");
+  }
+  if (in.remaining() != 0) bad_file(path, "bytes after the last record");
+  return result;
+}
+
+// ------------------------------------------------------------------------- agents <-> records
+RecordFile configuration_records(const OnlineAgent& agent) {
+  RecordFile f;
+  f.put_text("format", "lspi-agent");
+  f.put_text("kind", agent.name());
+  f.put_integer("state_dim", agent.state_dim());
+  const LearningParameters& p = agent.parameters();
+  f.put("learning.gamma", p.gamma);
+  f.put("learning.beta", p.beta);
+  f.put_integer("learning.k_theta", p.k_theta);
+  f.put_words("learning.seed", {p.seed});
+  f.put_text("learning.solver", solver_name(p.solver));
+  f.put_integer("learning.zero_start", p.zero_start ? 1 : 0);
+  const ActionSpace& actions = agent.actions();
+  if (const auto* discrete = dynamic_cast<const DiscreteActions*>(&actions)) {
+    f.put_text("actions.kind", "discrete");
+    f.put_vector("actions.values", Eigen::Map<const Vector>(discrete->values().data(), static_cast<Index>(discrete->values().size())));
+  } else {
+    const auto& chebyshev = dynamic_cast<const ChebyshevActions&>(actions);
+    f.put_text("actions.kind", "chebyshev");
+    f.put_vector("actions.range", Vector((Vector(2) << chebyshev.low(), chebyshev.high()).finished()));
+    f.put_integer("actions.degree", chebyshev.degree());
+  }
+  if (const auto* olspi = dynamic_cast<const Olspi*>(&agent)) {
+    f.put_matrix("basis.centers", ConstMatrixRef(olspi->basis().centers()));
+    f.put_vector("basis.sigma", ConstVectorRef(olspi->basis().kernel().sigma()));
+  } else {
+    const auto& kernel_agent = dynamic_cast<const KernelAgent&>(agent);
+    f.put_vector("kernel.sigma", ConstVectorRef(kernel_agent.kernel().sigma()));
+    const DictionaryParameters& d = kernel_agent.dictionary_parameters();
+    f.put_text("dictionary.rule", d.rule);
+    f.put("dictionary.threshold", d.threshold);
+    f.put("dictionary.trust_radius", d.trust_radius);
+  }
+  return f;
+}
+
+RecordFile agent_records(const OnlineAgent& agent) {
+  RecordFile f = configuration_records(agent);
+  const LearningParameters& p = agent.parameters();
+  if (const auto* kernel_agent = dynamic_cast<const KernelAgent*>(&agent))
+    f.put_matrix("dictionary.points", Matrix(kernel_agent->dictionary().points()));
+  const TdSystem& td = agent.td();
+  f.put_integer("steps", agent.steps());
+  const Rng::State rng = agent.rng().state();
+  f.put_words("rng_state", {rng.s[0], rng.s[1], rng.s[2], rng.s[3]});
+  f.put_vector("b", Vector(td.b()));
+  f.put_vector("theta", Vector(td.theta()));
+  if (p.solver == Solver::ShermanMorrison) {
+    f.put_matrix("A.stored", td.stored());
+    f.put_vector("A.diagonal", td.diagonal_of_A());
+    f.put_vector("sm.z", td.pending_z());
+    f.put_vector("sm.w", td.pending_w());
+    f.put("sm.d", td.pending_d());
+    f.put_integer("sm.pending", td.pending() ? 1 : 0);
+  } else {
+    f.put_matrix("A", td.stored());
+  }
+  return f;
+}
+
+bool RecordFile::Record::operator==(const Record& other) const {
+  // Bitwise for numbers (a NaN equals itself, -0 differs from 0): "the same file content".
+  if (type != other.type || dims != other.dims || integers != other.integers || words != other.words ||
+      text != other.text || reals.size() != other.reals.size())
+    return false;
+  return reals.empty() || std::memcmp(reals.data(), other.reals.data(), reals.size() * sizeof(double)) == 0;
+}
+
+bool same_configuration(const OnlineAgent& a, const OnlineAgent& b) {
+  return configuration_records(a).records() == configuration_records(b).records();
+}
+
+void save(const OnlineAgent& agent, const std::string& path, const RecordFile& extra) {
+  RecordFile f = agent_records(agent);
+  for (const auto& [name, record] : extra.records()) {
+    if (f.has(name)) throw_invalid("extra", "record names that the agent does not use, got '" + name + "'");
+  }
+  RecordFile all = f;
+  for (const auto& [name, record] : extra.records()) {
+    switch (record.type) {
+      case RecordFile::Type::Text: all.put_text(name, record.text); break;
+      default: throw_invalid("extra", "text records only, got '" + name + "'");
+    }
+  }
+  all.write(path);
+}
+
+namespace {
+std::unique_ptr<ActionSpace> actions_from(const RecordFile& f) {
+  const std::string kind = f.text("actions.kind");
+  if (kind == "discrete") {
+    const Vector v = f.vector("actions.values");
+    return std::make_unique<DiscreteActions>(std::vector<double>(v.data(), v.data() + v.size()));
+  }
+  if (kind != "chebyshev") throw_invalid("actions.kind", "'discrete' or 'chebyshev', got '" + kind + "'");
+  const Vector range = f.vector("actions.range");
+  if (range.size() != 2) throw_invalid("actions.range", "two numbers (low, high)");
+  const std::int64_t degree = f.integer("actions.degree");
+  if (degree < 0 || degree > std::numeric_limits<int>::max()) throw_invalid("actions.degree", "a degree >= 0");
+  return std::make_unique<ChebyshevActions>(range[0], range[1], static_cast<int>(degree));
+}
+}  // namespace
+
+std::unique_ptr<OnlineAgent> agent_from_records(const RecordFile& f) {
+  if (f.text("format") != "lspi-agent") throw_invalid("format", "'lspi-agent'");
+  const std::string kind = f.text("kind");
+  const std::int64_t state_dim = f.integer("state_dim");
+  if (state_dim < 1 || state_dim > (1 << 20)) throw_invalid("state_dim", "a state dimension in [1, 2^20]");
+  LearningParameters p;
+  p.gamma = f.number("learning.gamma");
+  p.beta = f.number("learning.beta");
+  const std::int64_t k_theta = f.integer("learning.k_theta");
+  if (k_theta < 1 || k_theta > std::numeric_limits<int>::max()) throw_invalid("learning.k_theta", "an interval >= 1");
+  p.k_theta = static_cast<int>(k_theta);
+  const auto seed = f.words("learning.seed");
+  if (seed.size() != 1) throw_invalid("learning.seed", "one seed");
+  p.seed = seed[0];
+  p.solver = solver_from_name(f.text("learning.solver"));
+  p.zero_start = f.integer("learning.zero_start") != 0;
+
+  std::unique_ptr<OnlineAgent> agent;
+  KernelAgent* kernel_agent = nullptr;
+  if (kind == "olspi") {
+    agent = std::make_unique<Olspi>(RbfFeatures(f.matrix("basis.centers"), f.vector("basis.sigma")), actions_from(f), p);
+  } else if (kind == "oklspi" || kind == "aolspi") {
+    const DictionaryParameters d{f.text("dictionary.rule"), f.number("dictionary.threshold"),
+                                 f.number("dictionary.trust_radius")};
+    std::unique_ptr<KernelAgent> k;
+    if (kind == "aolspi") {
+      k = std::make_unique<Aolspi>(static_cast<Index>(state_dim), actions_from(f), f.vector("kernel.sigma"), p, d);
+    } else {
+      const auto actions = actions_from(f);
+      const auto* discrete = dynamic_cast<const DiscreteActions*>(actions.get());
+      if (discrete == nullptr) throw_invalid("actions.kind", "'discrete' for OKLSPI");
+      k = std::make_unique<Oklspi>(static_cast<Index>(state_dim), *discrete, f.vector("kernel.sigma"), p, d);
+    }
+    kernel_agent = k.get();
+    agent = std::move(k);
+  } else {
+    throw_invalid("kind", "'olspi', 'oklspi' or 'aolspi', got '" + kind + "'");
+  }
+  if (agent->state_dim() != state_dim) throw_invalid("state_dim", "the dimension of the saved basis");
+  if (kernel_agent != nullptr) kernel_agent->restore_dictionary(f.matrix("dictionary.points"));
+  const std::int64_t steps = f.integer("steps");
+  if (p.solver == Solver::ShermanMorrison) {
+    agent->restore_raw_system(f.matrix("A.stored"), f.vector("b"), f.vector("theta"), steps, f.vector("A.diagonal"),
+                              f.vector("sm.z"), f.vector("sm.w"), f.number("sm.d"), f.integer("sm.pending") != 0);
+  } else {
+    agent->restore_system(f.matrix("A"), f.vector("b"), f.vector("theta"), steps);
+  }
+  const auto words = f.words("rng_state");
+  if (words.size() != 4) throw_invalid("rng_state", "four 64-bit words");
+  agent->rng().set_state(Rng::State{{words[0], words[1], words[2], words[3]}});
+  return agent;
+}
+
+std::unique_ptr<OnlineAgent> load(const std::string& path, RecordFile* all) {
+  RecordFile f = RecordFile::read(path);
+  std::unique_ptr<OnlineAgent> agent;
+  try {
+    agent = agent_from_records(f);
+  } catch (const InvalidArgument& error) {
+    bad_file(path, error.what());
+  }
+  if (all != nullptr) *all = std::move(f);
+  return agent;
+}
+
+}  // namespace lspi

@@ -1,0 +1,87 @@
+"""The policy file that C++ and Python share (``lspi::save`` / ``lspi::load``, docs/file_format.md).
+
+:meth:`lspi.Aolspi.save` (and the other agents') writes it through the C++ core, adding three
+text records of its own: ``python.class``, ``python.config`` (the constructor arguments, JSON) and
+``python.history`` (the learning records, JSON). :func:`lspi.load` reads it back, or a file written
+by a C++ program (which has no ``python.*`` records: the configuration is then read from the
+agent, with the exploration schedule (33) at its defaults), or an ``.npz`` file of earlier
+versions of this package.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from typing import Any, Dict, Union
+
+from . import _core
+
+__all__ = ["save_agent", "load_agent", "MAGIC"]
+
+#: The first eight bytes of a policy file.
+MAGIC = b"LSPIFILE"
+PathLike = Union[str, "os.PathLike[str]"]
+
+
+def save_agent(agent: Any, path: PathLike) -> None:
+    """Write ``agent`` (an lspi agent) to ``path`` in the shared format (atomically)."""
+    target = os.fspath(path)
+    if os.path.isdir(target):
+        raise ValueError(f"path: {target!r} is a directory; give a file name such as agent.lspi")
+    extra = {"python.class": type(agent).__name__, "python.config": json.dumps(agent._config),
+             "python.history": json.dumps(agent.history)}
+    with agent._exclusive("save") as core:
+        _core.save_agent(core, target, extra)
+
+
+def _config_of(core: Any) -> Dict[str, Any]:
+    """Constructor arguments of the Python class for a C++ agent (a file written by C++)."""
+    p = core.parameters
+    config: Dict[str, Any] = {"gamma": p.gamma, "beta": p.beta, "k_theta": p.k_theta, "seed": p.seed,
+                              "solver": p.solver, "sigma": [float(x) for x in core.sigma]}
+    if p.zero_start:
+        config["A_start"] = "zero"
+    space = core.actions
+    if space.is_discrete:
+        config["actions"] = [float(a) for a in space.values]
+    else:
+        config.update(action_range=[float(space.low), float(space.high)], M=int(space.M))
+    if core.name == "olspi":
+        config["centers"] = [[float(x) for x in row] for row in core.centers]
+    else:
+        d = core.dictionary_parameters
+        config.update(mu0=d.threshold, sparsification=d.rule, p_e=d.trust_radius)
+    return config
+
+
+def load_agent(path: PathLike) -> Any:
+    """Read an agent file of the shared format; ValueError naming the reason otherwise."""
+    from .agents import _CLASSES
+
+    name = os.fspath(path)
+    core, texts = _core.load_agent(name)  # the C++ reader checks the layout, the CRC and the agent
+    by_kind = {"olspi": "Olspi", "oklspi": "Oklspi", "aolspi": "Aolspi"}
+    try:
+        class_name = texts.get("python.class", by_kind[core.name])
+        if class_name not in _CLASSES or class_name != by_kind[core.name]:
+            raise ValueError(f"python.class {class_name!r} does not match the {core.name} agent of the file")
+        config = json.loads(texts["python.config"]) if "python.config" in texts else _config_of(core)
+        history = json.loads(texts.get("python.history", "[]"))
+        if not isinstance(config, dict):
+            raise ValueError("python.config: expected a mapping of constructor arguments")
+        if not isinstance(history, list) or not all(isinstance(h, dict) for h in history):
+            raise ValueError("python.history: expected a list of records")
+        agent = _CLASSES[class_name](**config)  # validates the configuration as a constructor call
+        if not _core.same_configuration(agent._core_agent, core):
+            raise ValueError("python.config does not describe the agent stored in the file")
+    except Exception as error:
+        raise ValueError(f"path: {name!r} is not a valid lspi agent file ({type(error).__name__}: {error})") from None
+    agent._agent = core
+    agent.history = history
+    return agent
+
+
+def is_agent_file(path: PathLike) -> bool:
+    """Whether ``path`` starts with the shared format's magic bytes."""
+    with open(os.fspath(path), "rb") as handle:
+        return handle.read(len(MAGIC)) == MAGIC

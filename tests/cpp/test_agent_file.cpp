@@ -1,0 +1,160 @@
+// The policy file (agent_file.hpp): every kind of agent and both solvers round-trip so that the
+// loaded agent continues bit for bit; the reader refuses truncated, changed, foreign and newer
+// files with InvalidArgument naming the file, and ignores records it does not know.
+#include "lspi/agent_file.hpp"
+
+#include "test_support.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <string>
+
+namespace {
+
+using lspi::Index;
+using lspi::Vector;
+
+std::string temp_path(const std::string& name) { return ::testing::TempDir() + "/" + name; }
+
+std::unique_ptr<lspi::OnlineAgent> make(const std::string& kind, lspi::Solver solver) {
+  lspi::LearningParameters p;
+  p.gamma = 0.95;
+  p.seed = 3;
+  p.solver = solver;
+  const lspi::DictionaryParameters d{"coherence", 0.5, 1.0};
+  if (kind == "olspi") {
+    const lspi::Matrix centers = lspi::rbf_grid(Vector::Constant(2, -1.0), Vector::Constant(2, 1.0), {4, 4});
+    return std::make_unique<lspi::Olspi>(lspi::RbfFeatures(centers, Vector::Constant(2, 0.2)),
+                                         std::make_unique<lspi::ChebyshevActions>(-1.0, 1.0, 2), p);
+  }
+  if (kind == "oklspi")
+    return std::make_unique<lspi::Oklspi>(2, lspi::DiscreteActions({-1.0, 0.0, 1.0}), Vector::Constant(3, 0.1), p, d);
+  return std::make_unique<lspi::Aolspi>(2, std::make_unique<lspi::ChebyshevActions>(-1.0, 1.0, 2),
+                                        Vector::Constant(2, 0.05), p, d);
+}
+
+void feed(lspi::OnlineAgent& agent, int n, std::uint64_t seed) {
+  lspi::Rng rng(seed);
+  Vector s(2), s2(2);
+  for (int t = 0; t < n; ++t) {
+    s << rng.uniform(-1, 1), rng.uniform(-1, 1);
+    s2 = s * 0.9;
+    const double a = agent.act(s, 0.5);
+    agent.update(s, a, -s.squaredNorm(), s2, false);
+  }
+}
+
+std::string bytes_of(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+void write_bytes(const std::string& path, const std::string& bytes) {
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+}
+
+class RoundTrip : public ::testing::TestWithParam<std::tuple<std::string, lspi::Solver>> {};
+
+TEST_P(RoundTrip, TheLoadedAgentContinuesBitForBit) {
+  const auto [kind, solver] = GetParam();
+  auto agent = make(kind, solver);
+  feed(*agent, 123, 1);  // 123: a Sherman-Morrison term is pending between solves
+  const std::string path = temp_path(kind + lspi::solver_name(solver) + ".lspi");
+  lspi::save(*agent, path);
+  auto loaded = lspi::load(path);
+  EXPECT_EQ(loaded->name(), kind);
+  EXPECT_TRUE(lspi::same_configuration(*agent, *loaded));
+  EXPECT_EQ(loaded->steps(), agent->steps());
+  EXPECT_EQ(loaded->td().theta(), agent->td().theta());
+  feed(*agent, 80, 2);
+  feed(*loaded, 80, 2);
+  EXPECT_EQ(loaded->td().theta(), agent->td().theta());
+  EXPECT_EQ(loaded->dictionary_size(), agent->dictionary_size());
+  const Vector s = Vector::Constant(2, 0.3);
+  EXPECT_EQ(loaded->greedy(s), agent->greedy(s));
+  EXPECT_EQ(loaded->act(s, 0.5), agent->act(s, 0.5));  // the generator too
+  std::remove(path.c_str());
+}
+
+INSTANTIATE_TEST_SUITE_P(AgentFile, RoundTrip,
+                         ::testing::Combine(::testing::Values("olspi", "oklspi", "aolspi"),
+                                            ::testing::Values(lspi::Solver::Direct, lspi::Solver::ShermanMorrison)));
+
+TEST(AgentFile, TheCrcIsZlibsCrc32) {
+  const std::string text = "123456789";  // the standard check value of CRC-32/ISO-HDLC
+  EXPECT_EQ(lspi::crc32(reinterpret_cast<const unsigned char*>(text.data()), text.size()), 0xCBF43926u);
+}
+
+TEST(AgentFile, DamagedForeignAndNewerFilesAreRefusedNamingTheFile) {
+  auto agent = make("aolspi", lspi::Solver::Direct);
+  feed(*agent, 50, 4);
+  const std::string path = temp_path("damaged.lspi");
+  lspi::save(*agent, path);
+  const std::string good = bytes_of(path);
+  auto refused = [&](const std::string& bytes, const std::string& why) {
+    write_bytes(path, bytes);
+    try {
+      lspi::load(path);
+      ADD_FAILURE() << "loaded a file that should be refused: " << why;
+    } catch (const std::invalid_argument& error) {
+      const std::string message = error.what();
+      EXPECT_NE(message.find(path), std::string::npos) << message;
+      EXPECT_NE(message.find(why), std::string::npos) << message;
+    }
+  };
+  refused(good.substr(0, good.size() / 2), "CRC-32");
+  std::string flipped = good;
+  flipped[flipped.size() / 2] ^= 0x10;
+  refused(flipped, "CRC-32");
+  refused("PK\x03\x04 an npz", "header");
+  refused("", "header");
+  // A newer major version, with a CRC that matches: refused by the version check itself.
+  std::string newer = good.substr(0, good.size() - 4);
+  newer[8] = 2;
+  const std::uint32_t crc = lspi::crc32(reinterpret_cast<const unsigned char*>(newer.data()), newer.size());
+  for (int i = 0; i < 4; ++i) newer.push_back(static_cast<char>((crc >> (8 * i)) & 0xFF));
+  refused(newer, "format version 2");
+  EXPECT_THROW(lspi::load(temp_path("does-not-exist.lspi")), std::invalid_argument);
+  std::remove(path.c_str());
+}
+
+TEST(AgentFile, UnknownRecordsAreIgnoredAndInconsistentOnesRefused) {
+  auto agent = make("aolspi", lspi::Solver::Direct);
+  feed(*agent, 60, 5);
+  lspi::RecordFile records = lspi::agent_records(*agent);
+  records.put_text("a.future.record", "written by a newer minor version");
+  const std::string path = temp_path("records.lspi");
+  records.write(path);
+  lspi::RecordFile all;
+  const auto loaded = lspi::load(path, &all);
+  EXPECT_EQ(loaded->td().theta(), agent->td().theta());
+  EXPECT_EQ(all.text("a.future.record"), "written by a newer minor version");
+
+  lspi::RecordFile bad = lspi::agent_records(*agent);
+  bad.put_vector("theta", Vector::Zero(agent->feature_count() + 1));
+  bad.write(path);
+  EXPECT_THROW(lspi::load(path), std::invalid_argument);
+  bad = lspi::agent_records(*agent);
+  bad.put_text("kind", "dqn");
+  bad.write(path);
+  EXPECT_THROW(lspi::load(path), std::invalid_argument);
+  bad = lspi::agent_records(*agent);
+  bad.put_integer("steps", -1);
+  bad.write(path);
+  EXPECT_THROW(lspi::load(path), std::invalid_argument);
+  bad = lspi::agent_records(*agent);
+  bad.put("learning.gamma", 1.5);
+  bad.write(path);
+  EXPECT_THROW(lspi::load(path), std::invalid_argument);
+  std::remove(path.c_str());
+  lspi::RecordFile extra;
+  extra.put_text("theta", "collides");
+  EXPECT_THROW(lspi::save(*agent, path, extra), std::invalid_argument);
+  EXPECT_THROW(lspi::save(*agent, "/nonexistent-dir/x.lspi"), std::invalid_argument);
+}
+
+}  // namespace
