@@ -17,6 +17,7 @@ add_library(lspi STATIC
   src/population.cpp
   src/widths.cpp
   src/agent_file.cpp
+  src/checkpoint.cpp
   src/action_noise.cpp
   src/safety.cpp
   src/running.cpp

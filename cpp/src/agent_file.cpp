@@ -1,11 +1,19 @@
 #include "lspi/agent_file.hpp"
 
+#include <algorithm>
 #include <array>
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iterator>
 #include <limits>
+#include <new>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 namespace lspi {
 
@@ -62,6 +70,37 @@ class Reader {
   std::size_t end_, pos_ = 0;
   const std::string& path_;
 };
+
+// Whether `s` is well-formed UTF-8 (no overlong forms, surrogates or code points past U+10FFFF).
+bool valid_utf8(const std::string& s) noexcept {
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    std::size_t extra;
+    std::uint32_t cp;
+    if (c < 0x80) { ++i; continue; }
+    if ((c & 0xE0) == 0xC0) { extra = 1; cp = c & 0x1F; }
+    else if ((c & 0xF0) == 0xE0) { extra = 2; cp = c & 0x0F; }
+    else if ((c & 0xF8) == 0xF0) { extra = 3; cp = c & 0x07; }
+    else return false;
+    if (i + extra >= s.size()) return false;  // the sequence runs past the end
+    for (std::size_t k = 1; k <= extra; ++k) {
+      const auto d = static_cast<unsigned char>(s[i + k]);
+      if ((d & 0xC0) != 0x80) return false;
+      cp = (cp << 6) | (d & 0x3F);
+    }
+    if ((extra == 1 && cp < 0x80) || (extra == 2 && cp < 0x800) || (extra == 3 && cp < 0x10000) || cp > 0x10FFFF ||
+        (cp >= 0xD800 && cp <= 0xDFFF))
+      return false;
+    i += extra + 1;
+  }
+  return true;
+}
+
+void require_plain_path(const std::string& path) {
+  if (path.empty() || path.find('\0') != std::string::npos)
+    throw InvalidArgument("path: expected a file name (not empty, without NUL bytes)");
+}
 
 std::array<std::uint32_t, 256> crc_table() {
   std::array<std::uint32_t, 256> table{};
@@ -129,8 +168,12 @@ void RecordFile::put_text(const std::string& name, const std::string& text) {
 const RecordFile::Record& RecordFile::find(const std::string& name, Type type, std::size_t rank) const {
   const auto found = records_.find(name);
   if (found == records_.end()) throw_invalid(name, "a record of this name (the file has none)");
-  if (found->second.type != type || found->second.dims.size() != rank)
-    throw_invalid(name, "a record of another type or rank (" + std::to_string(rank) + ")");
+  if (found->second.type != type || found->second.dims.size() != rank) {
+    static const char* const kTypes[] = {"?", "float64", "int64", "uint64", "text"};
+    throw_invalid(name, std::string("a ") + kTypes[static_cast<int>(type)] + " record of rank " + std::to_string(rank) +
+                            ", got " + kTypes[static_cast<int>(found->second.type)] + " of rank " +
+                            std::to_string(found->second.dims.size()));
+  }
   return found->second;
 }
 
@@ -171,27 +214,57 @@ void RecordFile::write(const std::string& path) const {
     }
   }
   put_u32(out, crc32(reinterpret_cast<const unsigned char*>(out.data()), out.size()));
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream file(tmp, std::ios::binary | std::ios::trunc);
-    if (!file) throw_invalid("path", "a file that can be written, got '" + path + "'");
-    file.write(out.data(), static_cast<std::streamsize>(out.size()));
-    file.flush();
-    if (!file) {
-      std::remove(tmp.c_str());
-      throw_invalid("path", "a file that can be written (writing '" + path + "' failed)");
+  require_plain_path(path);
+  // A temporary file of a unique name beside the target (mkstemp), written, flushed to disk and
+  // renamed over it: a reader sees the old file or the new one, never a part; a failed write
+  // leaves the old file as it was; concurrent writers do not step on each other's temporaries.
+  std::string tmp = path + ".XXXXXX";
+  const int fd = ::mkstemp(tmp.data());
+  if (fd < 0) throw InvalidArgument("path: '" + path + "' cannot be written (" + std::strerror(errno) + ")");
+  auto fail = [&](const std::string& what) {
+    const std::string reason = std::strerror(errno);
+    ::close(fd);
+    std::remove(tmp.c_str());
+    throw InvalidArgument("path: '" + path + "' cannot be written (" + what + ": " + reason + ")");
+  };
+  struct stat existing {};
+  const mode_t mode = ::stat(path.c_str(), &existing) == 0 ? (existing.st_mode & 07777) : 0644;
+  if (::fchmod(fd, mode) != 0) fail("permissions");
+  std::size_t written = 0;
+  while (written < out.size()) {
+    const ssize_t n = ::write(fd, out.data() + written, out.size() - written);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      fail("write");
     }
+    written += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0) fail("fsync");
+  if (::close(fd) != 0) {
+    const std::string reason = std::strerror(errno);
+    std::remove(tmp.c_str());
+    throw InvalidArgument("path: '" + path + "' cannot be written (close: " + reason + ")");
   }
   if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string reason = std::strerror(errno);
     std::remove(tmp.c_str());
-    throw_invalid("path", "a file that can be written (renaming onto '" + path + "' failed)");
+    throw InvalidArgument("path: '" + path + "' cannot be written (rename: " + reason + ")");
   }
 }
 
 RecordFile RecordFile::read(const std::string& path) {
+  require_plain_path(path);
+  std::error_code error;
+  if (std::filesystem::is_directory(path, error)) throw InvalidArgument("path: '" + path + "' is a directory");
   std::ifstream file(path, std::ios::binary);
-  if (!file) throw InvalidArgument("path: '" + path + "' cannot be opened");
-  const std::string bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  if (!file) throw InvalidArgument("path: '" + path + "' cannot be opened (" + std::strerror(errno) + ")");
+  std::string bytes;
+  try {
+    bytes.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+  } catch (const std::ios_base::failure& failure) {
+    throw InvalidArgument("path: '" + path + "' cannot be read (" + failure.what() + ")");
+  }
+  if (file.bad()) throw InvalidArgument("path: '" + path + "' cannot be read");
   if (bytes.size() < sizeof kMagic + 4 + 4 + 8 + 4 || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
     bad_file(path, "no LSPIFILE header");
   const std::size_t body = bytes.size() - 4;
@@ -212,8 +285,9 @@ RecordFile RecordFile::read(const std::string& path) {
   RecordFile result;
   for (std::uint64_t k = 0; k < count; ++k) {
     const auto name_length = static_cast<std::size_t>(in.u(2));
-    if (name_length == 0) bad_file(path, "a record without a name");
+    if (name_length == 0 || name_length > kMaxName) bad_file(path, "a record name of 0 or more than 4096 bytes");
     std::string name = in.take(name_length);
+    if (!valid_utf8(name)) bad_file(path, "a record name that is not UTF-8");
     Record r;
     const auto type = static_cast<std::uint8_t>(in.u(1));
     if (type < 1 || type > 4) bad_file(path, "record '" + name + "' has an unknown type " + std::to_string(type));
@@ -250,7 +324,10 @@ RecordFile RecordFile::read(const std::string& path) {
         r.words.resize(n);
         for (std::size_t i = 0; i < n; ++i) r.words[i] = in.u(8);
         break;
-      case Type::Text: r.text = in.take(n); break;
+      case Type::Text:
+        r.text = in.take(n);
+        if (!valid_utf8(r.text)) bad_file(path, "record '" + name + "' is text that is not UTF-8");
+        break;
     }
     if (!result.records_.emplace(std::move(name), std::move(r)).second) bad_file(path, "a record name appears twice");
   }
@@ -362,9 +439,48 @@ std::unique_ptr<ActionSpace> actions_from(const RecordFile& f) {
 }
 }  // namespace
 
+namespace {
+bool flag(const RecordFile& f, const std::string& name) {
+  const std::int64_t value = f.integer(name);
+  if (value != 0 && value != 1) throw_invalid(name, "0 or 1, got " + std::to_string(value));
+  return value == 1;
+}
+
+// The number of features the records describe, n = N P (OLSPI) or |D| P, checked against the
+// saved system before anything is built: a small file that claims a huge basis is refused
+// instead of allocating it (the saved A is n x n, and its doubles are in the file).
+void require_consistent_sizes(const RecordFile& f, const std::string& kind) {
+  const std::string actions = f.text("actions.kind");
+  std::uint64_t per_entry = 1;  // OKLSPI: one feature per entry
+  if (kind != "oklspi") {
+    if (actions == "discrete") per_entry = f.vector("actions.values").size();
+    else per_entry = static_cast<std::uint64_t>(std::max<std::int64_t>(f.integer("actions.degree"), 0)) + 1;
+  }
+  const std::string basis = kind == "olspi" ? "basis.centers" : "dictionary.points";
+  const auto& records = f.records();
+  const auto found = records.find(basis);
+  if (found == records.end() || found->second.dims.size() != 2) throw_invalid(basis, "a matrix record of this name");
+  const std::uint64_t entries = found->second.dims[0];
+  const std::uint64_t n = entries * per_entry;  // both are bounded by the file's length
+  const std::string system = f.text("learning.solver") == "sherman-morrison" ? "A.stored" : "A";
+  const auto a = records.find(system);
+  if (a == records.end() || a->second.dims.size() != 2 || a->second.dims[0] != n || a->second.dims[1] != n)
+    throw_invalid(system, "a " + std::to_string(n) + " x " + std::to_string(n) + " matrix (" + std::to_string(entries) +
+                              " basis functions x " + std::to_string(per_entry) + " action terms)");
+  for (const char* name : {"b", "theta"}) {
+    const auto v = records.find(name);
+    if (v == records.end() || v->second.dims.size() != 1 || v->second.dims[0] != n)
+      throw_invalid(name, "a vector of " + std::to_string(n) + " entries");
+  }
+}
+}  // namespace
+
 std::unique_ptr<OnlineAgent> agent_from_records(const RecordFile& f) {
   if (f.text("format") != "lspi-agent") throw_invalid("format", "'lspi-agent'");
   const std::string kind = f.text("kind");
+  if (kind != "olspi" && kind != "oklspi" && kind != "aolspi")
+    throw_invalid("kind", "'olspi', 'oklspi' or 'aolspi', got '" + kind + "'");
+  require_consistent_sizes(f, kind);
   const std::int64_t state_dim = f.integer("state_dim");
   if (state_dim < 1 || state_dim > (1 << 20)) throw_invalid("state_dim", "a state dimension in [1, 2^20]");
   LearningParameters p;
@@ -377,7 +493,7 @@ std::unique_ptr<OnlineAgent> agent_from_records(const RecordFile& f) {
   if (seed.size() != 1) throw_invalid("learning.seed", "one seed");
   p.seed = seed[0];
   p.solver = solver_from_name(f.text("learning.solver"));
-  p.zero_start = f.integer("learning.zero_start") != 0;
+  p.zero_start = flag(f, "learning.zero_start");
 
   std::unique_ptr<OnlineAgent> agent;
   KernelAgent* kernel_agent = nullptr;
@@ -405,7 +521,7 @@ std::unique_ptr<OnlineAgent> agent_from_records(const RecordFile& f) {
   const std::int64_t steps = f.integer("steps");
   if (p.solver == Solver::ShermanMorrison) {
     agent->restore_raw_system(f.matrix("A.stored"), f.vector("b"), f.vector("theta"), steps, f.vector("A.diagonal"),
-                              f.vector("sm.z"), f.vector("sm.w"), f.number("sm.d"), f.integer("sm.pending") != 0);
+                              f.vector("sm.z"), f.vector("sm.w"), f.number("sm.d"), flag(f, "sm.pending"));
   } else {
     agent->restore_system(f.matrix("A"), f.vector("b"), f.vector("theta"), steps);
   }
@@ -422,6 +538,8 @@ std::unique_ptr<OnlineAgent> load(const std::string& path, RecordFile* all) {
     agent = agent_from_records(f);
   } catch (const InvalidArgument& error) {
     bad_file(path, error.what());
+  } catch (const std::bad_alloc&) {
+    bad_file(path, "the agent it describes does not fit in memory");
   }
   if (all != nullptr) *all = std::move(f);
   return agent;

@@ -74,6 +74,7 @@ void AgentPopulation::choose(Index k) {
 }
 
 double AgentPopulation::act(ConstVectorRef state, double epsilon) {
+  require_members_unchanged();
   const OnlineAgent& agent = policy();
   agent.validate_state(state, "state");
   require_in_range(epsilon, 0.0, 1.0, false, false, "epsilon");
@@ -191,6 +192,7 @@ TrialRecord learn_trial(AgentPopulation& population, Environment& env, long long
   require_positive_count(steps_per_trial, "steps_per_trial");
   if (env.state_dim() != population.state_dim())
     throw_invalid("env", "an environment with state dimension " + std::to_string(population.state_dim()));
+  population.require_members_unchanged();  // before the reset and the first draw: a refusal changes nothing
   Vector state(population.state_dim()), next_state(population.state_dim());
   TrialRecord record = detail::run_trial(population, env, steps_per_trial, schedule, state, next_state);
   population.count_trial();

@@ -54,6 +54,21 @@ def _config_of(core: Any) -> Dict[str, Any]:
     return config
 
 
+def _check_config(config: Dict[str, Any], derived: Dict[str, Any]) -> None:
+    """``python.config`` must say what the agent's own records say, before anything is built from
+    it (a crafted config must not make the constructor allocate a basis the file does not hold)."""
+    optional = {"epsilon", "epsilon_min", "action_range", "M", "actions", "A_start"}
+    unexpected = sorted(set(config) - set(derived) - optional)
+    if unexpected:
+        raise ValueError(f"python.config: unexpected {', '.join(unexpected)}")
+    missing = sorted((set(derived) - {"A_start"} | {"epsilon", "epsilon_min"}) - set(config))
+    if missing:
+        raise ValueError(f"python.config: missing {', '.join(missing)}")
+    for key, value in derived.items():
+        if key != "A_start" and config[key] != value:
+            raise ValueError(f"python.config does not describe the agent stored in the file ({key} differs)")
+
+
 def load_agent(path: PathLike) -> Any:
     """Read an agent file of the shared format; ValueError naming the reason otherwise."""
     from .agents import _CLASSES
@@ -65,12 +80,15 @@ def load_agent(path: PathLike) -> Any:
         class_name = texts.get("python.class", by_kind[core.name])
         if class_name not in _CLASSES or class_name != by_kind[core.name]:
             raise ValueError(f"python.class {class_name!r} does not match the {core.name} agent of the file")
-        config = json.loads(texts["python.config"]) if "python.config" in texts else _config_of(core)
+        # A file of C++ alone has no exploration schedule (33): the constructor's defaults.
+        config = (json.loads(texts["python.config"]) if "python.config" in texts
+                  else {**_config_of(core), "epsilon": 0.95, "epsilon_min": 0.05})
         history = json.loads(texts.get("python.history", "[]"))
         if not isinstance(config, dict):
             raise ValueError("python.config: expected a mapping of constructor arguments")
         if not isinstance(history, list) or not all(isinstance(h, dict) for h in history):
             raise ValueError("python.history: expected a list of records")
+        _check_config(config, _config_of(core))
         agent = _CLASSES[class_name](**config)  # validates the configuration as a constructor call
         if not _core.same_configuration(agent._core_agent, core):
             raise ValueError("python.config does not describe the agent stored in the file")

@@ -325,6 +325,8 @@ class _Agent:
         clock: str = "per_trial",
         horizon: Optional[int] = None,
         callback: Optional[Callable[["_Agent", Dict[str, Any]], Optional[bool]]] = None,
+        checkpoint: Optional[PathLike] = None,
+        checkpoint_every: int = 1,
     ) -> "_Agent":
         """Learn online for ``trials`` trials of at most ``steps_per_trial`` steps.
 
@@ -345,6 +347,13 @@ class _Agent:
         callback : callable, optional
             ``callback(agent, record)`` after every trial; returning False stops learning. It runs on
             the learning thread and may read the agent (other threads may not while learn() runs).
+        checkpoint : path, optional
+            Save the agent there (:meth:`save`, atomically) every ``checkpoint_every`` trials and
+            after the last. A killed run goes on from its last checkpoint exactly as it would have:
+            ``agent = lspi.load(path)``, then learn the trials that ``len(agent.history)`` says are
+            left (with ``clock="total"``, pass the original ``horizon``).
+        checkpoint_every : int
+            Trials between checkpoints.
 
         Notes
         -----
@@ -374,16 +383,22 @@ class _Agent:
             int(horizon),
             _core.ExplorationClock.PER_TRIAL if clock == "per_trial" else _core.ExplorationClock.TOTAL,
         )
+        every = _number(checkpoint_every, "checkpoint_every", integer=True)
+        if every < 1:
+            raise ValueError(f"checkpoint_every: expected a positive number of trials, got {checkpoint_every}")
+        if checkpoint is not None and os.path.isdir(os.fspath(checkpoint)):
+            raise ValueError(f"checkpoint: {os.fspath(checkpoint)!r} is a directory; give a file name")
         environment = as_environment(env)
         with self._exclusive("learn") as agent:
             if hasattr(environment, "check_actions"):
                 environment.check_actions(agent.actions)
-            self._learn_trials(agent, environment, int(trials), int(steps_per_trial), schedule, callback)
+            self._learn_trials(agent, environment, int(trials), int(steps_per_trial), schedule, callback,
+                               checkpoint, int(every))
         return self
 
     def _learn_trials(self, agent: Any, environment: Any, trials: int, steps_per_trial: int, schedule: Any,
-                      callback: Any) -> None:
-        for _ in range(trials):
+                      callback: Any, checkpoint: Optional[PathLike] = None, checkpoint_every: int = 1) -> None:
+        for trial in range(trials):
             (record,) = _core.learn(agent, environment, 1, steps_per_trial, schedule)
             entry = {
                 "trial": len(self.history) + 1,  # 1-based, as the paper and the study tables count
@@ -394,7 +409,10 @@ class _Agent:
                 "truncated": record.truncated,
             }
             self.history.append(entry)
-            if callback is not None and callback(self, entry) is False:
+            stop = callback is not None and callback(self, entry) is False
+            if checkpoint is not None and ((trial + 1) % checkpoint_every == 0 or trial + 1 == trials or stop):
+                self.save(checkpoint)
+            if stop:
                 break
 
     def evaluate(
@@ -510,7 +528,7 @@ class _Agent:
         """Load an agent saved with :meth:`save`."""
         agent = load(path)
         if not isinstance(agent, cls):
-            raise ValueError(f"path: holds a {type(agent).__name__}, not a {cls.__name__}")
+            raise ValueError(f"path: {os.fspath(path)!r} holds an {type(agent).__name__}, not an {cls.__name__}")
         return agent
 
     def __repr__(self) -> str:

@@ -24,6 +24,7 @@ import hashlib
 import json
 import math
 import os
+import tempfile
 import threading
 from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
@@ -308,10 +309,17 @@ class WidthPopulation:
                     "history": self.history}
         meta["sha256"] = _population_digest(meta, arrays)
         target = os.fspath(path)
-        tmp = target + ".tmp"
+        if os.path.isdir(target):
+            raise ValueError(f"path: {target!r} is a directory; give a file name such as population.npz")
+        # A temporary file of a unique name beside the target, renamed over it: the old file stays
+        # whole if the save fails, and concurrent saves do not step on each other.
+        fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(target)),
+                                   prefix=os.path.basename(target) + ".", suffix=".tmp")
         try:
-            with open(tmp, "wb") as handle:
+            with os.fdopen(fd, "wb") as handle:
                 np.savez(handle, meta=np.asarray(json.dumps(meta)), **arrays)
+                handle.flush()
+                os.fsync(handle.fileno())
             os.replace(tmp, target)
         except BaseException:
             if os.path.exists(tmp):

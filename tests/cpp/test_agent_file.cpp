@@ -2,6 +2,7 @@
 // loaded agent continues bit for bit; the reader refuses truncated, changed, foreign and newer
 // files with InvalidArgument naming the file, and ignores records it does not know.
 #include "lspi/agent_file.hpp"
+#include "lspi/checkpoint.hpp"
 
 #include "test_support.hpp"
 
@@ -157,4 +158,23 @@ TEST(AgentFile, UnknownRecordsAreIgnoredAndInconsistentOnesRefused) {
   EXPECT_THROW(lspi::save(*agent, "/nonexistent-dir/x.lspi"), std::invalid_argument);
 }
 
+}  // namespace
+
+namespace {
+TEST(Checkpoint, AKilledRunResumesFromItsLastCheckpointExactly) {
+  lspi_test::PointMass env;
+  const lspi::ExplorationSchedule schedule(0.9, 0.1, 30);
+  auto whole = make("aolspi", lspi::Solver::ShermanMorrison);
+  lspi::learn(*whole, env, 7, 30, schedule);
+  const std::string path = temp_path("checkpoint.lspi");
+  auto killed = make("aolspi", lspi::Solver::ShermanMorrison);
+  lspi::learn(*killed, env, 5, 30, schedule, lspi::Checkpoint{path, 2});  // "killed" after trial 5
+  auto resumed = lspi::load(path);  // the checkpoint of trial 5 (the last trial of that call)
+  EXPECT_EQ(resumed->steps(), killed->steps());
+  lspi::learn(*resumed, env, 2, 30, schedule);
+  EXPECT_EQ(resumed->td().theta(), whole->td().theta());
+  EXPECT_THROW(lspi::learn(*resumed, env, 1, 30, schedule, lspi::Checkpoint{path, 0}), std::invalid_argument);
+  EXPECT_THROW(lspi::learn(*resumed, env, 1, 30, schedule, lspi::Checkpoint{"", 1}), std::invalid_argument);
+  std::remove(path.c_str());
+}
 }  // namespace

@@ -50,8 +50,8 @@ def write_records(records: dict, major: int = 1) -> bytes:
     for name in sorted(records):
         value = records[name]
         out += struct.pack("<H", len(name.encode())) + name.encode()
-        if isinstance(value, str):
-            raw = value.encode()
+        if isinstance(value, (str, bytes)):
+            raw = value.encode() if isinstance(value, str) else value  # bytes: text that may not be UTF-8
             out += bytes([4, 1]) + struct.pack("<Q", len(raw)) + raw
             continue
         array = np.asarray(value)
@@ -150,3 +150,61 @@ def test_damaged_and_crafted_files_are_refused_with_the_reason(tmp_path):
     np.testing.assert_array_equal(lspi.load(path).theta, agent.theta)
     with pytest.raises(ValueError, match="directory"):
         agent.save(tmp_path)
+
+
+def test_a_small_file_claiming_a_huge_basis_is_refused_before_allocating(tmp_path):
+    """The review's memory bomb: a 3 kB OLSPI file with 100 centres and 130 actions (13000
+    features) next to a 2 x 2 A took 1.4 GB before it was refused."""
+    agent = lspi.Olspi([0.2, 50.0], grid=([-np.pi, -47], [np.pi, 47], [1, 1]), actions=[-1.0, 1.0])
+    path = tmp_path / "bomb.lspi"
+    agent.save(path)
+    records = read_records(path.read_bytes())["records"]
+    records.update({"basis.centers": np.zeros((100, 2)), "actions.values": np.arange(130, dtype=np.float64)})
+    path.write_bytes(write_records(records))
+    with pytest.raises(ValueError, match="A: expected a 13000 x 13000 matrix"):
+        lspi.load(path)
+    records = read_records(write_records(records))["records"]
+    config = json.loads(records["python.config"])
+    config.pop("centers")
+    config["grid"] = [[-1, -1], [1, 1], [65, 65]]  # the Python constructor would build 4225 centres
+    agent.save(path)
+    records = read_records(path.read_bytes())["records"]
+    path.write_bytes(write_records({**records, "python.config": json.dumps(config)}))
+    with pytest.raises(ValueError, match="python.config: unexpected grid"):
+        lspi.load(path)
+
+
+def test_text_that_is_not_utf8_and_bad_paths_are_refused_by_name(tmp_path):
+    env, agent = learnt()
+    path = tmp_path / "a.lspi"
+    agent.save(path)
+    records = read_records(path.read_bytes())["records"]
+    path.write_bytes(write_records({**records, "future.x": b"\xff\xfe"}))
+    with pytest.raises(ValueError, match="not UTF-8"):
+        lspi.load(path)
+    config = {k: v for k, v in json.loads(records["python.config"]).items() if k != "epsilon"}
+    path.write_bytes(write_records({**records, "python.config": json.dumps(config)}))
+    with pytest.raises(ValueError, match="missing epsilon"):
+        lspi.load(path)
+    agent.save(path)
+    before = path.read_bytes()
+    with pytest.raises(ValueError, match="NUL|null"):
+        agent.save(str(path) + "\0.lspi")
+    assert path.read_bytes() == before  # the file the NUL would have truncated the name to is intact
+    with pytest.raises(ValueError, match="directory"):
+        _core.load_agent(str(tmp_path))
+    (tmp_path / "a.lspi.tmp").write_text("the user's own file")
+    agent.save(path)  # a unique temporary name: the user's a.lspi.tmp is not touched
+    assert (tmp_path / "a.lspi.tmp").read_text() == "the user's own file"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["a.lspi", "a.lspi.tmp"]
+
+
+def test_a_refused_population_learn_changes_nothing():
+    env = make_environment("pendulum_swingup")
+    pop = lspi.WidthPopulation.from_env(env, widths=[0.1, 0.2], population={"validation_episodes": 2})
+    pop.update([0.0, 0.0], 0.0, -1.0, [0.1, 0.0])
+    pop.members[1].update([0.0, 0.0], 0.0, -1.0, [0.1, 0.0])
+    rng_before = list(pop._population.rng_state)
+    with pytest.raises(ValueError, match="members"):
+        pop.learn(env, 1, 10)
+    assert list(pop._population.rng_state) == rng_before and pop.steps == 1

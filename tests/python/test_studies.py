@@ -425,3 +425,31 @@ def test_cli_refuses_bad_scheduler_and_unwritable_out(capsys):
     assert "--scheduler" in capsys.readouterr().err
     assert cli.main(["study", "extrapolation", "--out", "/proc/lspi-cannot-write", "--no-progress", "-q"]) == 2
     assert "/proc/lspi-cannot-write" in capsys.readouterr().err
+
+
+def test_a_killed_run_resumes_from_its_checkpoint_with_the_same_rows(tmp_path, monkeypatch):
+    """Issue 11: a run killed after its checkpoint goes on from there, and its rows are those of
+    the uninterrupted run (timings aside)."""
+    from lspi.studies import config as _config, runner
+
+    monkeypatch.setattr(runner, "CHECKPOINT_EVERY", 2)
+    cfg = _config.resolve("car-on-hill", None, runs=1, trials=5)
+    variant = cfg.variants[0]
+    job = runner.RunJob(cfg.name, cfg.task, "native", variant, 1, cfg.seeds()[1], 5, cfg.steps_per_trial,
+                        cfg.eval_every, cfg.clock, cfg.run_hash(variant, 1), cfg.analysis,
+                        checkpoint_dir=str(tmp_path / "checkpoints"))
+    whole = runner.run_one(job.__class__(**{**job.__dict__, "checkpoint_dir": None}))
+    calls = []
+
+    def kill_at_trial_5() -> None:
+        calls.append(1)
+        if len(calls) == 5:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        runner.run_one(job, on_trial=kill_at_trial_5)
+    resumed = runner.run_one(job)
+    assert resumed["resumed_at_trial"] == 4 and whole["resumed_at_trial"] == 0
+    strip = lambda rows: [{k: v for k, v in r.items() if k not in runner.TIMING_COLUMNS} for r in rows]  # noqa: E731
+    assert strip(resumed["rows"]) == strip(whole["rows"])
+    assert not any((tmp_path / "checkpoints").iterdir())  # a finished run's checkpoint is removed

@@ -6,6 +6,7 @@
 #include "lspi/action_space.hpp"
 #include "lspi/agents.hpp"
 #include "lspi/chebyshev.hpp"
+#include "lspi/checkpoint.hpp"
 #include "lspi/dictionary.hpp"
 #include "lspi/exploration.hpp"
 #include "lspi/features.hpp"

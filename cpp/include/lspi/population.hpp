@@ -72,6 +72,8 @@ class AgentPopulation {
   Index select(Environment& env, long long steps = 0);
   // The validation horizon of later selections (0: the one learn() or select() is given).
   void set_validation_steps(long long steps);
+  // Throws InvalidArgument naming `members` if a member learnt outside the population since.
+  void require_members_unchanged() const;
   // Makes member k act (a user's choice, or a restored one).
   void choose(Index k);
 
@@ -99,9 +101,8 @@ class AgentPopulation {
   long long trials_since_selection() const noexcept { return trials_ - selected_at_trial_; }
 
  private:
-  // Members' step counts as the population left them: a member that learnt elsewhere is refused.
+  // Members' step counts as the population left them.
   void snapshot_member_steps();
-  void require_members_unchanged() const;
 
   std::vector<OnlineAgent*> members_;
   std::vector<long long> member_steps_;

@@ -149,7 +149,9 @@ def run_study(
     seeds = cfg.seeds()
     jobs = [
         _runner.RunJob(cfg.name, cfg.task, used_backend, variant, k, seeds[k], cfg.trials, cfg.steps_per_trial,
-                       cfg.eval_every, cfg.clock, cfg.run_hash(variant, k), cfg.analysis)
+                       cfg.eval_every, cfg.clock, cfg.run_hash(variant, k), cfg.analysis,
+                       # a killed run resumes from its last checkpoint (local workers share the folder)
+                       checkpoint_dir=None if scheduler else str(folder / "checkpoints"))
         for k in range(1, cfg.runs + 1) for variant in cfg.variants
     ]
     done, todo = store.partition(jobs, overwrite=overwrite)

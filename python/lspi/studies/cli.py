@@ -8,10 +8,11 @@ from __future__ import annotations
 
 import argparse
 import logging
+import os
 import re
 import sys
 import time
-from typing import Callable, List, Optional, Sequence
+from typing import Any, Callable, List, Optional, Sequence
 
 from .config import STUDIES
 
@@ -89,6 +90,11 @@ def build_parser() -> argparse.ArgumentParser:
     plot = sub.add_parser("plot", help="redraw the figures of a saved study")
     plot.add_argument("dir", metavar="DIR", help="a study's output folder")
 
+    export = sub.add_parser("export-c", help="write an agent's greedy policy as dependency-free C99 (NAME.c, NAME.h)")
+    export.add_argument("agent", metavar="AGENT", help="an agent file (agent.save) or a population file")
+    export.add_argument("dir", metavar="DIR", help="output folder (created if needed)")
+    export.add_argument("--name", default="lspi_policy", help="C identifier of the files and functions")
+
     preset = sub.add_parser("preset", help="print a study's shipped preset (a starting point for --config)")
     preset.add_argument("name", metavar="NAME", help=f"one of: {', '.join(STUDIES)}")
     return parser
@@ -116,6 +122,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
         if args.command == "preset":
             sys.stdout.write(preset_text(args.name))
             return 0
+        if args.command == "export-c":
+            return _export_c(args)
         if args.command == "plot":
             files = plot(args.dir)
             _print_files(files)
@@ -199,6 +207,24 @@ def _widths(args: argparse.Namespace) -> int:
     print(result["summary_text"])
     print()
     print(f"results in {result['path']}" + (f", figure {result['figure']}" if result["figure"] else ""))
+    return 0
+
+
+def _export_c(args: argparse.Namespace) -> int:
+    """`lspi export-c AGENT DIR`: the greedy policy as C99 (lspi.export)."""
+    from .. import WidthPopulation, load
+    from ..export import export_c
+
+    if not os.path.isfile(args.agent):
+        raise ValueError(f"AGENT: {args.agent!r} is not a file")
+    agent: Any
+    try:
+        agent = load(args.agent)
+    except ValueError:
+        agent = WidthPopulation.load(args.agent)  # a population's file (its selected member is exported)
+    os.makedirs(args.dir, exist_ok=True)
+    for path in export_c(agent, args.dir, args.name):
+        print(path)
     return 0
 
 

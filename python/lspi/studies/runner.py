@@ -12,7 +12,9 @@ the agents.
 
 from __future__ import annotations
 
+import json
 import logging
+import os
 import threading
 import time
 from dataclasses import dataclass, field
@@ -49,6 +51,7 @@ class RunJob:
     clock: str
     config_hash: str
     analysis: Dict[str, Any] = field(default_factory=dict)
+    checkpoint_dir: Optional[str] = None  # where a run keeps its checkpoint (None: no checkpoints)
 
     @property
     def key(self) -> Tuple[str, int]:
@@ -121,11 +124,13 @@ def run_one(job: RunJob, on_trial: Optional[Callable[[], None]] = None) -> Dict[
 
     started = time.perf_counter()
     env = make_environment(job.task, job.backend)
-    agent = make_agent(job.variant, job.seed)
+    checkpoint = RunCheckpoint(job) if job.checkpoint_dir is not None else None
+    resumed = checkpoint.load() if checkpoint is not None else None
+    agent, rows = resumed if resumed is not None else (make_agent(job.variant, job.seed), [])
+    resumed_at = len(rows)
     horizon = job.steps_per_trial if job.clock == "per_trial" else job.trials * job.steps_per_trial
     describe = job.variant.describe()
-    rows: List[Dict[str, Any]] = []
-    for trial in range(1, job.trials + 1):
+    for trial in range(len(rows) + 1, job.trials + 1):
         t0 = time.perf_counter()
         agent.learn(env, 1, job.steps_per_trial, clock=job.clock, horizon=horizon)
         t1 = time.perf_counter()
@@ -140,6 +145,8 @@ def run_one(job: RunJob, on_trial: Optional[Callable[[], None]] = None) -> Dict[
             "terminated": bool(record["terminated"]), "failed_solves": int(agent.failed_solves),
             "learn_seconds": t1 - t0, "eval_seconds": (t2 - t1) if evaluate else 0.0,
         })
+        if checkpoint is not None and trial % CHECKPOINT_EVERY == 0 and trial < job.trials:
+            checkpoint.save(agent, rows)
         if on_trial is not None:
             on_trial()
         _report_trial()
@@ -154,8 +161,62 @@ def run_one(job: RunJob, on_trial: Optional[Callable[[], None]] = None) -> Dict[
             agent.dictionary, job.variant.params["sigma"], agent._agent.A_diagonal, agent.b,
             p_e=job.analysis.get("p_e", 1.0),
             beta=job.variant.params.get("beta", 1e-3))
+    if checkpoint is not None:
+        checkpoint.remove()  # the finished run is stored by the caller; its checkpoint has served
     return {"key": list(job.key), "config_hash": job.config_hash, "seed": job.seed, "backend": job.backend,
-            "rows": rows, "artifacts": artifacts, "wall_seconds": time.perf_counter() - started}
+            "rows": rows, "artifacts": artifacts, "wall_seconds": time.perf_counter() - started,
+            "resumed_at_trial": resumed_at}
+
+
+#: Trials between the checkpoints of a study's run (a save costs a copy of A: not every trial).
+CHECKPOINT_EVERY = 25
+
+
+class RunCheckpoint:
+    """The checkpoint of one study run: the agent (``<slug>-run<k>.lspi``, lspi's policy file) and
+    the rows so far (``.rows.json``), written after every :data:`CHECKPOINT_EVERY` trials, so that
+    a killed run goes on from its last checkpoint with the same results it would have had."""
+
+    def __init__(self, job: RunJob) -> None:
+        assert job.checkpoint_dir is not None
+        self.job = job
+        base = os.path.join(job.checkpoint_dir, f"{job.variant.slug}-run{job.run}")
+        self.agent_path, self.rows_path = base + ".lspi", base + ".rows.json"
+
+    def save(self, agent: Any, rows: List[Dict[str, Any]]) -> None:
+        os.makedirs(self.job.checkpoint_dir or ".", exist_ok=True)
+        agent.save(self.agent_path)  # first the agent, then the rows that say which trial it is at
+        payload = {"config_hash": self.job.config_hash, "seed": self.job.seed, "trials_done": len(rows), "rows": rows}
+        tmp = self.rows_path + ".tmp"
+        with open(tmp, "w", encoding="utf-8") as handle:
+            json.dump(payload, handle)
+        os.replace(tmp, self.rows_path)
+
+    def load(self) -> Optional[Tuple[Any, List[Dict[str, Any]]]]:
+        """The agent and rows of a checkpoint of this very run, or None (none, another
+        configuration, or files that do not agree: the run starts over)."""
+        from .. import load
+
+        try:
+            with open(self.rows_path, encoding="utf-8") as handle:
+                payload = json.load(handle)
+            agent = load(self.agent_path)
+        except (OSError, ValueError):
+            return None
+        rows = payload.get("rows") if isinstance(payload, dict) else None
+        if (not isinstance(rows, list) or payload.get("config_hash") != self.job.config_hash
+                or payload.get("seed") != self.job.seed or payload.get("trials_done") != len(rows)
+                or len(agent.history) != len(rows) or len(rows) >= self.job.trials):
+            log.warning("checkpoint %s does not belong to this run or is inconsistent; starting the run over",
+                        self.agent_path)
+            return None
+        log.info("run %s/%d resumes from its checkpoint after trial %d", self.job.variant.slug, self.job.run, len(rows))
+        return agent, rows
+
+    def remove(self) -> None:
+        for path in (self.agent_path, self.rows_path):
+            if os.path.exists(path):
+                os.remove(path)
 
 
 # -------------------------------------------------------------------- the a-posteriori Fig. 8 check

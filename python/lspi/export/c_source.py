@@ -1,0 +1,266 @@
+"""The greedy policy of an agent as one C99 source file and one header, no heap, no Eigen.
+
+The generated ``NAME.c`` holds the agent's basis (dictionary points or RBF centres), the kernel's
+1 / (2 sigma), theta by action term and the action space as ``static const`` arrays, and computes
+the greedy action (1) as the library does: the kernel vector (34), the coefficients of Q(s, .) in
+the action basis, and the exact argmax of the Chebyshev polynomial (7) (the same candidates and tie
+rule as ``lspi::chebyshev_argmax``: the interval's ends and the real roots of the derivative,
+isolated by recursion on the degree and bisection) or the first best discrete action. OKLSPI takes
+the best of Q([s; u]) over its action set. It links with ``-lm`` only; the only library call is
+``exp``. Results agree with ``agent.greedy`` to rounding (tested).
+
+    double NAME_greedy(const double state[NAME_STATE_DIM]);
+"""
+
+from __future__ import annotations
+
+import os
+import re
+from typing import Any, List, Tuple, Union
+
+import numpy as np
+
+from .. import _core
+
+__all__ = ["export_c"]
+
+PathLike = Union[str, "os.PathLike[str]"]
+
+# The exact argmax of a Chebyshev series on [-1, 1]: a C99 port of lspi::chebyshev_argmax
+# (cpp/src/chebyshev.cpp), with the same closed form for degree 2.
+_CHEBYSHEV_ARGMAX = r"""
+#define LSPI_MAX_TERMS 13
+
+static double lspi_series(const double* c, int terms, double x) {
+  double b1 = 0.0, b2 = 0.0;
+  int k;
+  for (k = terms - 1; k >= 1; --k) {
+    const double b0 = c[k] + 2.0 * x * b1 - b2;
+    b2 = b1;
+    b1 = b0;
+  }
+  return terms == 0 ? 0.0 : c[0] + x * b1 - b2;
+}
+
+static double lspi_horner(const double* p, int degree, double x) {
+  double value = p[degree];
+  int k;
+  for (k = degree - 1; k >= 0; --k) value = value * x + p[k];
+  return value;
+}
+
+static double lspi_bisect(const double* p, int degree, double lo, double hi, double p_lo) {
+  int it;
+  for (it = 0; it < 200; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    double p_mid;
+    if (mid <= lo || mid >= hi) break;
+    p_mid = lspi_horner(p, degree, mid);
+    if (p_mid == 0.0) return mid;
+    if ((p_mid < 0.0) == (p_lo < 0.0)) {
+      lo = mid;
+      p_lo = p_mid;
+    } else {
+      hi = mid;
+    }
+  }
+  return 0.5 * (lo + hi);
+}
+
+static int lspi_interior_roots(const double* p, int degree, double* roots) {
+  double derivative[LSPI_MAX_TERMS] = {0.0};
+  double critical[LSPI_MAX_TERMS] = {0.0};
+  int n_critical, count = 0, i, k;
+  double lo = -1.0, p_lo;
+  while (degree > 0 && p[degree] == 0.0) --degree;
+  if (degree <= 0) return 0;
+  if (degree == 1) {
+    const double r = -p[0] / p[1];
+    if (r > -1.0 && r < 1.0) {
+      roots[0] = r;
+      return 1;
+    }
+    return 0;
+  }
+  for (k = 1; k <= degree; ++k) derivative[k - 1] = k * p[k];
+  n_critical = lspi_interior_roots(derivative, degree - 1, critical);
+  p_lo = lspi_horner(p, degree, lo);
+  for (i = 0; i <= n_critical; ++i) {
+    const double hi = i < n_critical ? critical[i] : 1.0;
+    const double p_hi = lspi_horner(p, degree, hi);
+    if (p_lo == 0.0 && lo > -1.0) {
+      if (count == 0 || roots[count - 1] != lo) roots[count++] = lo;
+    } else if (p_hi != 0.0 && (p_lo < 0.0) != (p_hi < 0.0)) {
+      roots[count++] = lspi_bisect(p, degree, lo, hi, p_lo);
+    }
+    lo = hi;
+    p_lo = p_hi;
+  }
+  return count;
+}
+
+static double lspi_chebyshev_argmax(const double* c, int terms) {
+  const int m = terms - 1;
+  double power[LSPI_MAX_TERMS] = {0.0}, t_prev[LSPI_MAX_TERMS] = {0.0}, t_curr[LSPI_MAX_TERMS] = {0.0};
+  double t_next[LSPI_MAX_TERMS], derivative[LSPI_MAX_TERMS] = {0.0}, roots[LSPI_MAX_TERMS] = {0.0};
+  double best = -1.0, best_value;
+  int constant = 1, j, k, n_roots, i;
+  for (j = 1; j <= m; ++j) constant = constant && c[j] == 0.0;
+  if (m < 1 || constant) return 0.0;
+  best_value = lspi_series(c, terms, -1.0);
+  if (m == 2) {
+    if (c[2] != 0.0) {
+      const double critical = -c[1] / (4.0 * c[2]);
+      if (critical > -1.0 && critical < 1.0) {
+        const double value = lspi_series(c, terms, critical);
+        if (value > best_value) {
+          best_value = value;
+          best = critical;
+        }
+      }
+    }
+    if (lspi_series(c, terms, 1.0) > best_value) best = 1.0;
+    return best;
+  }
+  t_prev[0] = 1.0;
+  t_curr[1] = 1.0;
+  power[0] += c[0];
+  for (k = 0; k <= 1; ++k) power[k] += c[1] * t_curr[k];
+  for (j = 2; j <= m; ++j) {
+    for (k = 0; k < LSPI_MAX_TERMS; ++k) t_next[k] = 0.0;
+    for (k = 0; k < j; ++k) t_next[k + 1] += 2.0 * t_curr[k];
+    for (k = 0; k <= j - 2; ++k) t_next[k] -= t_prev[k];
+    for (k = 0; k <= j; ++k) power[k] += c[j] * t_next[k];
+    for (k = 0; k < LSPI_MAX_TERMS; ++k) {
+      t_prev[k] = t_curr[k];
+      t_curr[k] = t_next[k];
+    }
+  }
+  for (k = 1; k <= m; ++k) derivative[k - 1] = k * power[k];
+  n_roots = lspi_interior_roots(derivative, m - 1, roots);
+  for (i = 0; i < n_roots; ++i) {
+    const double value = lspi_series(c, terms, roots[i]);
+    if (value > best_value) {
+      best_value = value;
+      best = roots[i];
+    }
+  }
+  if (lspi_series(c, terms, 1.0) > best_value) best = 1.0;
+  return best;
+}
+"""
+
+
+def _array(values: np.ndarray) -> str:
+    """A C initialiser that round-trips every double exactly (17 significant digits)."""
+    flat = np.asarray(values, dtype=np.float64)
+    if flat.ndim == 1:
+        return "{" + ", ".join(repr(float(x)) for x in flat) + "}"
+    return "{\n  " + ",\n  ".join(_array(row) for row in flat) + "\n}"
+
+
+def _kernel_vector(name: str, points: str, n: int, dim: int, point: str) -> str:
+    return (f"  for (l = 0; l < {n}; ++l) {{\n    double e = 0.0;\n    for (d = 0; d < {dim}; ++d) {{\n"
+            f"      const double t = {points}[l][d] - {point}[d];\n      e += t * t * {name}_half_inverse_sigma[d];\n"
+            f"    }}\n    k[l] = exp(-e);\n  }}\n")
+
+
+def export_c(agent: Any, directory: PathLike, name: str = "lspi_policy") -> Tuple[str, str]:
+    """Write ``NAME.h`` and ``NAME.c`` with the greedy policy of ``agent`` into ``directory``.
+
+    Parameters
+    ----------
+    agent : lspi.Olspi, lspi.Oklspi, lspi.Aolspi or lspi.WidthPopulation
+        The policy (a population exports its selected member).
+    directory : path
+        An existing folder.
+    name : str
+        A C identifier: the files' names and the prefix of the functions and macros.
+
+    Returns
+    -------
+    (header, source) : paths of the two files written.
+    """
+    if hasattr(agent, "policy") and hasattr(agent, "members"):
+        agent = agent.policy
+    if not isinstance(getattr(agent, "_agent", None), _core.OnlineAgent):
+        raise ValueError(f"agent: expected an lspi agent, got {type(agent).__name__}")
+    core: Any = agent._agent  # an Olspi, Oklspi or Aolspi of the core
+    if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]{0,62}", name):
+        raise ValueError(f"name: expected a C identifier, got {name!r}")
+    folder = os.fspath(directory)
+    if not os.path.isdir(folder):
+        raise ValueError(f"directory: {folder!r} is not a folder")
+    kind, d = core.name, int(core.state_dim)
+    space: Any = core.actions
+    theta = np.asarray(core.theta, dtype=np.float64)
+    sigma = np.asarray(core.sigma, dtype=np.float64)
+    half_inverse = 0.5 / sigma
+    upper = name.upper()
+    body: List[str] = [f'/* Greedy policy exported by lspi {_core.__version__} ({kind}); generated, do not edit. */',
+                       f'#include "{name}.h"', "", "#include <math.h>", ""]
+    points = np.asarray(core.centers if kind == "olspi" else core.dictionary, dtype=np.float64)
+    if points.shape[0]:  # an empty dictionary needs no kernel (its greedy action is a constant)
+        body.append(f"static const double {name}_half_inverse_sigma[{sigma.size}] = {_array(half_inverse)};")
+    if kind == "oklspi":
+        values = np.asarray(space.values, dtype=np.float64)
+        n = points.shape[0]
+        body += [f"#define {upper}_ENTRIES {n}", f"#define {upper}_ACTIONS {values.size}"]
+        if n:
+            body += [f"static const double {name}_points[{n}][{d + 1}] = {_array(points)};",
+                     f"static const double {name}_theta[{n}] = {_array(theta)};"]
+        body.append(f"static const double {name}_actions[{values.size}] = {_array(values)};")
+        body.append(f"\ndouble {name}_greedy(const double state[{upper}_STATE_DIM]) {{")
+        if n == 0:
+            body += [f"  (void)state;\n  return {name}_actions[0];", "}"]
+        else:
+            body += [f"  double joint[{d + 1}], best_q = 0.0;", "  int j, l, dd, best = 0;",
+                     f"  for (dd = 0; dd < {d}; ++dd) joint[dd] = state[dd];",
+                     f"  for (j = 0; j < {values.size}; ++j) {{", "    double q = 0.0;",
+                     f"    joint[{d}] = {name}_actions[j];",
+                     f"    for (l = 0; l < {n}; ++l) {{", "      double e = 0.0;",
+                     f"      for (dd = 0; dd < {d + 1}; ++dd) {{",
+                     f"        const double t = {name}_points[l][dd] - joint[dd];",
+                     f"        e += t * t * {name}_half_inverse_sigma[dd];", "      }",
+                     f"      q += exp(-e) * {name}_theta[l];", "    }",
+                     "    if (j == 0 || q > best_q) {", "      best_q = q;", "      best = j;", "    }", "  }",
+                     f"  return {name}_actions[best];", "}"]
+    else:
+        n = points.shape[0]
+        terms = int(space.M) + 1 if not space.is_discrete else len(space.values)
+        by_term = theta.reshape(n, terms) if n else np.zeros((0, terms))
+        body += [f"#define {upper}_ENTRIES {n}", f"#define {upper}_TERMS {terms}"]
+        if n:
+            body += [f"static const double {name}_points[{n}][{d}] = {_array(points)};",
+                     f"static const double {name}_theta[{n}][{terms}] = {_array(by_term)};"]
+        if space.is_discrete:
+            body.append(f"static const double {name}_actions[{terms}] = {_array(np.asarray(space.values))};")
+        else:
+            body.append(_CHEBYSHEV_ARGMAX)
+        body.append(f"\ndouble {name}_greedy(const double state[{upper}_STATE_DIM]) {{")
+        body.append(f"  double c[{terms}] = {{0.0}};")
+        if n:
+            body += [f"  double k[{n}];", "  int l, d, j;", _kernel_vector(name, f"{name}_points", n, d, "state"),
+                     f"  for (l = 0; l < {n}; ++l)", f"    for (j = 0; j < {terms}; ++j) c[j] += k[l] * {name}_theta[l][j];"]
+        else:
+            body.append("  (void)state;")
+        if space.is_discrete:
+            body += ["  {", "    int best = 0, i;", f"    for (i = 1; i < {terms}; ++i)",
+                     "      if (c[i] > c[best]) best = i;", f"    return {name}_actions[best];", "  }", "}"]
+        else:
+            low, high = float(space.low), float(space.high)
+            body += [f"  return {low!r} + 0.5 * (lspi_chebyshev_argmax(c, {terms}) + 1.0) * ({high!r} - {low!r});", "}"]
+    header = "\n".join([
+        f"/* Greedy policy exported by lspi {_core.__version__}: {kind}, {n} basis functions. C99, no heap. */",
+        f"#ifndef {upper}_H", f"#define {upper}_H", "", "#ifdef __cplusplus", 'extern "C" {', "#endif", "",
+        f"#define {upper}_STATE_DIM {d}", "",
+        f"/* The greedy action (1) for `state` ({d} values, in the agent's order). */",
+        f"double {name}_greedy(const double state[{upper}_STATE_DIM]);", "", "#ifdef __cplusplus", "}", "#endif",
+        "", f"#endif /* {upper}_H */", ""])
+    header_path = os.path.join(folder, f"{name}.h")
+    source_path = os.path.join(folder, f"{name}.c")
+    with open(header_path, "w", encoding="utf-8") as handle:
+        handle.write(header)
+    with open(source_path, "w", encoding="utf-8") as handle:
+        handle.write("\n".join(body) + "\n")
+    return header_path, source_path
