@@ -169,6 +169,10 @@ add_custom_target(lspi_extracted_fmus DEPENDS ${_lspi_extracted_files})
 install(FILES ${_lspi_fmu_files}
         DESTINATION "${LSPI_PLANTS_INSTALL_DIR}"
         COMPONENT "${LSPI_PLANTS_INSTALL_COMPONENT}")
+# The FMI wrapper's sources, for lspi.export.export_fmu (a controller FMU is built from them and
+# the exported policy at export time, with the same state machine and argument checks).
+install(FILES "${CMAKE_CURRENT_SOURCE_DIR}/common/fmi2_cosim.c" "${CMAKE_CURRENT_SOURCE_DIR}/common/plant_model.h"
+        DESTINATION "lspi/export/fmi2" COMPONENT "${LSPI_PLANTS_INSTALL_COMPONENT}")
 
 # --- checks: `fmpy validate` on each FMU (exit status = number of problems) -------------------
 if(_lspi_python AND (_lspi_plants_standalone OR BUILD_TESTING OR LSPI_BUILD_TESTS))

@@ -95,6 +95,15 @@ def build_parser() -> argparse.ArgumentParser:
     export.add_argument("dir", metavar="DIR", help="output folder (created if needed)")
     export.add_argument("--name", default="lspi_policy", help="C identifier of the files and functions")
 
+    fmu = sub.add_parser("export-fmu", help="write an agent's greedy policy as an FMI 2.0 co-simulation controller FMU")
+    fmu.add_argument("agent", metavar="AGENT", help="an agent file (agent.save) or a population file")
+    fmu.add_argument("fmu", metavar="FMU", help="the .fmu file to write")
+    fmu.add_argument("--name", default="lspi_controller", help="model identifier (a C identifier)")
+    fmu.add_argument("--inputs", help="comma-separated names of the state inputs, in the agent's order "
+                     "(default x0,x1,...)")
+    fmu.add_argument("--output", default="u", help="name of the action output (default u)")
+    fmu.add_argument("--step-size", type=float, help="the plant's sampling period in seconds (DefaultExperiment)")
+
     preset = sub.add_parser("preset", help="print a study's shipped preset (a starting point for --config)")
     preset.add_argument("name", metavar="NAME", help=f"one of: {', '.join(STUDIES)}")
     return parser
@@ -124,6 +133,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             return 0
         if args.command == "export-c":
             return _export_c(args)
+        if args.command == "export-fmu":
+            return _export_fmu(args)
         if args.command == "plot":
             files = plot(args.dir)
             _print_files(files)
@@ -210,18 +221,33 @@ def _widths(args: argparse.Namespace) -> int:
     return 0
 
 
+def _load_policy(path: str) -> Any:
+    """An agent file, or a population file (whose selected member is the policy)."""
+    from .. import WidthPopulation, load
+
+    if not os.path.isfile(path):
+        raise ValueError(f"AGENT: {path!r} is not a file")
+    try:
+        return load(path)
+    except ValueError:
+        return WidthPopulation.load(path)
+
+
+def _export_fmu(args: argparse.Namespace) -> int:
+    """`lspi export-fmu AGENT FMU`: the greedy policy as a controller FMU (lspi.export)."""
+    from ..export import export_fmu
+
+    inputs = None if args.inputs is None else [n.strip() for n in args.inputs.split(",")]
+    print(export_fmu(_load_policy(args.agent), args.fmu, name=args.name, input_names=inputs,
+                     output_name=args.output, step_size=args.step_size))
+    return 0
+
+
 def _export_c(args: argparse.Namespace) -> int:
     """`lspi export-c AGENT DIR`: the greedy policy as C99 (lspi.export)."""
-    from .. import WidthPopulation, load
     from ..export import export_c
 
-    if not os.path.isfile(args.agent):
-        raise ValueError(f"AGENT: {args.agent!r} is not a file")
-    agent: Any
-    try:
-        agent = load(args.agent)
-    except ValueError:
-        agent = WidthPopulation.load(args.agent)  # a population's file (its selected member is exported)
+    agent = _load_policy(args.agent)
     os.makedirs(args.dir, exist_ok=True)
     for path in export_c(agent, args.dir, args.name):
         print(path)

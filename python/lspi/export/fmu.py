@@ -1,0 +1,252 @@
+"""The greedy policy as an FMI 2.0 co-simulation FMU: a controller that any FMI importer (fmpy,
+Modelica tools, Simulink) can put in a loop with the plant.
+
+The controller FMU has the state as Real inputs (``input_names``, in the agent's order) and the
+action as a Real output (``output_name``). Each ``fmi2DoStep`` sets the output to the greedy action
+(1) of the inputs as they were set before the step, so a master that steps the controller and
+then the plant with its output (the usual Gauss-Seidel order) closes the loop exactly as
+``lspi`` does: u_k = pi(s_k). Before the first step the output is the parameter ``<output>0``
+(default 0). The FMU is built at export time from the policy's C source (:func:`export_c`) and
+the FMI 2.0 wrapper of lspi's own plants (its state machine and argument checks), with the
+system C compiler (``cc``, or ``$CC``) and fmpy's FMI headers; the sources travel inside the FMU
+(``sources/``) for other platforms.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import re
+import shutil
+import subprocess
+import tempfile
+import uuid
+import zipfile
+from pathlib import Path
+from typing import Any, Optional, Sequence, Union
+
+from .c_source import export_c
+
+__all__ = ["export_fmu"]
+
+PathLike = Union[str, "os.PathLike[str]"]
+_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,62}")
+
+
+def _wrapper_dir() -> Path:
+    here = Path(__file__).resolve().parent / "fmi2"
+    if not (here / "fmi2_cosim.c").is_file():
+        raise ValueError("export_fmu: the FMI wrapper sources are not installed with this lspi "
+                         f"(expected {here}/fmi2_cosim.c); reinstall the package")
+    return here
+
+
+def _fmi_headers() -> Path:
+    import fmpy
+
+    headers = Path(fmpy.__file__).resolve().parent / "c-code"
+    if not (headers / "fmi2Functions.h").is_file():
+        raise ValueError(f"export_fmu: fmpy's FMI 2.0 headers are missing (expected {headers}/fmi2Functions.h)")
+    return headers
+
+
+def _platform() -> str:
+    system = platform.system()
+    bits = "64" if platform.architecture()[0] == "64bit" else "32"
+    if system != "Linux":
+        raise ValueError(f"export_fmu: building the controller FMU is supported on Linux, not {system} "
+                         "(the sources are portable: build them with your tool chain)")
+    return f"linux{bits}"
+
+
+def _xml(text: str) -> str:
+    return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;").replace('"', "&quot;")
+
+
+def export_fmu(agent: Any, path: PathLike, *, name: str = "lspi_controller",
+               input_names: Optional[Sequence[str]] = None, output_name: str = "u",
+               step_size: Optional[float] = None) -> str:
+    """Write the greedy policy of ``agent`` as the co-simulation FMU ``path``.
+
+    Parameters
+    ----------
+    agent : lspi agent or lspi.WidthPopulation
+        The policy (a population exports its selected member).
+    path : path
+        The ``.fmu`` file to write (replaced atomically).
+    name : str
+        The FMU's model identifier (a C identifier).
+    input_names : sequence of str, optional
+        Names of the state inputs, in the agent's order (default ``x0``, ``x1``, ...).
+    output_name : str
+        Name of the action output.
+    step_size : float, optional
+        The DefaultExperiment step size to declare (the plant's sampling period), if known.
+
+    Returns
+    -------
+    str : the path written.
+    """
+    if not isinstance(name, str) or not _IDENTIFIER.fullmatch(name):
+        raise ValueError(f"name: expected a C identifier, got {name!r}")
+    core = getattr(getattr(agent, "policy", agent), "_agent", None)
+    if core is None:
+        raise ValueError(f"agent: expected an lspi agent, got {type(agent).__name__}")
+    d = int(core.state_dim)
+    names = [f"x{i}" for i in range(d)] if input_names is None else [str(n) for n in input_names]
+    if len(names) != d or len(set(names + [output_name, output_name + "0", "n_substeps"])) != d + 3:
+        raise ValueError(f"input_names: expected {d} distinct names, different from the output {output_name!r}, "
+                         f"got {input_names!r}")
+    if not all(n and n.isprintable() for n in names + [output_name]):
+        raise ValueError("input_names, output_name: expected printable, non-empty names")
+    if d + 3 > 32:
+        raise ValueError(f"agent: the FMU wrapper holds at most 29 state inputs, the agent has {d}")
+    if step_size is not None and not (isinstance(step_size, (int, float)) and 0 < float(step_size) < float("inf")):
+        raise ValueError(f"step_size: expected a positive, finite number of seconds, got {step_size!r}")
+    target = os.fspath(path)
+    if os.path.isdir(target):
+        raise ValueError(f"path: {target!r} is a directory; give a file name such as controller.fmu")
+    wrapper, headers, plat = _wrapper_dir(), _fmi_headers(), _platform()
+    compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
+    if compiler is None:
+        raise ValueError("export_fmu: no C compiler found (install gcc, or set CC)")
+    guid = "{" + str(uuid.uuid4()) + "}"
+
+    with tempfile.TemporaryDirectory() as tmp:
+        stage = Path(tmp)
+        sources = stage / "sources"
+        sources.mkdir()
+        export_c(agent, sources, name + "_policy")
+        shutil.copy(wrapper / "fmi2_cosim.c", sources)
+        shutil.copy(wrapper / "plant_model.h", sources)
+        (sources / "model.c").write_text(_model_c(name, names, output_name, guid, d), encoding="utf-8")
+        binary = stage / "binaries" / plat / f"{name}.so"
+        binary.parent.mkdir(parents=True)
+        command = [compiler, "-std=c99", "-O2", "-shared", "-fPIC", "-fvisibility=hidden", f"-I{sources}",
+                   f"-I{headers}", str(sources / "fmi2_cosim.c"), str(sources / "model.c"),
+                   str(sources / f"{name}_policy.c"), "-o", str(binary), "-lm"]
+        built = subprocess.run(command, capture_output=True, text=True)
+        if built.returncode != 0:
+            raise ValueError(f"export_fmu: the C compiler failed:\n{built.stderr[-4000:]}")
+        (stage / "modelDescription.xml").write_text(
+            _model_description(name, names, output_name, guid, core, step_size), encoding="utf-8")
+        folder = os.path.dirname(os.path.abspath(target))
+        fd, partial = tempfile.mkstemp(dir=folder, prefix=os.path.basename(target) + ".", suffix=".tmp")
+        os.close(fd)
+        try:
+            with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as fmu:
+                fmu.write(stage / "modelDescription.xml", "modelDescription.xml")
+                fmu.write(binary, f"binaries/{plat}/{name}.so")
+                for source in sorted(sources.iterdir()):
+                    fmu.write(source, f"sources/{source.name}")
+            os.replace(partial, target)
+        except BaseException:
+            if os.path.exists(partial):
+                os.remove(partial)
+            raise
+    return target
+
+
+def _model_c(name: str, inputs: Sequence[str], output: str, guid: str, d: int) -> str:
+    rows = []
+    for i, n in enumerate(inputs):
+        rows.append(f'    {{"{_c_string(n)}", PLANT_REAL, PLANT_INPUT, PLANT_CONTINUOUS, 0.0, -INF, INF, 0}}, /* {i} */')
+    rows.append(f'    {{"{_c_string(output + "0")}", PLANT_REAL, PLANT_PARAMETER, PLANT_FIXED, 0.0, -INF, INF, 0}},')
+    rows.append(f'    {{"{_c_string(output)}", PLANT_REAL, PLANT_OUTPUT, PLANT_CONTINUOUS, 0.0, -INF, INF, 0}},')
+    rows.append('    {"n_substeps", PLANT_INTEGER, PLANT_PARAMETER, PLANT_FIXED, 1.0, 1.0, 1e6, 0},')
+    return f"""/* The controller FMU of an lspi policy: generated by lspi.export.export_fmu, do not edit.
+ * Inputs 0..{d - 1}: the state; {d}: the output's initial value; {d + 1}: the greedy action; {d + 2}: sub-steps
+ * (unused: the controller has no dynamics). The one "state" is the output, set after each step. */
+#include <math.h>
+
+#include "plant_model.h"
+#include "{name}_policy.h"
+
+#define INF HUGE_VAL
+#define N_INPUTS {d}
+#define VR_OUTPUT0 {d}
+#define VR_OUTPUT {d + 1}
+#define VR_SUBSTEPS {d + 2}
+
+static const PlantVariable variables[{d + 3}] = {{
+{chr(10).join(rows)}
+}};
+
+static void derivatives(const double *v, const double *x, int mode, double *dx) {{
+    (void)v;
+    (void)x;
+    (void)mode;
+    dx[0] = 0.0;
+}}
+
+/* u_k = pi(s_k): the greedy action of the inputs set before this step. */
+static void after_step(const double *v, double *x) {{ x[0] = {name}_policy_greedy(v); }}
+
+const PlantModel plant_model = {{
+    "{name}",
+    "{guid}",
+    {d + 3},
+    variables,
+    1,
+    {{VR_OUTPUT}},
+    {{VR_OUTPUT0}},
+    VR_SUBSTEPS,
+    NULL,
+    derivatives,
+    after_step,
+}};
+"""
+
+
+def _c_string(text: str) -> str:
+    return text.replace("\\", "\\\\").replace('"', '\\"')
+
+
+def _model_description(name: str, inputs: Sequence[str], output: str, guid: str, core: Any,
+                       step_size: Optional[float]) -> str:
+    from .. import _core
+
+    d = len(inputs)
+    space = core.actions
+    variables = []
+    for i, n in enumerate(inputs):
+        variables.append(f'    <ScalarVariable name="{_xml(n)}" valueReference="{i}" causality="input" '
+                         f'variability="continuous" description="state variable {i}">\n'
+                         f'      <Real start="0"/>\n    </ScalarVariable>')
+    variables.append(f'    <ScalarVariable name="{_xml(output)}0" valueReference="{d}" causality="parameter" '
+                     f'variability="fixed" initial="exact" description="the output before the first step">\n'
+                     f'      <Real start="0"/>\n    </ScalarVariable>')
+    variables.append(f'    <ScalarVariable name="{_xml(output)}" valueReference="{d + 1}" causality="output" '
+                     f'variability="discrete" initial="calculated" description="greedy action of the inputs set '
+                     f'before the last step, in [{float(space.low):g}, {float(space.high):g}]">\n'
+                     f'      <Real/>\n    </ScalarVariable>')
+    variables.append(f'    <ScalarVariable name="n_substeps" valueReference="{d + 2}" causality="parameter" '
+                     f'variability="fixed" initial="exact" description="unused (no dynamics)">\n'
+                     f'      <Integer start="1" min="1" max="1000000"/>\n    </ScalarVariable>')
+    experiment = f'  <DefaultExperiment stepSize="{float(step_size)!r}"/>\n' if step_size is not None else ""
+    return f"""<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription fmiVersion="2.0" modelName="{name}" guid="{guid}"
+  description="Greedy policy of an lspi {core.name} agent ({int(core.dictionary_size)} basis functions)"
+  generationTool="lspi {_core.__version__}" variableNamingConvention="flat" numberOfEventIndicators="0">
+  <CoSimulation modelIdentifier="{name}" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true"
+    canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false"
+    canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="false"
+    canGetAndSetFMUstate="false" canSerializeFMUstate="false" providesDirectionalDerivative="false"/>
+  <LogCategories>
+    <Category name="logStatusError"/>
+    <Category name="logStatusWarning"/>
+    <Category name="logCalls"/>
+  </LogCategories>
+{experiment}  <ModelVariables>
+{chr(10).join(variables)}
+  </ModelVariables>
+  <ModelStructure>
+    <Outputs>
+      <Unknown index="{d + 2}" dependencies=""/>
+    </Outputs>
+    <InitialUnknowns>
+      <Unknown index="{d + 2}" dependencies="{d + 1}"/>
+    </InitialUnknowns>
+  </ModelStructure>
+</fmiModelDescription>
+"""
