@@ -24,7 +24,20 @@ cmake --build build/cpp-example
 ./build/cpp-example/minimal
 ./build/cpp-example/width_population
 # A policy learnt in Python, run by C++ on the FMU: the same score (37) (issue 11).
-python3 examples/python/deploy_check.py build/cpp-example/deploy_policy
+python3 examples/python/deploy_check.py build/cpp-example
+
+# The portable build a controller vendor ships (LSPI_NATIVE=OFF: no -march=native): the C++ tests
+# and the example programs, built against its installed package, pass too.
+portable="$PWD/build/cpp-portable-install"
+cmake -S . -B build/cpp-portable -G Ninja -DCMAKE_BUILD_TYPE=Release -DLSPI_BUILD_TESTS=ON -DLSPI_NATIVE=OFF \
+  -DCMAKE_INSTALL_PREFIX="$portable" >/dev/null
+cmake --build build/cpp-portable -j "$jobs"
+ctest --test-dir build/cpp-portable --output-on-failure -j "$jobs"
+cmake --install build/cpp-portable >/dev/null
+cmake -S examples/cpp -B build/cpp-portable-example -G Ninja -DCMAKE_PREFIX_PATH="$portable" >/dev/null
+cmake --build build/cpp-portable-example
+./build/cpp-portable-example/aolspi_example
+./build/cpp-portable-example/width_population
 
 # The Python package is typed (py.typed, _core.pyi): check it.
 python3 -m mypy --ignore-missing-imports python/lspi

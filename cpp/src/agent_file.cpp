@@ -38,10 +38,21 @@ void put_u16(std::string& out, std::uint16_t v) {
   out.push_back(static_cast<char>(v & 0xFF));
   out.push_back(static_cast<char>(v >> 8));
 }
-std::uint64_t bits_of(double x) {
-  std::uint64_t u;
-  std::memcpy(&u, &x, sizeof u);
-  return u;
+bool little_endian() noexcept;
+
+// 8-byte values, little-endian (a copy on a little-endian host).
+template <typename T>
+void put_values(std::string& out, const std::vector<T>& values) {
+  static_assert(sizeof(T) == 8, "8-byte values");
+  if (little_endian()) {
+    out.append(reinterpret_cast<const char*>(values.data()), values.size() * 8);
+    return;
+  }
+  for (const T& x : values) {
+    std::uint64_t u;
+    std::memcpy(&u, &x, 8);
+    put_u64(out, u);
+  }
 }
 
 class Reader {
@@ -53,6 +64,21 @@ class Reader {
     for (int i = 0; i < width; ++i) v |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes_[pos_ + i])) << (8 * i);
     pos_ += static_cast<std::size_t>(width);
     return v;
+  }
+  // n 8-byte little-endian values into `out` (a copy on a little-endian host).
+  template <typename T>
+  void values(T* out, std::size_t n) {
+    static_assert(sizeof(T) == 8, "8-byte values");
+    need(static_cast<std::uint64_t>(n) * 8);
+    if (little_endian()) {
+      std::memcpy(out, bytes_.data() + pos_, n * 8);
+      pos_ += n * 8;
+      return;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      const std::uint64_t v = u(8);
+      std::memcpy(&out[i], &v, 8);
+    }
   }
   std::string take(std::uint64_t n) {
     need(n);
@@ -102,22 +128,41 @@ void require_plain_path(const std::string& path) {
     throw InvalidArgument("path: expected a file name (not empty, without NUL bytes)");
 }
 
-std::array<std::uint32_t, 256> crc_table() {
-  std::array<std::uint32_t, 256> table{};
+// Slicing-by-8 tables: table[0] is the classic byte table, table[k][n] the CRC of byte n followed
+// by k zero bytes, so that eight bytes are folded per step (about 5x the byte-wise loop).
+std::array<std::array<std::uint32_t, 256>, 8> crc_tables() {
+  std::array<std::array<std::uint32_t, 256>, 8> table{};
   for (std::uint32_t n = 0; n < 256; ++n) {
     std::uint32_t c = n;
     for (int k = 0; k < 8; ++k) c = (c & 1u) != 0 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-    table[n] = c;
+    table[0][n] = c;
   }
+  for (std::uint32_t n = 0; n < 256; ++n)
+    for (int k = 1; k < 8; ++k) table[k][n] = table[0][table[k - 1][n] & 0xFFu] ^ (table[k - 1][n] >> 8);
   return table;
+}
+
+bool little_endian() noexcept {
+  const std::uint16_t probe = 1;
+  unsigned char first;
+  std::memcpy(&first, &probe, 1);
+  return first == 1;
 }
 
 }  // namespace
 
 std::uint32_t crc32(const unsigned char* data, std::size_t size, std::uint32_t crc) noexcept {
-  static const std::array<std::uint32_t, 256> table = crc_table();
+  static const std::array<std::array<std::uint32_t, 256>, 8> t = crc_tables();
   crc = ~crc;
-  for (std::size_t i = 0; i < size; ++i) crc = table[(crc ^ data[i]) & 0xFFu] ^ (crc >> 8);
+  std::size_t i = 0;
+  for (; i + 8 <= size; i += 8) {
+    const std::uint32_t lo = crc ^ (static_cast<std::uint32_t>(data[i]) | static_cast<std::uint32_t>(data[i + 1]) << 8 |
+                                    static_cast<std::uint32_t>(data[i + 2]) << 16 |
+                                    static_cast<std::uint32_t>(data[i + 3]) << 24);
+    crc = t[7][lo & 0xFFu] ^ t[6][(lo >> 8) & 0xFFu] ^ t[5][(lo >> 16) & 0xFFu] ^ t[4][lo >> 24] ^
+          t[3][data[i + 4]] ^ t[2][data[i + 5]] ^ t[1][data[i + 6]] ^ t[0][data[i + 7]];
+  }
+  for (; i < size; ++i) crc = t[0][(crc ^ data[i]) & 0xFFu] ^ (crc >> 8);
   return ~crc;
 }
 
@@ -145,9 +190,9 @@ void RecordFile::put_matrix(const std::string& name, ConstMatrixRef values) {
   Record r;
   r.type = Type::Float64;
   r.dims = {static_cast<std::uint64_t>(values.rows()), static_cast<std::uint64_t>(values.cols())};
-  r.reals.reserve(static_cast<std::size_t>(values.size()));
-  for (Index i = 0; i < values.rows(); ++i)
-    for (Index j = 0; j < values.cols(); ++j) r.reals.push_back(values(i, j));
+  r.reals.resize(static_cast<std::size_t>(values.size()));
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  Eigen::Map<RowMajor>(r.reals.data(), values.rows(), values.cols()) = values;
   records_[name] = std::move(r);
 }
 void RecordFile::put_words(const std::string& name, const std::vector<std::uint64_t>& words) {
@@ -185,10 +230,17 @@ Vector RecordFile::vector(const std::string& name) const {
 }
 Matrix RecordFile::matrix(const std::string& name) const {
   const Record& r = find(name, Type::Float64, 2);
-  Matrix m(static_cast<Index>(r.dims[0]), static_cast<Index>(r.dims[1]));
-  std::size_t k = 0;
-  for (Index i = 0; i < m.rows(); ++i)
-    for (Index j = 0; j < m.cols(); ++j) m(i, j) = r.reals[k++];
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  const Eigen::Map<const RowMajor> source(r.reals.data(), static_cast<Index>(r.dims[0]), static_cast<Index>(r.dims[1]));
+  // Row-major on disk, column-major in memory: transposed in tiles, so that both sides are read and
+  // written in cache lines (an element-wise copy strides through memory: 3x slower at n = 3000).
+  Matrix m(source.rows(), source.cols());
+  constexpr Index kTile = 64;
+  for (Index i = 0; i < m.rows(); i += kTile)
+    for (Index j = 0; j < m.cols(); j += kTile) {
+      const Index rows = std::min(kTile, m.rows() - i), cols = std::min(kTile, m.cols() - j);
+      m.block(i, j, rows, cols) = source.block(i, j, rows, cols);
+    }
   return m;
 }
 std::vector<std::uint64_t> RecordFile::words(const std::string& name) const { return find(name, Type::UInt64, 1).words; }
@@ -207,9 +259,9 @@ void RecordFile::write(const std::string& path) const {
     out.push_back(static_cast<char>(r.dims.size()));
     for (const std::uint64_t d : r.dims) put_u64(out, d);
     switch (r.type) {
-      case Type::Float64: for (const double x : r.reals) put_u64(out, bits_of(x)); break;
-      case Type::Int64: for (const std::int64_t x : r.integers) put_u64(out, static_cast<std::uint64_t>(x)); break;
-      case Type::UInt64: for (const std::uint64_t x : r.words) put_u64(out, x); break;
+      case Type::Float64: put_values(out, r.reals); break;
+      case Type::Int64: put_values(out, r.integers); break;
+      case Type::UInt64: put_values(out, r.words); break;
       case Type::Text: out += r.text; break;
     }
   }
@@ -260,17 +312,22 @@ RecordFile RecordFile::read(const std::string& path) {
   if (!file) throw InvalidArgument("path: '" + path + "' cannot be opened (" + std::strerror(errno) + ")");
   std::string bytes;
   try {
-    bytes.assign(std::istreambuf_iterator<char>(file), std::istreambuf_iterator<char>());
+    file.seekg(0, std::ios::end);
+    const std::streamoff length = file.tellg();
+    if (length < 0) throw std::ios_base::failure("cannot tell the file's length");
+    bytes.resize(static_cast<std::size_t>(length));
+    file.seekg(0, std::ios::beg);
+    file.read(bytes.data(), length);
+    if (file.gcount() != length) throw std::ios_base::failure("short read");
   } catch (const std::ios_base::failure& failure) {
     throw InvalidArgument("path: '" + path + "' cannot be read (" + failure.what() + ")");
   }
-  if (file.bad()) throw InvalidArgument("path: '" + path + "' cannot be read");
   if (bytes.size() < sizeof kMagic + 4 + 4 + 8 + 4 || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
     bad_file(path, "no LSPIFILE header");
   const std::size_t body = bytes.size() - 4;
-  Reader crc_reader(bytes, bytes.size(), path);
-  crc_reader.take(body);
-  const auto stored_crc = static_cast<std::uint32_t>(crc_reader.u(4));
+  std::uint32_t stored_crc = 0;
+  for (int i = 0; i < 4; ++i)
+    stored_crc |= static_cast<std::uint32_t>(static_cast<unsigned char>(bytes[body + static_cast<std::size_t>(i)])) << (8 * i);
   if (crc32(reinterpret_cast<const unsigned char*>(bytes.data()), body) != stored_crc)
     bad_file(path, "the CRC-32 does not match: the file was truncated or changed");
   Reader in(bytes, body, path);
@@ -311,18 +368,15 @@ RecordFile RecordFile::read(const std::string& path) {
     switch (r.type) {
       case Type::Float64:
         r.reals.resize(n);
-        for (std::size_t i = 0; i < n; ++i) {
-          const std::uint64_t u = in.u(8);
-          std::memcpy(&r.reals[i], &u, sizeof u);
-        }
+        in.values(r.reals.data(), n);
         break;
       case Type::Int64:
         r.integers.resize(n);
-        for (std::size_t i = 0; i < n; ++i) r.integers[i] = static_cast<std::int64_t>(in.u(8));
+        in.values(r.integers.data(), n);
         break;
       case Type::UInt64:
         r.words.resize(n);
-        for (std::size_t i = 0; i < n; ++i) r.words[i] = in.u(8);
+        in.values(r.words.data(), n);
         break;
       case Type::Text:
         r.text = in.take(n);

@@ -14,3 +14,6 @@ target_link_libraries(width_population PRIVATE lspi::lspi)
 # From Python to the controller: a policy saved in Python, run greedily on the pendulum FMU.
 add_executable(deploy_policy deploy_policy.cpp)
 target_link_libraries(deploy_policy PRIVATE lspi::lspi)
+# The same policy file in C++ and in Python: bit-identical greedy actions and learning.
+add_executable(policy_check policy_check.cpp)
+target_link_libraries(policy_check PRIVATE lspi::lspi)

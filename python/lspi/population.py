@@ -12,9 +12,9 @@ themselves").
 
 The default candidates are relative widths (:mod:`lspi.widths`) 0.05, 0.1, 0.2 and 0.4 of the
 state box; 0.02, the narrowest width of ``lspi study widths``, is left out because its dictionary
-is some ten times the size of 0.05's (a 2-D pendulum: about 1300 entries) for a gain on none of
-the panel's plants but CartPole. A step costs the sum of the members' steps, about 1.3 times the
-narrowest member's on its own (bench/, "population").
+is some five to ten times the size of 0.05's (the pendulum: about 1070 entries) for a gain on none of
+the panel's plants. A step costs the sum of the members' steps, about what the narrowest member
+costs on its own (0.9-1.1x; ``python bench/population.py``).
 """
 
 from __future__ import annotations

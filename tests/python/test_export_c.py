@@ -13,21 +13,28 @@ import pytest
 
 import lspi
 from lspi.export import export_c
+from oracle import lspi_oracle as oracle
 from lspi.tasks import make_environment
 
 CC = shutil.which("cc") or shutil.which("gcc")
 
 
 def compiled(agent, tmp_path, name="policy"):
+    """(greedy, q) of the exported C, compiled as strict C99 and loaded through ctypes."""
     header, source = export_c(agent, tmp_path, name)
     library = tmp_path / f"lib{name}.so"
     subprocess.run([CC, "-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror", "-O2", "-shared", "-fPIC",
                     source, "-o", str(library), "-lm"], check=True, capture_output=True, text=True)
     lib = ctypes.CDLL(str(library))
-    greedy = getattr(lib, f"{name}_greedy")
-    greedy.restype = ctypes.c_double
+    greedy, q = getattr(lib, f"{name}_greedy"), getattr(lib, f"{name}_q")
+    greedy.restype = q.restype = ctypes.c_double
     greedy.argtypes = [ctypes.POINTER(ctypes.c_double)]
-    return lambda s: greedy(np.ascontiguousarray(s, dtype=np.float64).ctypes.data_as(ctypes.POINTER(ctypes.c_double)))
+    q.argtypes = [ctypes.POINTER(ctypes.c_double), ctypes.c_double]
+
+    def pointer(s):
+        return np.ascontiguousarray(s, dtype=np.float64).ctypes.data_as(ctypes.POINTER(ctypes.c_double))
+
+    return (lambda s: greedy(pointer(s))), (lambda s, a: q(pointer(s), float(a)))
 
 
 def pendulum_agents():
@@ -39,29 +46,56 @@ def pendulum_agents():
     yield lspi.Olspi(state_box=box, width=0.15, grid=(*box, [5, 5]), action_range=(-3, 3), M=3, seed=1)
 
 
+def magnitude(agent, state, action) -> float:
+    """sum_i |phi_i(s, a) theta_i|, the size of the sum behind Q (3) (NumPy, from the paper's
+    features): rounding in Q is relative to it, not to a Q that cancels to near 0."""
+    core = agent._agent
+    theta = np.abs(np.asarray(core.theta))
+    space = core.actions
+    if core.name == "oklspi":
+        k = oracle.gaussian_kernel(core.dictionary, np.r_[state, action], core.sigma)
+        return float(k @ theta)
+    points = core.centers if core.name == "olspi" else core.dictionary
+    k = oracle.gaussian_kernel(points, state, core.sigma)
+    if space.is_discrete:
+        psi = (np.asarray(space.values) == action).astype(float)
+    else:
+        psi = np.abs(oracle.chebyshev_values(2 * (action - space.low) / (space.high - space.low) - 1, space.M))
+    return float(np.kron(k, psi) @ theta)
+
+
 @pytest.mark.parametrize("index", range(5))
-def test_the_compiled_policy_gives_the_librarys_greedy_actions(index, tmp_path):
+def test_the_compiled_policy_gives_the_librarys_q_and_greedy_actions(index, tmp_path):
+    """Issue 11: Q to 1e-12 (relative to the size of its sum) on 10^4 states, and the greedy actions
+    except near-ties: two actions whose Q differ by less than that."""
     agent = list(pendulum_agents())[index]
     env = make_environment("pendulum_swingup")
     agent.learn(env, 5, 100)
-    greedy = compiled(agent, tmp_path)
-    states = np.random.default_rng(index).uniform([-np.pi, -47], [np.pi, 47], size=(400, 2))
-    mine = np.array([greedy(s) for s in states])
-    theirs = np.array([agent.greedy(s) for s in states])
+    greedy, q = compiled(agent, tmp_path)
+    states = np.random.default_rng(index).uniform([-np.pi, -47], [np.pi, 47], size=(10_000, 2))
+    different = 0
+    for s in states:
+        mine, theirs = greedy(s), agent.greedy(s)
+        q_lib = agent.q(s, theirs)
+        tolerance = 1e-12 * max(magnitude(agent, s, theirs), 1e-300)
+        assert abs(q(s, theirs) - q_lib) <= tolerance
+        if mine != theirs:
+            # the C greedy action is as good under the library's Q, to rounding: a near-tie, or (a
+            # continuous action) the same maximum found at a root that moved with the rounding
+            assert abs(agent.q(s, mine) - q_lib) <= tolerance
+            different += 1
     if agent._agent.actions.is_discrete:
-        assert (mine == theirs).mean() > 0.99  # only a near-tie (Q equal to rounding) may differ
-    else:
-        np.testing.assert_allclose(mine, theirs, rtol=0, atol=1e-9)
-
-
+        assert different <= 10  # near-ties only
 def test_an_untrained_agent_and_a_population_export(tmp_path):
     agent = lspi.Aolspi([0.2, 50.0], action_range=(-3, 3))
-    assert compiled(agent, tmp_path, "empty")(np.zeros(2)) == agent.greedy(np.zeros(2)) == 0.0
+    greedy, q = compiled(agent, tmp_path, "empty")
+    assert greedy(np.zeros(2)) == agent.greedy(np.zeros(2)) == 0.0 and q(np.zeros(2), 1.0) == 0.0
+    assert np.isnan(q(np.zeros(2), 4.0))  # outside the action interval
     env = make_environment("pendulum_swingup")
     pop = lspi.WidthPopulation.from_env(env, widths=[0.1, 0.2], seed=2, population={"validation_episodes": 2})
     pop.learn(env, 3, 60)
     s = np.array([0.5, -3.0])
-    assert compiled(pop, tmp_path, "pop")(s) == pytest.approx(pop.greedy(s), abs=1e-9)
+    assert compiled(pop, tmp_path, "pop")[0](s) == pytest.approx(pop.greedy(s), abs=1e-9)
 
 
 def test_bad_arguments_are_named(tmp_path):

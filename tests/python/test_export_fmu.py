@@ -71,6 +71,22 @@ def test_the_controller_fmu_validates_and_closes_the_loop_with_the_librarys_scor
     expected = score(agent, env)
     measured = closed_loop_score(fmu, tmp_path, env.task, int(env.task.score_steps))
     assert measured == pytest.approx(expected, rel=1e-9)
+    # The value output is the library's Q of the greedy action (to rounding of the sum), on 10^4 states.
+    ctrl, c = slave(fmu, tmp_path, "values")
+    ctrl.instantiate()
+    ctrl.setupExperiment(startTime=0.0)
+    ctrl.enterInitializationMode()
+    ctrl.exitInitializationMode()
+    t = 0.0
+    for s in np.random.default_rng(0).uniform([-np.pi, -47], [np.pi, 47], size=(10_000, 2)):
+        ctrl.setReal([c["alpha"], c["alpha_dot"]], list(s))
+        ctrl.doStep(t, 0.005)
+        t += 0.005
+        u, q = ctrl.getReal([c["u"], c["q"]])
+        assert u == pytest.approx(agent.greedy(s), abs=1e-9)
+        assert q == pytest.approx(agent.q(s, agent.greedy(s)), rel=1e-12, abs=1e-9)
+    ctrl.terminate()
+    ctrl.freeInstance()
 
 
 def test_bad_arguments_are_named(tmp_path):
@@ -81,6 +97,8 @@ def test_bad_arguments_are_named(tmp_path):
         export_fmu(agent, tmp_path / "c.fmu", input_names=["a"])
     with pytest.raises(ValueError, match="input_names"):
         export_fmu(agent, tmp_path / "c.fmu", input_names=["u", "b"])
+    with pytest.raises(ValueError, match="input_names"):
+        export_fmu(agent, tmp_path / "c.fmu", input_names=["q", "b"])
     with pytest.raises(ValueError, match="step_size"):
         export_fmu(agent, tmp_path / "c.fmu", step_size=-1.0)
     with pytest.raises(ValueError, match="directory"):

@@ -44,12 +44,12 @@ def test_the_cli_refuses_bad_runs(capsys):
 
 
 def test_a_rerun_reuses_the_finished_rows_and_options_it_lacks_are_refused(tmp_path, capsys):
-    first = study.run_widths({"car": 1}, plants=("car",), out=str(tmp_path), workers=1, progress=False, trials=5)
+    first = study.run_widths({"car": 1}, plants=("car",), out=str(tmp_path), workers=1, progress=False, trials={"car": 5})
     assert first["computed"] == len(study.GRID) + 1 and all(r["trials"] == 5 for r in first["rows"])
     # A kill leaves a partial row at the end: it is recomputed, the others are reused.
     with open(tmp_path / "results.csv", "a") as handle:
         handle.write("car,0.1,1,")
-    again = study.run_widths({"car": 1}, plants=("car",), out=str(tmp_path), workers=1, progress=False, trials=5)
+    again = study.run_widths({"car": 1}, plants=("car",), out=str(tmp_path), workers=1, progress=False, trials={"car": 5})
     assert again["computed"] == 0 and again["reused"] == len(study.GRID) + 1
     assert sorted(r["score"] for r in again["rows"]) == sorted(r["score"] for r in first["rows"])
     for option in (["--backend", "fmpy"], ["--config", "x.toml"]):

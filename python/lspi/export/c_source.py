@@ -159,12 +159,6 @@ def _array(values: np.ndarray) -> str:
     return "{\n  " + ",\n  ".join(_array(row) for row in flat) + "\n}"
 
 
-def _kernel_vector(name: str, points: str, n: int, dim: int, point: str) -> str:
-    return (f"  for (l = 0; l < {n}; ++l) {{\n    double e = 0.0;\n    for (d = 0; d < {dim}; ++d) {{\n"
-            f"      const double t = {points}[l][d] - {point}[d];\n      e += t * t * {name}_half_inverse_sigma[d];\n"
-            f"    }}\n    k[l] = exp(-e);\n  }}\n")
-
-
 def export_c(agent: Any, directory: PathLike, name: str = "lspi_policy") -> Tuple[str, str]:
     """Write ``NAME.h`` and ``NAME.c`` with the greedy policy of ``agent`` into ``directory``.
 
@@ -195,68 +189,88 @@ def export_c(agent: Any, directory: PathLike, name: str = "lspi_policy") -> Tupl
     space: Any = core.actions
     theta = np.asarray(core.theta, dtype=np.float64)
     sigma = np.asarray(core.sigma, dtype=np.float64)
-    half_inverse = 0.5 / sigma
-    upper = name.upper()
-    body: List[str] = [f'/* Greedy policy exported by lspi {_core.__version__} ({kind}); generated, do not edit. */',
-                       f'#include "{name}.h"', "", "#include <math.h>", ""]
     points = np.asarray(core.centers if kind == "olspi" else core.dictionary, dtype=np.float64)
-    if points.shape[0]:  # an empty dictionary needs no kernel (its greedy action is a constant)
-        body.append(f"static const double {name}_half_inverse_sigma[{sigma.size}] = {_array(half_inverse)};")
-    if kind == "oklspi":
+    n, upper = points.shape[0], name.upper()
+    body: List[str] = [f"/* Greedy policy exported by lspi {_core.__version__} ({kind}); generated, do not edit. */",
+                       f'#include "{name}.h"', "", "#include <math.h>", ""]
+    if n:  # an empty dictionary needs no kernel: Q is 0 everywhere
+        body += [f"static const double {name}_half_inverse_sigma[{sigma.size}] = {_array(0.5 / sigma)};",
+                 # one row per coordinate (the points as columns): the kernel loop runs over the
+                 # entries, contiguous, and vectorises (with a vector exp) like the library's
+                 f"static const double {name}_points[{points.shape[1]}][{n}] = {_array(points.T)};"]
+    if space.is_discrete:
         values = np.asarray(space.values, dtype=np.float64)
-        n = points.shape[0]
-        body += [f"#define {upper}_ENTRIES {n}", f"#define {upper}_ACTIONS {values.size}"]
-        if n:
-            body += [f"static const double {name}_points[{n}][{d + 1}] = {_array(points)};",
-                     f"static const double {name}_theta[{n}] = {_array(theta)};"]
         body.append(f"static const double {name}_actions[{values.size}] = {_array(values)};")
-        body.append(f"\ndouble {name}_greedy(const double state[{upper}_STATE_DIM]) {{")
-        if n == 0:
-            body += [f"  (void)state;\n  return {name}_actions[0];", "}"]
+        body += ["", f"/* Position of `action` in the action set, or -1. */",
+                 f"static int {name}_index(double action) {{", "  int j;",
+                 f"  for (j = 0; j < {values.size}; ++j)", f"    if ({name}_actions[j] == action) return j;",
+                 "  return -1;", "}"]
+    # k_l = exp(-sum_i (x_l,i - p_i)^2 / (2 sigma_i)) (34), coordinate by coordinate over all entries
+    kernel = ["  {", "    int l, i;", f"    for (l = 0; l < {n}; ++l) k[l] = 0.0;",
+              f"    for (i = 0; i < {points.shape[1]}; ++i)", f"      for (l = 0; l < {n}; ++l) {{",
+              f"        const double t = {name}_points[i][l] - point[i];",
+              f"        k[l] += t * t * {name}_half_inverse_sigma[i];", "      }",
+              f"    for (l = 0; l < {n}; ++l) k[l] = exp(-k[l]);", "  }"]
+    if kind == "oklspi":
+        if n:
+            body.append(f"static const double {name}_theta[{n}] = {_array(theta)};")
+        body += ["",
+                 "/* Q([s; u]) = sum_l theta_l k([s; u], x_l) (8). */",
+                 f"static double {name}_joint_q(const double point[{d + 1}]) {{"]
+        if n:
+            body += [f"  double k[{n}], q = 0.0;", "  int l;", *kernel,
+                     f"  for (l = 0; l < {n}; ++l) q += k[l] * {name}_theta[l];", "  return q;", "}"]
         else:
-            body += [f"  double joint[{d + 1}], best_q = 0.0;", "  int j, l, dd, best = 0;",
-                     f"  for (dd = 0; dd < {d}; ++dd) joint[dd] = state[dd];",
-                     f"  for (j = 0; j < {values.size}; ++j) {{", "    double q = 0.0;",
-                     f"    joint[{d}] = {name}_actions[j];",
-                     f"    for (l = 0; l < {n}; ++l) {{", "      double e = 0.0;",
-                     f"      for (dd = 0; dd < {d + 1}; ++dd) {{",
-                     f"        const double t = {name}_points[l][dd] - joint[dd];",
-                     f"        e += t * t * {name}_half_inverse_sigma[dd];", "      }",
-                     f"      q += exp(-e) * {name}_theta[l];", "    }",
-                     "    if (j == 0 || q > best_q) {", "      best_q = q;", "      best = j;", "    }", "  }",
-                     f"  return {name}_actions[best];", "}"]
+            body += ["  (void)point;", "  return 0.0;", "}"]
+        body += ["", f"double {name}_q(const double state[{upper}_STATE_DIM], double action) {{",
+                 f"  double point[{d + 1}];", "  int i;", f"  if ({name}_index(action) < 0) return NAN;",
+                 f"  for (i = 0; i < {d}; ++i) point[i] = state[i];", f"  point[{d}] = action;",
+                 f"  return {name}_joint_q(point);", "}", "",
+                 f"double {name}_greedy(const double state[{upper}_STATE_DIM]) {{",
+                 f"  double point[{d + 1}], best_q = 0.0;", "  int i, j, best = 0;",
+                 f"  for (i = 0; i < {d}; ++i) point[i] = state[i];",
+                 f"  for (j = 0; j < {values.size}; ++j) {{", f"    double q;", f"    point[{d}] = {name}_actions[j];",
+                 f"    q = {name}_joint_q(point);", "    if (j == 0 || q > best_q) { /* ties: the first action */",
+                 "      best_q = q;", "      best = j;", "    }", "  }", f"  return {name}_actions[best];", "}"]
     else:
-        n = points.shape[0]
-        terms = int(space.M) + 1 if not space.is_discrete else len(space.values)
-        by_term = theta.reshape(n, terms) if n else np.zeros((0, terms))
-        body += [f"#define {upper}_ENTRIES {n}", f"#define {upper}_TERMS {terms}"]
+        terms = len(space.values) if space.is_discrete else int(space.M) + 1
         if n:
-            body += [f"static const double {name}_points[{n}][{d}] = {_array(points)};",
-                     f"static const double {name}_theta[{n}][{terms}] = {_array(by_term)};"]
-        if space.is_discrete:
-            body.append(f"static const double {name}_actions[{terms}] = {_array(np.asarray(space.values))};")
-        else:
+            body.append(f"static const double {name}_theta[{n}][{terms}] = {_array(theta.reshape(n, terms))};")
+        if not space.is_discrete:
             body.append(_CHEBYSHEV_ARGMAX)
-        body.append(f"\ndouble {name}_greedy(const double state[{upper}_STATE_DIM]) {{")
-        body.append(f"  double c[{terms}] = {{0.0}};")
+        body += ["", "/* The coefficients of Q(s, .) in the action basis: c_j = sum_l k_l(s) theta[l][j] (7). */",
+                 f"static void {name}_coefficients(const double point[{d}], double c[{terms}]) {{", "  int j;",
+                 f"  for (j = 0; j < {terms}; ++j) c[j] = 0.0;"]
         if n:
-            body += [f"  double k[{n}];", "  int l, d, j;", _kernel_vector(name, f"{name}_points", n, d, "state"),
-                     f"  for (l = 0; l < {n}; ++l)", f"    for (j = 0; j < {terms}; ++j) c[j] += k[l] * {name}_theta[l][j];"]
+            body += [f"  {{", f"    double k[{n}];", "    int l;", *["  " + line for line in kernel],
+                     f"    for (l = 0; l < {n}; ++l)", f"      for (j = 0; j < {terms}; ++j) c[j] += k[l] * {name}_theta[l][j];",
+                     "  }", "}"]
         else:
-            body.append("  (void)state;")
+            body += ["  (void)point;", "}"]
+        body += ["", f"double {name}_q(const double state[{upper}_STATE_DIM], double action) {{",
+                 f"  double c[{terms}];", f"  {name}_coefficients(state, c);"]
         if space.is_discrete:
-            body += ["  {", "    int best = 0, i;", f"    for (i = 1; i < {terms}; ++i)",
-                     "      if (c[i] > c[best]) best = i;", f"    return {name}_actions[best];", "  }", "}"]
+            body += ["  {", f"    const int j = {name}_index(action);", "    return j < 0 ? NAN : c[j];", "  }", "}"]
+            greedy = ["  {", "    int best = 0, i;", f"    for (i = 1; i < {terms}; ++i)",
+                      "      if (c[i] > c[best]) best = i; /* ties: the first action */",
+                      f"    return {name}_actions[best];", "  }", "}"]
         else:
             low, high = float(space.low), float(space.high)
-            body += [f"  return {low!r} + 0.5 * (lspi_chebyshev_argmax(c, {terms}) + 1.0) * ({high!r} - {low!r});", "}"]
+            body += [f"  if (!(action >= {low!r} && action <= {high!r})) return NAN;",
+                     f"  return lspi_series(c, {terms}, 2.0 * (action - {low!r}) / ({high!r} - {low!r}) - 1.0);", "}"]
+            greedy = [f"  return {low!r} + 0.5 * (lspi_chebyshev_argmax(c, {terms}) + 1.0) * ({high!r} - {low!r});",
+                      "}"]
+        body += ["", f"double {name}_greedy(const double state[{upper}_STATE_DIM]) {{", f"  double c[{terms}];",
+                 f"  {name}_coefficients(state, c);", *greedy]
     header = "\n".join([
         f"/* Greedy policy exported by lspi {_core.__version__}: {kind}, {n} basis functions. C99, no heap. */",
         f"#ifndef {upper}_H", f"#define {upper}_H", "", "#ifdef __cplusplus", 'extern "C" {', "#endif", "",
         f"#define {upper}_STATE_DIM {d}", "",
         f"/* The greedy action (1) for `state` ({d} values, in the agent's order). */",
-        f"double {name}_greedy(const double state[{upper}_STATE_DIM]);", "", "#ifdef __cplusplus", "}", "#endif",
-        "", f"#endif /* {upper}_H */", ""])
+        f"double {name}_greedy(const double state[{upper}_STATE_DIM]);",
+        "/* Q(s, a) = phi(s, a)^T theta (3); NaN for an action outside the agent's action set. */",
+        f"double {name}_q(const double state[{upper}_STATE_DIM], double action);", "",
+        "#ifdef __cplusplus", "}", "#endif", "", f"#endif /* {upper}_H */", ""])
     header_path = os.path.join(folder, f"{name}.h")
     source_path = os.path.join(folder, f"{name}.c")
     with open(header_path, "w", encoding="utf-8") as handle:

@@ -1,8 +1,9 @@
 """The greedy policy as an FMI 2.0 co-simulation FMU: a controller that any FMI importer (fmpy,
 Modelica tools, Simulink) can put in a loop with the plant.
 
-The controller FMU has the state as Real inputs (``input_names``, in the agent's order) and the
-action as a Real output (``output_name``). Each ``fmi2DoStep`` sets the output to the greedy action
+The controller FMU has the state as Real inputs (``input_names``, in the agent's order), the
+action as a Real output (``output_name``), and Q(s, u) of that action (3) as a second output
+(``value_name``, default ``q``: the value the policy expects, for monitoring). Each ``fmi2DoStep`` sets the output to the greedy action
 (1) of the inputs as they were set before the step, so a master that steps the controller and
 then the plant with its output (the usual Gauss-Seidel order) closes the loop exactly as
 ``lspi`` does: u_k = pi(s_k). Before the first step the output is the parameter ``<output>0``
@@ -64,7 +65,7 @@ def _xml(text: str) -> str:
 
 
 def export_fmu(agent: Any, path: PathLike, *, name: str = "lspi_controller",
-               input_names: Optional[Sequence[str]] = None, output_name: str = "u",
+               input_names: Optional[Sequence[str]] = None, output_name: str = "u", value_name: str = "q",
                step_size: Optional[float] = None) -> str:
     """Write the greedy policy of ``agent`` as the co-simulation FMU ``path``.
 
@@ -80,6 +81,8 @@ def export_fmu(agent: Any, path: PathLike, *, name: str = "lspi_controller",
         Names of the state inputs, in the agent's order (default ``x0``, ``x1``, ...).
     output_name : str
         Name of the action output.
+    value_name : str
+        Name of the output Q(s, u) of the greedy action.
     step_size : float, optional
         The DefaultExperiment step size to declare (the plant's sampling period), if known.
 
@@ -94,13 +97,14 @@ def export_fmu(agent: Any, path: PathLike, *, name: str = "lspi_controller",
         raise ValueError(f"agent: expected an lspi agent, got {type(agent).__name__}")
     d = int(core.state_dim)
     names = [f"x{i}" for i in range(d)] if input_names is None else [str(n) for n in input_names]
-    if len(names) != d or len(set(names + [output_name, output_name + "0", "n_substeps"])) != d + 3:
-        raise ValueError(f"input_names: expected {d} distinct names, different from the output {output_name!r}, "
-                         f"got {input_names!r}")
-    if not all(n and n.isprintable() for n in names + [output_name]):
-        raise ValueError("input_names, output_name: expected printable, non-empty names")
-    if d + 3 > 32:
-        raise ValueError(f"agent: the FMU wrapper holds at most 29 state inputs, the agent has {d}")
+    others = [output_name, output_name + "0", value_name, value_name + "0", "n_substeps"]
+    if len(names) != d or len(set(names + others)) != d + len(others):
+        raise ValueError(f"input_names: expected {d} distinct names, different from the outputs {output_name!r}, "
+                         f"{value_name!r} and their parameters, got {input_names!r}")
+    if not all(isinstance(n, str) and n and n.isprintable() for n in names + [output_name, value_name]):
+        raise ValueError("input_names, output_name, value_name: expected printable, non-empty names")
+    if d + 5 > 32:
+        raise ValueError(f"agent: the FMU wrapper holds at most 27 state inputs, the agent has {d}")
     if step_size is not None and not (isinstance(step_size, (int, float)) and 0 < float(step_size) < float("inf")):
         raise ValueError(f"step_size: expected a positive, finite number of seconds, got {step_size!r}")
     target = os.fspath(path)
@@ -119,7 +123,7 @@ def export_fmu(agent: Any, path: PathLike, *, name: str = "lspi_controller",
         export_c(agent, sources, name + "_policy")
         shutil.copy(wrapper / "fmi2_cosim.c", sources)
         shutil.copy(wrapper / "plant_model.h", sources)
-        (sources / "model.c").write_text(_model_c(name, names, output_name, guid, d), encoding="utf-8")
+        (sources / "model.c").write_text(_model_c(name, names, output_name, value_name, guid, d), encoding="utf-8")
         binary = stage / "binaries" / plat / f"{name}.so"
         binary.parent.mkdir(parents=True)
         command = [compiler, "-std=c99", "-O2", "-shared", "-fPIC", "-fvisibility=hidden", f"-I{sources}",
@@ -129,7 +133,7 @@ def export_fmu(agent: Any, path: PathLike, *, name: str = "lspi_controller",
         if built.returncode != 0:
             raise ValueError(f"export_fmu: the C compiler failed:\n{built.stderr[-4000:]}")
         (stage / "modelDescription.xml").write_text(
-            _model_description(name, names, output_name, guid, core, step_size), encoding="utf-8")
+            _model_description(name, names, output_name, value_name, guid, core, step_size), encoding="utf-8")
         folder = os.path.dirname(os.path.abspath(target))
         fd, partial = tempfile.mkstemp(dir=folder, prefix=os.path.basename(target) + ".", suffix=".tmp")
         os.close(fd)
@@ -147,28 +151,30 @@ def export_fmu(agent: Any, path: PathLike, *, name: str = "lspi_controller",
     return target
 
 
-def _model_c(name: str, inputs: Sequence[str], output: str, guid: str, d: int) -> str:
-    rows = []
-    for i, n in enumerate(inputs):
-        rows.append(f'    {{"{_c_string(n)}", PLANT_REAL, PLANT_INPUT, PLANT_CONTINUOUS, 0.0, -INF, INF, 0}}, /* {i} */')
-    rows.append(f'    {{"{_c_string(output + "0")}", PLANT_REAL, PLANT_PARAMETER, PLANT_FIXED, 0.0, -INF, INF, 0}},')
-    rows.append(f'    {{"{_c_string(output)}", PLANT_REAL, PLANT_OUTPUT, PLANT_CONTINUOUS, 0.0, -INF, INF, 0}},')
+def _model_c(name: str, inputs: Sequence[str], output: str, value: str, guid: str, d: int) -> str:
+    rows = [f'    {{"{_c_string(n)}", PLANT_REAL, PLANT_INPUT, PLANT_CONTINUOUS, 0.0, -INF, INF, 0}},'
+            for n in inputs]
+    for label, causality in ((output + "0", "PLANT_PARAMETER, PLANT_FIXED"), (output, "PLANT_OUTPUT, PLANT_CONTINUOUS"),
+                             (value + "0", "PLANT_PARAMETER, PLANT_FIXED"), (value, "PLANT_OUTPUT, PLANT_CONTINUOUS")):
+        rows.append(f'    {{"{_c_string(label)}", PLANT_REAL, {causality}, 0.0, -INF, INF, 0}},')
     rows.append('    {"n_substeps", PLANT_INTEGER, PLANT_PARAMETER, PLANT_FIXED, 1.0, 1.0, 1e6, 0},')
     return f"""/* The controller FMU of an lspi policy: generated by lspi.export.export_fmu, do not edit.
- * Inputs 0..{d - 1}: the state; {d}: the output's initial value; {d + 1}: the greedy action; {d + 2}: sub-steps
- * (unused: the controller has no dynamics). The one "state" is the output, set after each step. */
+ * Value references 0..{d - 1}: the state inputs; then the action's initial value and the action, the
+ * value's initial value and the value Q(s, u), and the sub-step count (unused: no dynamics).
+ * The two "states" are the outputs, set after each step from the inputs set before it. */
 #include <math.h>
 
 #include "plant_model.h"
 #include "{name}_policy.h"
 
 #define INF HUGE_VAL
-#define N_INPUTS {d}
 #define VR_OUTPUT0 {d}
 #define VR_OUTPUT {d + 1}
-#define VR_SUBSTEPS {d + 2}
+#define VR_VALUE0 {d + 2}
+#define VR_VALUE {d + 3}
+#define VR_SUBSTEPS {d + 4}
 
-static const PlantVariable variables[{d + 3}] = {{
+static const PlantVariable variables[{d + 5}] = {{
 {chr(10).join(rows)}
 }};
 
@@ -177,19 +183,23 @@ static void derivatives(const double *v, const double *x, int mode, double *dx) 
     (void)x;
     (void)mode;
     dx[0] = 0.0;
+    dx[1] = 0.0;
 }}
 
-/* u_k = pi(s_k): the greedy action of the inputs set before this step. */
-static void after_step(const double *v, double *x) {{ x[0] = {name}_policy_greedy(v); }}
+/* u_k = pi(s_k), the greedy action of the inputs set before this step, and Q(s_k, u_k). */
+static void after_step(const double *v, double *x) {{
+    x[0] = {name}_policy_greedy(v);
+    x[1] = {name}_policy_q(v, x[0]);
+}}
 
 const PlantModel plant_model = {{
     "{name}",
     "{guid}",
-    {d + 3},
+    {d + 5},
     variables,
-    1,
-    {{VR_OUTPUT}},
-    {{VR_OUTPUT0}},
+    2,
+    {{VR_OUTPUT, VR_VALUE}},
+    {{VR_OUTPUT0, VR_VALUE0}},
     VR_SUBSTEPS,
     NULL,
     derivatives,
@@ -202,27 +212,31 @@ def _c_string(text: str) -> str:
     return text.replace("\\", "\\\\").replace('"', '\\"')
 
 
-def _model_description(name: str, inputs: Sequence[str], output: str, guid: str, core: Any,
+def _model_description(name: str, inputs: Sequence[str], output: str, value: str, guid: str, core: Any,
                        step_size: Optional[float]) -> str:
     from .. import _core
 
     d = len(inputs)
     space = core.actions
-    variables = []
-    for i, n in enumerate(inputs):
-        variables.append(f'    <ScalarVariable name="{_xml(n)}" valueReference="{i}" causality="input" '
-                         f'variability="continuous" description="state variable {i}">\n'
-                         f'      <Real start="0"/>\n    </ScalarVariable>')
-    variables.append(f'    <ScalarVariable name="{_xml(output)}0" valueReference="{d}" causality="parameter" '
-                     f'variability="fixed" initial="exact" description="the output before the first step">\n'
-                     f'      <Real start="0"/>\n    </ScalarVariable>')
-    variables.append(f'    <ScalarVariable name="{_xml(output)}" valueReference="{d + 1}" causality="output" '
-                     f'variability="discrete" initial="calculated" description="greedy action of the inputs set '
-                     f'before the last step, in [{float(space.low):g}, {float(space.high):g}]">\n'
-                     f'      <Real/>\n    </ScalarVariable>')
-    variables.append(f'    <ScalarVariable name="n_substeps" valueReference="{d + 2}" causality="parameter" '
-                     f'variability="fixed" initial="exact" description="unused (no dynamics)">\n'
-                     f'      <Integer start="1" min="1" max="1000000"/>\n    </ScalarVariable>')
+
+    def variable(label: str, ref: int, attributes: str, description: str, element: str) -> str:
+        return (f'    <ScalarVariable name="{_xml(label)}" valueReference="{ref}" {attributes} '
+                f'description="{_xml(description)}">\n      {element}\n    </ScalarVariable>')
+
+    variables = [variable(n, i, 'causality="input" variability="continuous"', f"state variable {i}",
+                          '<Real start="0"/>') for i, n in enumerate(inputs)]
+    variables += [
+        variable(output + "0", d, 'causality="parameter" variability="fixed" initial="exact"',
+                 "the action output before the first step", '<Real start="0"/>'),
+        variable(output, d + 1, 'causality="output" variability="discrete" initial="calculated"',
+                 f"greedy action of the inputs set before the last step, in [{float(space.low):g}, "
+                 f"{float(space.high):g}]", "<Real/>"),
+        variable(value + "0", d + 2, 'causality="parameter" variability="fixed" initial="exact"',
+                 "the value output before the first step", '<Real start="0"/>'),
+        variable(value, d + 3, 'causality="output" variability="discrete" initial="calculated"',
+                 "Q(s, u) of the greedy action (the value the policy expects)", "<Real/>"),
+        variable("n_substeps", d + 4, 'causality="parameter" variability="fixed" initial="exact"',
+                 "unused (no dynamics)", '<Integer start="1" min="1" max="1000000"/>')]
     experiment = f'  <DefaultExperiment stepSize="{float(step_size)!r}"/>\n' if step_size is not None else ""
     return f"""<?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="{name}" guid="{guid}"
@@ -243,9 +257,11 @@ def _model_description(name: str, inputs: Sequence[str], output: str, guid: str,
   <ModelStructure>
     <Outputs>
       <Unknown index="{d + 2}" dependencies=""/>
+      <Unknown index="{d + 4}" dependencies=""/>
     </Outputs>
     <InitialUnknowns>
       <Unknown index="{d + 2}" dependencies="{d + 1}"/>
+      <Unknown index="{d + 4}" dependencies="{d + 3}"/>
     </InitialUnknowns>
   </ModelStructure>
 </fmiModelDescription>

@@ -199,18 +199,19 @@ def _running_plant(args: argparse.Namespace) -> int:
 
 def _widths(args: argparse.Namespace) -> int:
     """`lspi study widths`: hand-set kernel widths against the automatic population (studies/widths.py)."""
-    from .widths import PLANTS, run_widths
+    from .widths import PLANTS, SMALL_TRIALS, run_widths
 
     for option in ("config", "backend", "scheduler"):
         if getattr(args, option, None) is not None:
             raise ValueError(f"--{option}: not an option of the widths study (it runs the native plants and "
                              "gymnasium's CartPole-v1 with the library's defaults, on local processes)")
-    default = {"pendulum": 4, "car": 20, "cartpole": 10} if args.full else {"pendulum": 2, "car": 10, "cartpole": 2}
+    default = {"pendulum": 4, "car": 20, "cartpole": 10} if args.full else {"pendulum": 1, "car": 10, "cartpole": 2}
     runs = {plant: args.runs or default[plant] for plant in PLANTS}
+    trials = {plant: args.trials or (PLANTS[plant][0] if args.full else SMALL_TRIALS[plant]) for plant in PLANTS}
     out = args.out or "results/widths"
     started = time.perf_counter()
     result = run_widths(runs, seed=1 if args.seed is None else args.seed, out=out, workers=args.workers,
-                        progress=not args.quiet, trials=args.trials)
+                        progress=not args.quiet, trials=trials)
     print()
     print(f"Widths study (AOLSPI from_env, hand-set relative widths against the population): "
           f"{result['computed']} runs computed, {result['reused']} reused, {time.perf_counter() - started:.1f} s")

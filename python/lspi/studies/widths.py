@@ -31,8 +31,10 @@ __all__ = ["run_widths", "GRID", "PLANTS"]
 #: Relative widths of the hand-set grid (issue 10).
 GRID: Tuple[float, ...] = (0.02, 0.05, 0.1, 0.2, 0.4)
 AUTOMATIC = "automatic"
-#: plant -> (trials, steps per trial) of a run; the small default and --full differ in runs only.
+#: plant -> (trials, steps per trial) of a run (``--full``); the small default runs fewer runs, and
+#: fewer trials where the narrowest width is slow (SMALL_TRIALS).
 PLANTS: Dict[str, Tuple[int, int]] = {"pendulum": (150, 150), "car": (75, 20), "cartpole": (300, 500)}
+SMALL_TRIALS: Dict[str, int] = {"pendulum": 40, "car": 75, "cartpole": 100}
 CARTPOLE_EVAL_SEEDS = tuple(range(10_000, 10_010))
 
 
@@ -108,24 +110,27 @@ def _one_run(job: Tuple[str, str, int, int, int]) -> Dict[str, Any]:
 
 def run_widths(runs: Dict[str, int], seed: int = 1, out: str = "results/widths", workers: Optional[int] = None,
                plants: Sequence[str] = tuple(PLANTS), progress: bool = True,
-               trials: Optional[int] = None) -> Dict[str, Any]:
+               trials: Optional[Dict[str, int]] = None) -> Dict[str, Any]:
     """Run the study; ``runs`` maps each plant to its number of runs per variant, ``trials``
-    (optional) replaces every plant's number of trials. Rows of ``out/results.csv`` with the same
-    plant, variant, run, seed and trials are reused: a killed study continues where it stopped."""
+    (optional) to its number of trials (default :data:`PLANTS`). Rows of ``out/results.csv`` with
+    the same plant, variant, run, seed and trials are reused: a killed study continues where it
+    stopped."""
     for plant in plants:
         if plant not in PLANTS:
             raise ValueError(f"plants: expected some of {sorted(PLANTS)}, got {plant!r}")
         if not isinstance(runs.get(plant), int) or runs[plant] < 1:
             raise ValueError(f"runs: expected a positive integer for {plant}, got {runs.get(plant)!r}")
-    if trials is not None and (not isinstance(trials, int) or trials < 1):
-        raise ValueError(f"trials: expected a positive integer, got {trials!r}")
+    trials = dict(trials or {})
+    for plant, count in trials.items():
+        if plant not in PLANTS or not isinstance(count, int) or count < 1:
+            raise ValueError(f"trials: expected a positive number of trials per plant, got {plant!r}: {count!r}")
     os.makedirs(out, exist_ok=True)
     path = os.path.join(out, "results.csv")
     fields = ["plant", "variant", "run", "seed", "trials", "score", "dictionary_size", "selected_width",
               "learn_seconds", "steps"]
     jobs = []
     for plant in plants:
-        plant_trials = trials or PLANTS[plant][0]
+        plant_trials = trials.get(plant, PLANTS[plant][0])
         for k in range(runs[plant]):
             run_seed = int(np.random.SeedSequence(seed, spawn_key=(k,)).generate_state(1, np.uint32)[0])
             jobs += [(plant, variant, k + 1, run_seed, plant_trials) for variant in [str(w) for w in GRID] + [AUTOMATIC]]
@@ -248,6 +253,7 @@ def _plot(rows: List[Dict[str, Any]], references: Dict[str, float], out: str) ->
             ax.axhspan(mean - ci, mean + ci, color="C3", alpha=0.15)
         ax.axhline(references[plant], color="grey", ls=":", label="reference policy")
         ax.set_xscale("log")
+        ax.minorticks_off()
         ax.set_xticks(GRID)
         ax.set_xticklabels([f"{w:g}" for w in GRID])
         ax.set_xlabel("relative kernel width")
