@@ -59,6 +59,7 @@ void expose_agents(py::module_& m) {
       .def_property_readonly("steps", when_idle(&OnlineAgent::steps))
       .def_property_readonly("failed_solves", when_idle(&OnlineAgent::failed_solves))
       .def_property_readonly("feature_count", when_idle(&OnlineAgent::feature_count))
+      .def_property_readonly("basis_size", when_idle(&OnlineAgent::dictionary_size))
       .def_property_readonly("capacity", when_idle([](const OnlineAgent& a) { return a.td().capacity(); }))
       // Copies, so that a later growth cannot leave Python holding a dangling view.
       .def_property_readonly("A", when_idle([](const OnlineAgent& a) { return a.td().A(); }))

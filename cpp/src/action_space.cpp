@@ -27,7 +27,8 @@ void ChebyshevActions::basis(double a, VectorRef out) const noexcept {
 }
 
 double ChebyshevActions::greedy(ConstVectorRef coefficients) const noexcept {
-  return unscale(chebyshev_argmax(coefficients));
+  // Clamped: lo + (hi - lo) can round one ulp past hi, and the greedy action must be an action.
+  return std::clamp(unscale(chebyshev_argmax(coefficients)), lo_, hi_);
 }
 
 void ChebyshevActions::validate(double a, const char* argument) const {

@@ -136,6 +136,9 @@ class OnlineAgent:
     def b(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
     @property
+    def basis_size(self) -> int:
+        ...
+    @property
     def capacity(self) -> int:
         ...
     @property

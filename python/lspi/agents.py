@@ -348,8 +348,9 @@ class _Agent:
             ``callback(agent, record)`` after every trial; returning False stops learning. It runs on
             the learning thread and may read the agent (other threads may not while learn() runs).
         checkpoint : path, optional
-            Save the agent there (:meth:`save`, atomically) every ``checkpoint_every`` trials and
-            after the last. A killed run goes on from its last checkpoint exactly as it would have:
+            Save the agent there (:meth:`save`, atomically) before the first trial (which checks
+            that the path can be written before anything is learnt), every ``checkpoint_every``
+            trials and after the last. A killed run goes on from its last checkpoint exactly as it would have:
             ``agent = lspi.load(path)``, then learn the trials that ``len(agent.history)`` says are
             left (with ``clock="total"``, pass the original ``horizon``).
         checkpoint_every : int
@@ -398,6 +399,8 @@ class _Agent:
 
     def _learn_trials(self, agent: Any, environment: Any, trials: int, steps_per_trial: int, schedule: Any,
                       callback: Any, checkpoint: Optional[PathLike] = None, checkpoint_every: int = 1) -> None:
+        if checkpoint is not None:
+            self.save(checkpoint)  # the path is writable before a trial is learnt (or nothing changed)
         for trial in range(trials):
             (record,) = _core.learn(agent, environment, 1, steps_per_trial, schedule)
             entry = {

@@ -24,13 +24,13 @@ import hashlib
 import json
 import math
 import os
-import tempfile
 import threading
 from typing import Any, Callable, Dict, Iterator, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
 from . import _core
+from ._atomic import replaced
 from .agents import Aolspi, Oklspi, _Agent, _checked_arrays, _digest, _number
 from .environments import as_environment
 
@@ -311,20 +311,8 @@ class WidthPopulation:
         target = os.fspath(path)
         if os.path.isdir(target):
             raise ValueError(f"path: {target!r} is a directory; give a file name such as population.npz")
-        # A temporary file of a unique name beside the target, renamed over it: the old file stays
-        # whole if the save fails, and concurrent saves do not step on each other.
-        fd, tmp = tempfile.mkstemp(dir=os.path.dirname(os.path.abspath(target)),
-                                   prefix=os.path.basename(target) + ".", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "wb") as handle:
-                np.savez(handle, meta=np.asarray(json.dumps(meta)), **arrays)
-                handle.flush()
-                os.fsync(handle.fileno())
-            os.replace(tmp, target)
-        except BaseException:
-            if os.path.exists(tmp):
-                os.remove(tmp)
-            raise
+        with replaced(target) as handle:  # the old file stays whole if the save fails
+            np.savez(handle, meta=np.asarray(json.dumps(meta)), **arrays)
 
     @contextlib.contextmanager
     def _held(self, what: str) -> Iterator[None]:

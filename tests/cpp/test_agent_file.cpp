@@ -171,10 +171,17 @@ TEST(Checkpoint, AKilledRunResumesFromItsLastCheckpointExactly) {
   lspi::learn(*killed, env, 5, 30, schedule, lspi::Checkpoint{path, 2});  // "killed" after trial 5
   auto resumed = lspi::load(path);  // the checkpoint of trial 5 (the last trial of that call)
   EXPECT_EQ(resumed->steps(), killed->steps());
-  lspi::learn(*resumed, env, 2, 30, schedule);
+  EXPECT_EQ(lspi::checkpoint_trials(path), 5);
+  lspi::learn(*resumed, env, 2, 30, schedule, lspi::Checkpoint{path, 1, 5});
+  EXPECT_EQ(lspi::checkpoint_trials(path), 7);
   EXPECT_EQ(resumed->td().theta(), whole->td().theta());
   EXPECT_THROW(lspi::learn(*resumed, env, 1, 30, schedule, lspi::Checkpoint{path, 0}), std::invalid_argument);
   EXPECT_THROW(lspi::learn(*resumed, env, 1, 30, schedule, lspi::Checkpoint{"", 1}), std::invalid_argument);
+  // A path that cannot be written is refused before anything is learnt.
+  const long long steps = resumed->steps();
+  EXPECT_THROW(lspi::learn(*resumed, env, 3, 30, schedule, lspi::Checkpoint{"/nonexistent-dir/c.lspi", 1}),
+               std::invalid_argument);
+  EXPECT_EQ(resumed->steps(), steps);
   std::remove(path.c_str());
 }
 }  // namespace

@@ -48,7 +48,8 @@ REAL_ROOT_TOL = 1e-10
 def gaussian_kernel(X, y, sigma):
     """Gaussian kernel (34) with Sigma = diag(sigma) between every row of X and the point y.
 
-    k(x, y) = exp(-0.5 * sum_d (x_d - y_d)^2 / sigma_d)   (sigma are variances, not std devs)
+    k(x, y) = exp(-0.5 * sum_d (x_d - y_d)^2 / sigma_d)   (sigma are variances, not std devs),
+    0 where the exponent exceeds 708 (docs/conventions.md).
 
     X: (n, d) points, y: (d,), sigma: (d,). Returns (n,). n = 0 gives an empty vector.
     """
@@ -56,7 +57,8 @@ def gaussian_kernel(X, y, sigma):
     X = np.asarray(X, dtype=float).reshape(-1, sigma.size)
     y = np.asarray(y, dtype=float).reshape(sigma.size)
     diff = X - y
-    return np.exp(-0.5 * np.sum(diff * diff / sigma, axis=1))
+    exponent = 0.5 * np.sum(diff * diff / sigma, axis=1)
+    return np.where(exponent > 708.0, 0.0, np.exp(-exponent))  # flushed past exp(-708) (conventions)
 
 
 def rbf_grid(lo, hi, n_per_dim):
@@ -156,8 +158,9 @@ class ChebyshevActions:
         return chebyshev_values(self.scale(a), self.M)
 
     def greedy(self, coeffs):
-        """coeffs (P,) are the c_j of (7) for the current state; returns the greedy action a."""
-        return self.unscale(chebyshev_greedy(coeffs))
+        """coeffs (P,) are the c_j of (7) for the current state; returns the greedy action a,
+        clamped to [lo, hi] (the conventions page: the formula can round one ulp past hi)."""
+        return min(max(self.unscale(chebyshev_greedy(coeffs)), self.lo), self.hi)
 
 
 class DiscreteActions:

@@ -117,3 +117,24 @@ def test_the_cli_exports_a_saved_agent(tmp_path, capsys):
     assert (tmp_path / "out" / "ctrl.c").is_file() and (tmp_path / "out" / "ctrl.h").is_file()
     assert main(["export-c", str(tmp_path / "missing.lspi"), str(tmp_path / "out")]) == 2
     assert "AGENT" in capsys.readouterr().err
+
+
+def test_far_states_and_the_interval_end_agree_with_the_library(tmp_path):
+    """The review: far from every entry (kernel exponents past 708) the C flushed to 0 while
+    Eigen's exp clamped, and lo + (hi - lo) rounded one ulp past hi. Both are defined now
+    (docs/conventions.md): k = 0 there, and the action clamped to [lo, hi]."""
+    agent = lspi.Aolspi([0.1, 0.1], action_range=(-4.66, 3.57), M=1, seed=3)
+    for _ in range(30):
+        s = np.random.default_rng(len(agent.history)).uniform(-1, 1, 2)
+        agent.update(s, 3.57, 1.0, s * 0.9)  # reward grows with u: the greedy action is the top end
+    greedy, q = compiled(agent, tmp_path, "edge")
+    for s in (np.zeros(2), np.array([13.0, 0.0]), np.array([1e3, -1e3])):
+        assert greedy(s) == agent.greedy(s) and -4.66 <= agent.greedy(s) <= 3.57
+        assert q(s, agent.greedy(s)) == pytest.approx(agent.q(s, agent.greedy(s)), rel=1e-12, abs=1e-300)
+    assert agent.greedy(np.zeros(2)) == 3.57  # the interval's end exactly, not one ulp past it
+
+
+@pytest.mark.parametrize("name", ["_math", "math", "1abc", "a-b", "x" * 64])
+def test_reserved_and_shadowing_names_are_refused(name, tmp_path):
+    with pytest.raises(ValueError, match="name"):
+        export_c(lspi.Aolspi([0.2, 50.0], action_range=(-3, 3)), tmp_path, name)

@@ -117,3 +117,25 @@ def test_the_cli_exports_a_saved_agent(tmp_path):
                  "--step-size", "0.005"]) == 0
     assert validate_fmu(str(tmp_path / "c.fmu")) == []
     assert main(["export-fmu", str(tmp_path / "a.lspi"), str(tmp_path / "d.fmu"), "--inputs", "one"]) == 2
+
+
+def test_every_agent_kind_exports_and_names_are_escaped(tmp_path):
+    """The review: OLSPI's export failed, and '??/' in a name was a trigraph to the C compiler."""
+    box = ([-np.pi, -47.0], [np.pi, 47.0])
+    agents = [lspi.Olspi(state_box=box, width=0.2, grid=(*box, [3, 3]), action_range=(-3, 3)),
+              lspi.Oklspi([0.2, 50.0, 0.1], actions=[-3.0, 3.0]),
+              lspi.Aolspi(state_box=box, width=0.1, actions=[-3.0, 0.0, 3.0])]
+    for k, agent in enumerate(agents):
+        path = export_fmu(agent, tmp_path / f"c{k}.fmu", input_names=['a??/"b', "c??=d"])
+        assert validate_fmu(path) == [], type(agent).__name__
+        description = read_model_description(path)
+        assert [v.name for v in description.modelVariables][:2] == ['a??/"b', "c??=d"]
+
+
+def test_an_fmu_replacing_another_keeps_its_permissions(tmp_path):
+    agent = lspi.Aolspi([0.2, 50.0], action_range=(-3, 3))
+    target = tmp_path / "c.fmu"
+    target.write_bytes(b"old")
+    target.chmod(0o664)
+    export_fmu(agent, target)
+    assert (target.stat().st_mode & 0o777) == 0o664 and validate_fmu(str(target)) == []

@@ -452,4 +452,36 @@ def test_a_killed_run_resumes_from_its_checkpoint_with_the_same_rows(tmp_path, m
     assert resumed["resumed_at_trial"] == 4 and whole["resumed_at_trial"] == 0
     strip = lambda rows: [{k: v for k, v in r.items() if k not in runner.TIMING_COLUMNS} for r in rows]  # noqa: E731
     assert strip(resumed["rows"]) == strip(whole["rows"])
-    assert not any((tmp_path / "checkpoints").iterdir())  # a finished run's checkpoint is removed
+    # The checkpoint stays until the caller stored the result (a killed parent loses nothing).
+    assert sorted(p.name for p in (tmp_path / "checkpoints").iterdir()) == ["oklspi-run1.lspi", "oklspi-run1.rows.json"]
+    runner.RunCheckpoint.remove_for(str(tmp_path / "checkpoints"), *job.key)
+    assert not any((tmp_path / "checkpoints").iterdir())
+
+
+def test_a_foreign_or_unusable_checkpoint_is_not_used(tmp_path, monkeypatch):
+    """The review: an agent file of another run in checkpoints/ was resumed from; a directory in
+    place of the checkpoint made every retry fail."""
+    from lspi.studies import config as _config, runner
+
+    monkeypatch.setattr(runner, "CHECKPOINT_EVERY", 2)
+    cfg = _config.resolve("car-on-hill", None, runs=1, trials=5)
+    variant = cfg.variants[0]
+    job = runner.RunJob(cfg.name, cfg.task, "native", variant, 1, cfg.seeds()[1], 5, cfg.steps_per_trial,
+                        cfg.eval_every, cfg.clock, cfg.run_hash(variant, 1), cfg.analysis,
+                        checkpoint_dir=str(tmp_path / "checkpoints"))
+    calls = []
+
+    def kill_at_trial_5() -> None:
+        calls.append(1)
+        if len(calls) == 5:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        runner.run_one(job, on_trial=kill_at_trial_5)
+    other = lspi.Oklspi(**{**lspi.load(tmp_path / "checkpoints" / "oklspi-run1.lspi").config, "seed": 99})
+    other.history = [{}] * 4
+    other.save(tmp_path / "checkpoints" / "oklspi-run1.lspi")  # a foreign agent with the right history length
+    assert runner.RunCheckpoint(job).load() is None
+    runner.RunCheckpoint.remove_for(str(tmp_path / "checkpoints"), *job.key)
+    (tmp_path / "checkpoints" / "oklspi-run1.lspi").mkdir()
+    assert runner.run_one(job)["resumed_at_trial"] == 0  # ran without checkpoints, did not fail

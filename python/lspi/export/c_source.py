@@ -21,6 +21,7 @@ from typing import Any, List, Tuple, Union
 import numpy as np
 
 from .. import _core
+from .._atomic import replaced
 
 __all__ = ["export_c"]
 
@@ -159,6 +160,22 @@ def _array(values: np.ndarray) -> str:
     return "{\n  " + ",\n  ".join(_array(row) for row in flat) + "\n}"
 
 
+# Names of C99 and POSIX headers: a NAME.h of one of these would shadow it on the include path.
+_HEADERS = {"assert", "complex", "ctype", "errno", "fenv", "float", "inttypes", "iso646", "limits", "locale",
+            "math", "setjmp", "signal", "stdarg", "stdbool", "stddef", "stdint", "stdio", "stdlib", "string",
+            "tgmath", "time", "wchar", "wctype", "unistd", "fcntl", "pthread"}
+
+
+def _check_name(name: Any, limit: int = 63) -> None:
+    """A C identifier of at most ``limit`` characters that is not reserved (no leading underscore:
+    C reserves those for the implementation) and names no standard header."""
+    if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*", name) or len(name) > limit:
+        raise ValueError(f"name: expected a C identifier of at most {limit} characters starting with a letter, "
+                         f"got {name!r}")
+    if name.lower() in _HEADERS:
+        raise ValueError(f"name: {name!r} would shadow the C header <{name.lower()}.h>; choose another")
+
+
 def export_c(agent: Any, directory: PathLike, name: str = "lspi_policy") -> Tuple[str, str]:
     """Write ``NAME.h`` and ``NAME.c`` with the greedy policy of ``agent`` into ``directory``.
 
@@ -180,8 +197,7 @@ def export_c(agent: Any, directory: PathLike, name: str = "lspi_policy") -> Tupl
     if not isinstance(getattr(agent, "_agent", None), _core.OnlineAgent):
         raise ValueError(f"agent: expected an lspi agent, got {type(agent).__name__}")
     core: Any = agent._agent  # an Olspi, Oklspi or Aolspi of the core
-    if not isinstance(name, str) or not re.fullmatch(r"[A-Za-z_][A-Za-z0-9_]{0,62}", name):
-        raise ValueError(f"name: expected a C identifier, got {name!r}")
+    _check_name(name)
     folder = os.fspath(directory)
     if not os.path.isdir(folder):
         raise ValueError(f"directory: {folder!r} is not a folder")
@@ -210,7 +226,8 @@ def export_c(agent: Any, directory: PathLike, name: str = "lspi_policy") -> Tupl
               f"    for (i = 0; i < {points.shape[1]}; ++i)", f"      for (l = 0; l < {n}; ++l) {{",
               f"        const double t = {name}_points[i][l] - point[i];",
               f"        k[l] += t * t * {name}_half_inverse_sigma[i];", "      }",
-              f"    for (l = 0; l < {n}; ++l) k[l] = exp(-k[l]);", "  }"]
+              f"    for (l = 0; l < {n}; ++l) k[l] = k[l] > 708.0 ? 0.0 : exp(-k[l]); /* 0 past exp(-708) */",
+              "  }"]
     if kind == "oklspi":
         if n:
             body.append(f"static const double {name}_theta[{n}] = {_array(theta)};")
@@ -258,23 +275,26 @@ def export_c(agent: Any, directory: PathLike, name: str = "lspi_policy") -> Tupl
             low, high = float(space.low), float(space.high)
             body += [f"  if (!(action >= {low!r} && action <= {high!r})) return NAN;",
                      f"  return lspi_series(c, {terms}, 2.0 * (action - {low!r}) / ({high!r} - {low!r}) - 1.0);", "}"]
-            greedy = [f"  return {low!r} + 0.5 * (lspi_chebyshev_argmax(c, {terms}) + 1.0) * ({high!r} - {low!r});",
-                      "}"]
+            greedy = ["  {", f"    const double a = {low!r} + 0.5 * (lspi_chebyshev_argmax(c, {terms}) + 1.0) * "
+                      f"({high!r} - {low!r});", f"    return a < {low!r} ? {low!r} : (a > {high!r} ? {high!r} : a);",
+                      "  }", "}"]
         body += ["", f"double {name}_greedy(const double state[{upper}_STATE_DIM]) {{", f"  double c[{terms}];",
                  f"  {name}_coefficients(state, c);", *greedy]
     header = "\n".join([
         f"/* Greedy policy exported by lspi {_core.__version__}: {kind}, {n} basis functions. C99, no heap. */",
-        f"#ifndef {upper}_H", f"#define {upper}_H", "", "#ifdef __cplusplus", 'extern "C" {', "#endif", "",
+        f"#ifndef LSPI_EXPORT_{upper}_H", f"#define LSPI_EXPORT_{upper}_H", "", "#ifdef __cplusplus",
+        'extern "C" {', "#endif", "",
         f"#define {upper}_STATE_DIM {d}", "",
-        f"/* The greedy action (1) for `state` ({d} values, in the agent's order). */",
+        f"/* The greedy action (1) for `state` ({d} finite values, in the agent's order; not checked: a NaN",
+        "   state gives an arbitrary action). No heap; the kernel vector lives on the stack (one double",
+        "   per basis function). */",
         f"double {name}_greedy(const double state[{upper}_STATE_DIM]);",
         "/* Q(s, a) = phi(s, a)^T theta (3); NaN for an action outside the agent's action set. */",
         f"double {name}_q(const double state[{upper}_STATE_DIM], double action);", "",
-        "#ifdef __cplusplus", "}", "#endif", "", f"#endif /* {upper}_H */", ""])
+        "#ifdef __cplusplus", "}", "#endif", "", f"#endif /* LSPI_EXPORT_{upper}_H */", ""])
     header_path = os.path.join(folder, f"{name}.h")
     source_path = os.path.join(folder, f"{name}.c")
-    with open(header_path, "w", encoding="utf-8") as handle:
-        handle.write(header)
-    with open(source_path, "w", encoding="utf-8") as handle:
-        handle.write("\n".join(body) + "\n")
+    with replaced(header_path, "w") as header_file, replaced(source_path, "w") as source_file:
+        header_file.write(header)  # both replaced only if both were written
+        source_file.write("\n".join(body) + "\n")
     return header_path, source_path

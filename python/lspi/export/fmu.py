@@ -15,9 +15,10 @@ system C compiler (``cc``, or ``$CC``) and fmpy's FMI headers; the sources trave
 
 from __future__ import annotations
 
+import numbers
 import os
 import platform
-import re
+import shlex
 import shutil
 import subprocess
 import tempfile
@@ -26,12 +27,13 @@ import zipfile
 from pathlib import Path
 from typing import Any, Optional, Sequence, Union
 
-from .c_source import export_c
+from .. import _core
+from .._atomic import replaced
+from .c_source import _check_name, export_c
 
 __all__ = ["export_fmu"]
 
 PathLike = Union[str, "os.PathLike[str]"]
-_IDENTIFIER = re.compile(r"[A-Za-z_][A-Za-z0-9_]{0,62}")
 
 
 def _wrapper_dir() -> Path:
@@ -90,13 +92,17 @@ def export_fmu(agent: Any, path: PathLike, *, name: str = "lspi_controller",
     -------
     str : the path written.
     """
-    if not isinstance(name, str) or not _IDENTIFIER.fullmatch(name):
-        raise ValueError(f"name: expected a C identifier, got {name!r}")
+    _check_name(name, limit=56)  # the policy's C gets the identifier NAME_policy
     core = getattr(getattr(agent, "policy", agent), "_agent", None)
-    if core is None:
+    if not isinstance(core, _core.OnlineAgent):
         raise ValueError(f"agent: expected an lspi agent, got {type(agent).__name__}")
     d = int(core.state_dim)
-    names = [f"x{i}" for i in range(d)] if input_names is None else [str(n) for n in input_names]
+    if input_names is not None and (isinstance(input_names, (str, bytes)) or not all(
+            isinstance(n, str) for n in input_names)):
+        raise ValueError(f"input_names: expected a sequence of {d} names (strings), got {input_names!r}")
+    if not isinstance(output_name, str) or not isinstance(value_name, str):
+        raise ValueError(f"output_name, value_name: expected strings, got {output_name!r}, {value_name!r}")
+    names = [f"x{i}" for i in range(d)] if input_names is None else list(input_names)
     others = [output_name, output_name + "0", value_name, value_name + "0", "n_substeps"]
     if len(names) != d or len(set(names + others)) != d + len(others):
         raise ValueError(f"input_names: expected {d} distinct names, different from the outputs {output_name!r}, "
@@ -105,15 +111,19 @@ def export_fmu(agent: Any, path: PathLike, *, name: str = "lspi_controller",
         raise ValueError("input_names, output_name, value_name: expected printable, non-empty names")
     if d + 5 > 32:
         raise ValueError(f"agent: the FMU wrapper holds at most 27 state inputs, the agent has {d}")
-    if step_size is not None and not (isinstance(step_size, (int, float)) and 0 < float(step_size) < float("inf")):
+    if step_size is not None and (isinstance(step_size, bool) or not isinstance(step_size, numbers.Real)
+                                  or not 0 < float(step_size) < float("inf")):
         raise ValueError(f"step_size: expected a positive, finite number of seconds, got {step_size!r}")
     target = os.fspath(path)
     if os.path.isdir(target):
         raise ValueError(f"path: {target!r} is a directory; give a file name such as controller.fmu")
+    folder = os.path.dirname(os.path.abspath(target))
+    if not os.path.isdir(folder):
+        raise ValueError(f"path: the folder {folder!r} does not exist")
     wrapper, headers, plat = _wrapper_dir(), _fmi_headers(), _platform()
-    compiler = os.environ.get("CC") or shutil.which("cc") or shutil.which("gcc")
-    if compiler is None:
-        raise ValueError("export_fmu: no C compiler found (install gcc, or set CC)")
+    compiler = shlex.split(os.environ.get("CC", "")) or [c for c in (shutil.which("cc") or shutil.which("gcc"),) if c]
+    if not compiler or shutil.which(compiler[0]) is None:
+        raise ValueError(f"export_fmu: no C compiler found (install gcc, or set CC; CC={os.environ.get('CC')!r})")
     guid = "{" + str(uuid.uuid4()) + "}"
 
     with tempfile.TemporaryDirectory() as tmp:
@@ -126,7 +136,7 @@ def export_fmu(agent: Any, path: PathLike, *, name: str = "lspi_controller",
         (sources / "model.c").write_text(_model_c(name, names, output_name, value_name, guid, d), encoding="utf-8")
         binary = stage / "binaries" / plat / f"{name}.so"
         binary.parent.mkdir(parents=True)
-        command = [compiler, "-std=c99", "-O2", "-shared", "-fPIC", "-fvisibility=hidden", f"-I{sources}",
+        command = [*compiler, "-std=c99", "-O2", "-shared", "-fPIC", "-fvisibility=hidden", f"-I{sources}",
                    f"-I{headers}", str(sources / "fmi2_cosim.c"), str(sources / "model.c"),
                    str(sources / f"{name}_policy.c"), "-o", str(binary), "-lm"]
         built = subprocess.run(command, capture_output=True, text=True)
@@ -134,20 +144,12 @@ def export_fmu(agent: Any, path: PathLike, *, name: str = "lspi_controller",
             raise ValueError(f"export_fmu: the C compiler failed:\n{built.stderr[-4000:]}")
         (stage / "modelDescription.xml").write_text(
             _model_description(name, names, output_name, value_name, guid, core, step_size), encoding="utf-8")
-        folder = os.path.dirname(os.path.abspath(target))
-        fd, partial = tempfile.mkstemp(dir=folder, prefix=os.path.basename(target) + ".", suffix=".tmp")
-        os.close(fd)
-        try:
-            with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as fmu:
+        with replaced(target) as handle:
+            with zipfile.ZipFile(handle, "w", zipfile.ZIP_DEFLATED) as fmu:
                 fmu.write(stage / "modelDescription.xml", "modelDescription.xml")
                 fmu.write(binary, f"binaries/{plat}/{name}.so")
                 for source in sorted(sources.iterdir()):
                     fmu.write(source, f"sources/{source.name}")
-            os.replace(partial, target)
-        except BaseException:
-            if os.path.exists(partial):
-                os.remove(partial)
-            raise
     return target
 
 
@@ -209,13 +211,12 @@ const PlantModel plant_model = {{
 
 
 def _c_string(text: str) -> str:
-    return text.replace("\\", "\\\\").replace('"', '\\"')
+    """A C string literal's contents: backslashes, quotes and '?' (trigraphs) escaped."""
+    return text.replace("\\", "\\\\").replace('"', '\\"').replace("?", "\\?")
 
 
 def _model_description(name: str, inputs: Sequence[str], output: str, value: str, guid: str, core: Any,
                        step_size: Optional[float]) -> str:
-    from .. import _core
-
     d = len(inputs)
     space = core.actions
 
@@ -240,7 +241,7 @@ def _model_description(name: str, inputs: Sequence[str], output: str, value: str
     experiment = f'  <DefaultExperiment stepSize="{float(step_size)!r}"/>\n' if step_size is not None else ""
     return f"""<?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="{name}" guid="{guid}"
-  description="Greedy policy of an lspi {core.name} agent ({int(core.dictionary_size)} basis functions)"
+  description="Greedy policy of an lspi {core.name} agent ({int(core.basis_size)} basis functions)"
   generationTool="lspi {_core.__version__}" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier="{name}" needsExecutionTool="false" canHandleVariableCommunicationStepSize="true"
     canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false"

@@ -188,6 +188,8 @@ def run_study(
             _results.write_json_atomic(store.reference_path(), reference)
         else:
             store.save(result)
+            # stored: the run's checkpoint has served (a killed study resumes from the stored run)
+            _runner.RunCheckpoint.remove_for(None if scheduler else str(folder / "checkpoints"), *task.key)
 
     bar = _parallel.Progress(len(todo), sum(job.trials for job in todo), enabled=progress, description=cfg.name)
     try:

@@ -102,6 +102,7 @@ def build_parser() -> argparse.ArgumentParser:
     fmu.add_argument("--inputs", help="comma-separated names of the state inputs, in the agent's order "
                      "(default x0,x1,...)")
     fmu.add_argument("--output", default="u", help="name of the action output (default u)")
+    fmu.add_argument("--value", default="q", help="name of the output Q(s, u) of the action (default q)")
     fmu.add_argument("--step-size", type=float, help="the plant's sampling period in seconds (DefaultExperiment)")
 
     preset = sub.add_parser("preset", help="print a study's shipped preset (a starting point for --config)")
@@ -224,14 +225,21 @@ def _widths(args: argparse.Namespace) -> int:
 
 def _load_policy(path: str) -> Any:
     """An agent file, or a population file (whose selected member is the policy)."""
+    import zipfile
+
     from .. import WidthPopulation, load
 
     if not os.path.isfile(path):
         raise ValueError(f"AGENT: {path!r} is not a file")
-    try:
-        return load(path)
-    except ValueError:
-        return WidthPopulation.load(path)
+    if zipfile.is_zipfile(path):  # an .npz: a population's, or an agent's of lspi 0.1
+        try:
+            with zipfile.ZipFile(path) as archive:
+                population = b"lspi-population" in archive.read("meta.npy")
+        except (KeyError, zipfile.BadZipFile, OSError):
+            population = False
+        if population:
+            return WidthPopulation.load(path)
+    return load(path)
 
 
 def _export_fmu(args: argparse.Namespace) -> int:
@@ -240,14 +248,16 @@ def _export_fmu(args: argparse.Namespace) -> int:
 
     inputs = None if args.inputs is None else [n.strip() for n in args.inputs.split(",")]
     print(export_fmu(_load_policy(args.agent), args.fmu, name=args.name, input_names=inputs,
-                     output_name=args.output, step_size=args.step_size))
+                     output_name=args.output, value_name=args.value, step_size=args.step_size))
     return 0
 
 
 def _export_c(args: argparse.Namespace) -> int:
     """`lspi export-c AGENT DIR`: the greedy policy as C99 (lspi.export)."""
     from ..export import export_c
+    from ..export.c_source import _check_name
 
+    _check_name(args.name)  # before anything is made
     agent = _load_policy(args.agent)
     os.makedirs(args.dir, exist_ok=True)
     for path in export_c(agent, args.dir, args.name):

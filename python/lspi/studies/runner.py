@@ -12,6 +12,7 @@ the agents.
 
 from __future__ import annotations
 
+import hashlib
 import json
 import logging
 import os
@@ -23,6 +24,7 @@ from typing import Any, Callable, Dict, List, Optional, Tuple
 import numpy as np
 
 from .. import _core
+from .._atomic import replaced
 from .agent_factory import make_agent
 from .config import Variant
 
@@ -95,9 +97,28 @@ _progress_queue: Any = None
 
 
 def set_progress_queue(queue: Any) -> None:
-    """Report every finished trial to ``queue`` (a multiprocessing queue) from this process."""
+    """Report every finished trial to ``queue`` (a multiprocessing queue) from this process (a
+    worker of the study's pool), and die with the parent: a worker that outlived a killed study
+    would finish runs whose results have nowhere to go (Linux: PR_SET_PDEATHSIG)."""
     global _progress_queue
     _progress_queue = queue
+    _die_with_parent()
+
+
+def _die_with_parent() -> None:
+    import ctypes
+    import signal
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        return
+    try:
+        libc = ctypes.CDLL(None, use_errno=True)
+        libc.prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG = 1
+        if os.getppid() == 1:  # the parent died before the call
+            os._exit(1)
+    except (OSError, AttributeError):  # pragma: no cover - no prctl: workers just may outlive a kill
+        pass
 
 
 def _report_trial() -> None:
@@ -125,6 +146,8 @@ def run_one(job: RunJob, on_trial: Optional[Callable[[], None]] = None) -> Dict[
     started = time.perf_counter()
     env = make_environment(job.task, job.backend)
     checkpoint = RunCheckpoint(job) if job.checkpoint_dir is not None else None
+    if checkpoint is not None and not checkpoint.usable():
+        checkpoint = None
     resumed = checkpoint.load() if checkpoint is not None else None
     agent, rows = resumed if resumed is not None else (make_agent(job.variant, job.seed), [])
     resumed_at = len(rows)
@@ -161,8 +184,7 @@ def run_one(job: RunJob, on_trial: Optional[Callable[[], None]] = None) -> Dict[
             agent.dictionary, job.variant.params["sigma"], agent._agent.A_diagonal, agent.b,
             p_e=job.analysis.get("p_e", 1.0),
             beta=job.variant.params.get("beta", 1e-3))
-    if checkpoint is not None:
-        checkpoint.remove()  # the finished run is stored by the caller; its checkpoint has served
+    # The checkpoint stays until the caller has stored the result (RunCheckpoint.remove_for).
     return {"key": list(job.key), "config_hash": job.config_hash, "seed": job.seed, "backend": job.backend,
             "rows": rows, "artifacts": artifacts, "wall_seconds": time.perf_counter() - started,
             "resumed_at_trial": resumed_at}
@@ -174,23 +196,54 @@ CHECKPOINT_EVERY = 25
 
 class RunCheckpoint:
     """The checkpoint of one study run: the agent (``<slug>-run<k>.lspi``, lspi's policy file) and
-    the rows so far (``.rows.json``), written after every :data:`CHECKPOINT_EVERY` trials, so that
-    a killed run goes on from its last checkpoint with the same results it would have had."""
+    the rows so far (``.rows.json``, with the SHA-256 of that agent file), written after every
+    :data:`CHECKPOINT_EVERY` trials, so that a killed run goes on from its last checkpoint with
+    the same results it would have had. The parent removes it once the finished run is stored."""
 
     def __init__(self, job: RunJob) -> None:
         assert job.checkpoint_dir is not None
         self.job = job
-        base = os.path.join(job.checkpoint_dir, f"{job.variant.slug}-run{job.run}")
-        self.agent_path, self.rows_path = base + ".lspi", base + ".rows.json"
+        self.agent_path, self.rows_path = self.paths(job.checkpoint_dir, job.variant.slug, job.run)
+
+    @staticmethod
+    def paths(folder: str, slug: str, run: int) -> Tuple[str, str]:
+        base = os.path.join(folder, f"{slug}-run{run}")
+        return base + ".lspi", base + ".rows.json"
+
+    @classmethod
+    def remove_for(cls, folder: Optional[str], slug: str, run: int) -> None:
+        """Deletes the checkpoint of a run whose result is stored."""
+        if folder is None:
+            return
+        for path in cls.paths(folder, slug, run):
+            if os.path.isfile(path):
+                os.remove(path)
+
+    def usable(self) -> bool:
+        """Whether checkpoints can be written here; if not, the run goes on without them (warned)."""
+        folder = self.job.checkpoint_dir or "."
+        problem = None
+        if os.path.exists(folder) and not os.path.isdir(folder):
+            problem = f"{folder} is not a folder"
+        elif any(os.path.exists(p) and not os.path.isfile(p) for p in (self.agent_path, self.rows_path)):
+            problem = f"{self.agent_path} or {self.rows_path} is not a file"
+        else:
+            try:
+                os.makedirs(folder, exist_ok=True)
+            except OSError as exc:
+                problem = f"{folder} cannot be made ({exc.strerror})"
+        if problem is not None:
+            log.warning("run %s/%d runs without checkpoints: %s", self.job.variant.slug, self.job.run, problem)
+        return problem is None
 
     def save(self, agent: Any, rows: List[Dict[str, Any]]) -> None:
-        os.makedirs(self.job.checkpoint_dir or ".", exist_ok=True)
         agent.save(self.agent_path)  # first the agent, then the rows that say which trial it is at
-        payload = {"config_hash": self.job.config_hash, "seed": self.job.seed, "trials_done": len(rows), "rows": rows}
-        tmp = self.rows_path + ".tmp"
-        with open(tmp, "w", encoding="utf-8") as handle:
+        with open(self.agent_path, "rb") as handle:
+            digest = hashlib.sha256(handle.read()).hexdigest()
+        payload = {"config_hash": self.job.config_hash, "seed": self.job.seed, "trials_done": len(rows),
+                   "agent_sha256": digest, "rows": rows}
+        with replaced(self.rows_path, "w") as handle:
             json.dump(payload, handle)
-        os.replace(tmp, self.rows_path)
 
     def load(self) -> Optional[Tuple[Any, List[Dict[str, Any]]]]:
         """The agent and rows of a checkpoint of this very run, or None (none, another
@@ -200,26 +253,24 @@ class RunCheckpoint:
         try:
             with open(self.rows_path, encoding="utf-8") as handle:
                 payload = json.load(handle)
+            with open(self.agent_path, "rb") as handle:
+                digest = hashlib.sha256(handle.read()).hexdigest()
             agent = load(self.agent_path)
         except (OSError, ValueError):
             return None
         rows = payload.get("rows") if isinstance(payload, dict) else None
+        fresh = make_agent(self.job.variant, self.job.seed)
         if (not isinstance(rows, list) or payload.get("config_hash") != self.job.config_hash
                 or payload.get("seed") != self.job.seed or payload.get("trials_done") != len(rows)
-                or len(agent.history) != len(rows) or len(rows) >= self.job.trials):
+                or payload.get("agent_sha256") != digest or type(agent) is not type(fresh)
+                or agent.config != fresh.config or len(agent.history) != len(rows) or len(rows) >= self.job.trials):
             log.warning("checkpoint %s does not belong to this run or is inconsistent; starting the run over",
                         self.agent_path)
             return None
         log.info("run %s/%d resumes from its checkpoint after trial %d", self.job.variant.slug, self.job.run, len(rows))
         return agent, rows
 
-    def remove(self) -> None:
-        for path in (self.agent_path, self.rows_path):
-            if os.path.exists(path):
-                os.remove(path)
 
-
-# -------------------------------------------------------------------- the a-posteriori Fig. 8 check
 def leave_one_out_extrapolation(dictionary: Any, sigma: Any, A_diagonal: Any, b: Any, p_e: float = 1.0,
                                 beta: float = 1e-3) -> Dict[str, List[float]]:
     """Estimate each diagonal entry of A and each entry of b from the others with (31)-(32).
@@ -284,3 +335,4 @@ def leave_one_out_extrapolation(dictionary: Any, sigma: Any, A_diagonal: Any, b:
             out["b_true"].append(float(b_vec[i * P + j]))
             out["b_est"].append(b_est)
     return out
+
