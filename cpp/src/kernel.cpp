@@ -11,8 +11,8 @@ GaussianKernel::GaussianKernel(ConstVectorRef sigma) : sigma_(sigma) {
 }
 
 double GaussianKernel::operator()(ConstVectorRef x, ConstVectorRef y) const noexcept {
-  const double exponent = ((x - y).array().square() * half_inverse_sigma_.array()).sum();
-  return exponent > kKernelExponentLimit ? 0.0 : std::exp(-exponent);
+  const double value = std::exp(-((x - y).array().square() * half_inverse_sigma_.array()).sum());
+  return value < kKernelFloor ? 0.0 : value;
 }
 
 void GaussianKernel::similarities(ConstMatrixRef points, ConstVectorRef x,
@@ -24,9 +24,11 @@ void GaussianKernel::similarities(ConstMatrixRef points, ConstVectorRef x,
   exponent = (points.col(0).array() - x[0]).square() * half_inverse_sigma_[0];
   for (Index k = 1; k < points.cols(); ++k)
     exponent += (points.col(k).array() - x[k]).square() * half_inverse_sigma_[k];
-  // Flushed to 0 past the limit (kernel.hpp): the same value whether Eigen's vectorised exp or
-  // std::exp computes it (they differ there: one clamps near -709, the other goes subnormal).
-  exponent = (exponent <= kKernelExponentLimit).select((-exponent).exp(), 0.0);
+  exponent = (-exponent).exp();
+  // Flushed to 0 below the floor (kernel.hpp): the same value whether Eigen's vectorised exp or
+  // std::exp computes it (they differ there: one clamps near exp(-709.8), the other goes
+  // subnormal). Applied to the computed values, so that every other value is bit for bit as before.
+  exponent = (exponent < kKernelFloor).select(0.0, exponent);
 }
 
 }  // namespace lspi

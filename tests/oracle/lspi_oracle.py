@@ -49,7 +49,7 @@ def gaussian_kernel(X, y, sigma):
     """Gaussian kernel (34) with Sigma = diag(sigma) between every row of X and the point y.
 
     k(x, y) = exp(-0.5 * sum_d (x_d - y_d)^2 / sigma_d)   (sigma are variances, not std devs),
-    0 where the exponent exceeds 708 (docs/conventions.md).
+    0 where it is below exp(-708) (docs/conventions.md).
 
     X: (n, d) points, y: (d,), sigma: (d,). Returns (n,). n = 0 gives an empty vector.
     """
@@ -57,8 +57,8 @@ def gaussian_kernel(X, y, sigma):
     X = np.asarray(X, dtype=float).reshape(-1, sigma.size)
     y = np.asarray(y, dtype=float).reshape(sigma.size)
     diff = X - y
-    exponent = 0.5 * np.sum(diff * diff / sigma, axis=1)
-    return np.where(exponent > 708.0, 0.0, np.exp(-exponent))  # flushed past exp(-708) (conventions)
+    k = np.exp(-0.5 * np.sum(diff * diff / sigma, axis=1))
+    return np.where(k < 3.307553003638408e-308, 0.0, k)  # flushed below exp(-708) (conventions)
 
 
 def rbf_grid(lo, hi, n_per_dim):

@@ -20,10 +20,10 @@ class Kernel {
   virtual void similarities(ConstMatrixRef points, ConstVectorRef x, VectorRef out) const noexcept = 0;
 };
 
-// A kernel value whose exponent exceeds this is 0: exp(-708) = 3.3e-308 is the last normal double,
-// and beyond it implementations of exp disagree (subnormals, or a clamp). Only points some 37
-// widths apart are affected; docs/conventions.md.
-inline constexpr double kKernelExponentLimit = 708.0;
+// A kernel value below exp(-708) = 3.3e-308 (near the smallest normal double) is 0: there,
+// implementations of exp disagree (subnormals, or a clamp). Only points some 37 widths apart are
+// affected; docs/conventions.md.
+inline constexpr double kKernelFloor = 3.307553003638408e-308;  // exp(-708)
 
 // Gaussian kernel (34): kappa(x, y) = exp(-1/2 (x - y)^T Sigma^{-1} (x - y)), Sigma = diag(sigma),
 // the paper's "RBF variance". (17) is the isotropic special case sigma_d = sigma^2.

@@ -226,7 +226,10 @@ def export_c(agent: Any, directory: PathLike, name: str = "lspi_policy") -> Tupl
               f"    for (i = 0; i < {points.shape[1]}; ++i)", f"      for (l = 0; l < {n}; ++l) {{",
               f"        const double t = {name}_points[i][l] - point[i];",
               f"        k[l] += t * t * {name}_half_inverse_sigma[i];", "      }",
-              f"    for (l = 0; l < {n}; ++l) k[l] = k[l] > 708.0 ? 0.0 : exp(-k[l]); /* 0 past exp(-708) */",
+              f"    for (l = 0; l < {n}; ++l) {{",
+              "      k[l] = exp(-k[l]);",
+              "      if (k[l] < 3.307553003638408e-308) k[l] = 0.0; /* 0 below exp(-708), as the library */",
+              "    }",
               "  }"]
     if kind == "oklspi":
         if n:
