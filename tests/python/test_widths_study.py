@@ -25,6 +25,7 @@ def test_the_rollout_score_is_the_task_score(plant, task):
 
 def test_a_small_car_study_writes_rows_a_table_and_a_figure(tmp_path):
     result = study.run_widths({"car": 2}, plants=("car",), out=str(tmp_path), workers=1, progress=False)
+    assert result["computed"] == 2 * (len(study.GRID) + 1) and result["figure"] is not None
     with open(tmp_path / "results.csv") as handle:
         rows = list(csv.DictReader(handle))
     assert len(rows) == 2 * (len(study.GRID) + 1)

@@ -217,7 +217,7 @@ def export_c(agent: Any, directory: PathLike, name: str = "lspi_policy") -> Tupl
     if space.is_discrete:
         values = np.asarray(space.values, dtype=np.float64)
         body.append(f"static const double {name}_actions[{values.size}] = {_array(values)};")
-        body += ["", f"/* Position of `action` in the action set, or -1. */",
+        body += ["", "/* Position of `action` in the action set, or -1. */",
                  f"static int {name}_index(double action) {{", "  int j;",
                  f"  for (j = 0; j < {values.size}; ++j)", f"    if ({name}_actions[j] == action) return j;",
                  "  return -1;", "}"]
@@ -249,7 +249,7 @@ def export_c(agent: Any, directory: PathLike, name: str = "lspi_policy") -> Tupl
                  f"double {name}_greedy(const double state[{upper}_STATE_DIM]) {{",
                  f"  double point[{d + 1}], best_q = 0.0;", "  int i, j, best = 0;",
                  f"  for (i = 0; i < {d}; ++i) point[i] = state[i];",
-                 f"  for (j = 0; j < {values.size}; ++j) {{", f"    double q;", f"    point[{d}] = {name}_actions[j];",
+                 f"  for (j = 0; j < {values.size}; ++j) {{", "    double q;", f"    point[{d}] = {name}_actions[j];",
                  f"    q = {name}_joint_q(point);", "    if (j == 0 || q > best_q) { /* ties: the first action */",
                  "      best_q = q;", "      best = j;", "    }", "  }", f"  return {name}_actions[best];", "}"]
     else:
@@ -262,7 +262,7 @@ def export_c(agent: Any, directory: PathLike, name: str = "lspi_policy") -> Tupl
                  f"static void {name}_coefficients(const double point[{d}], double c[{terms}]) {{", "  int j;",
                  f"  for (j = 0; j < {terms}; ++j) c[j] = 0.0;"]
         if n:
-            body += [f"  {{", f"    double k[{n}];", "    int l;", *["  " + line for line in kernel],
+            body += ["  {", f"    double k[{n}];", "    int l;", *["  " + line for line in kernel],
                      f"    for (l = 0; l < {n}; ++l)", f"      for (j = 0; j < {terms}; ++j) c[j] += k[l] * {name}_theta[l][j];",
                      "  }", "}"]
         else:

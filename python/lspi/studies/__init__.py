@@ -16,15 +16,14 @@ extrapolation   Fig. 8: leave-one-out check of the extrapolation (31)-(32)
 >>> print(result.summary_text)
 
 One module per concept: :mod:`~lspi.studies.config` (presets, overrides, validation),
-:mod:`~lspi.studies.runner` (one run), :mod:`~lspi.studies.parallel` (processes, Dask),
+:mod:`~lspi.studies.runner` (one run), :mod:`~lspi.studies.steps` (the steps of :func:`run_study`),
+:mod:`~lspi.studies.parallel` (processes, Dask),
 :mod:`~lspi.studies.results` (files, resume, tables, manifest), :mod:`~lspi.studies.figures`,
 :mod:`~lspi.studies.reference` (dynamic programming), :mod:`~lspi.studies.cli`.
 """
 
 from __future__ import annotations
 
-import hashlib
-import json
 import logging
 import os
 import pathlib
@@ -35,6 +34,7 @@ from typing import Any, Dict, List, Mapping, Optional, Union
 from . import parallel as _parallel
 from . import results as _results
 from . import runner as _runner
+from . import steps as _steps
 from .config import STUDIES, StudyConfig, preset_text, resolve
 from .parallel import Failure
 from .results import ResumeError
@@ -70,14 +70,6 @@ class StudyResult:
     wall_seconds: float
     files: Dict[str, List[str]] = field(default_factory=dict)
     reference: Optional[Dict[str, Any]] = None
-
-
-def _reference_hash(params: Mapping[str, Any]) -> str:
-    from .. import __version__
-
-    spec = {k: v for k, v in params.items() if k not in ("enabled", "backend")}
-    spec["lspi"] = __version__
-    return hashlib.sha256(json.dumps(spec, sort_keys=True).encode()).hexdigest()
 
 
 def run_study(
@@ -131,53 +123,20 @@ def run_study(
     cfg = resolve(name, config, full=full, runs=runs, seed=seed, trials=trials, backend=backend)
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise ValueError(f"--workers: expected a positive integer, got {workers!r}")
-    folder = pathlib.Path(out) if out is not None else pathlib.Path("results") / cfg.name
-    if folder.exists() and not folder.is_dir():
-        raise ValueError(f"--out: {folder} exists and is not a folder")
-    previous = folder / "manifest.json"
-    if previous.is_file():
-        try:
-            other = json.loads(previous.read_text(encoding="utf-8")).get("study")
-        except (json.JSONDecodeError, UnicodeDecodeError):
-            other = None
-        if other is not None and other != cfg.name:
-            raise ValueError(f"--out: {folder} holds results of the study {other!r}; use another folder for "
-                             f"{cfg.name!r}")
-    folder.mkdir(parents=True, exist_ok=True)
+    folder = _steps.output_folder(cfg, out)
     used_backend = _runner.resolve_backend(cfg.task, cfg.backend)
     store = _results.RunStore(folder)
-    seeds = cfg.seeds()
-    jobs = [
-        _runner.RunJob(cfg.name, cfg.task, used_backend, variant, k, seeds[k], cfg.trials, cfg.steps_per_trial,
-                       cfg.eval_every, cfg.clock, cfg.run_hash(variant, k), cfg.analysis,
-                       # a killed run resumes from its last checkpoint (local workers share the folder)
-                       checkpoint_dir=None if scheduler else str(folder / "checkpoints"))
-        for k in range(1, cfg.runs + 1) for variant in cfg.variants
-    ]
+    # a killed run resumes from its last checkpoint (local workers share the folder)
+    checkpoints = None if scheduler else folder / "checkpoints"
+    jobs = _steps.run_jobs(cfg, used_backend, checkpoints)
     done, todo = store.partition(jobs, overwrite=overwrite)
     tasks = [_parallel.Task(job.key, _runner.run_one, job, job.trials) for job in todo]
+    reference, ref_hash = _steps.stored_reference(cfg, store)
+    if cfg.reference.get("enabled") and reference is None:
+        from . import reference as _reference
 
-    reference: Optional[Dict[str, Any]] = None
-    ref_hash = None
-    if cfg.reference.get("enabled"):
-        ref_hash = _reference_hash(cfg.reference)
-        stored = None
-        if store.reference_path().is_file():
-            stored = json.loads(store.reference_path().read_text(encoding="utf-8"))
-        if stored is not None and stored.get("config_hash") == ref_hash:
-            reference = stored
-        else:
-            params = dict(cfg.reference, backend=used_backend)
-            from . import reference as _reference
-
-            tasks.insert(0, _parallel.Task(("reference",), _reference.compute, params, 0))
-
-    manifest: Dict[str, Any] = {
-        "study": cfg.name, "title": cfg.title, "status": "running", **_results.manifest_base(),
-        "backend": used_backend, "workers": workers or (_parallel.default_workers() if not scheduler else None),
-        "scheduler": scheduler, "config": cfg.to_dict(), "seeds": {str(k): s for k, s in seeds.items()},
-        "seed_rule": "run k uses numpy.random.SeedSequence(seed, spawn_key=(k,)).generate_state(1, uint32)[0]",
-    }
+        tasks.insert(0, _parallel.Task(("reference",), _reference.compute, dict(cfg.reference, backend=used_backend), 0))
+    manifest = _steps.manifest_start(cfg, used_backend, workers, scheduler)
     _results.write_json_atomic(folder / "manifest.json", manifest)
     log.info("%s: %d runs to do, %d already stored in %s", cfg.name, len(todo), len(done), folder)
 
@@ -189,60 +148,25 @@ def run_study(
         else:
             store.save(result)
             # stored: the run's checkpoint has served (a killed study resumes from the stored run)
-            _runner.RunCheckpoint.remove_for(None if scheduler else str(folder / "checkpoints"), *task.key)
+            _runner.RunCheckpoint.remove_for(None if checkpoints is None else str(checkpoints), *task.key)
 
     bar = _parallel.Progress(len(todo), sum(job.trials for job in todo), enabled=progress, description=cfg.name)
     try:
         failures = _parallel.execute(tasks, on_result, workers=workers, scheduler=scheduler, progress=bar)
     finally:
         bar.close()
+    if checkpoints is not None and checkpoints.is_dir() and not any(checkpoints.iterdir()):
+        checkpoints.rmdir()  # every run is stored: nothing to resume from
     if failures:
-        manifest["status"] = "incomplete"
-        manifest["failures"] = [{"key": list(f.key), "error": f"{type(f.error).__name__}: {f.error}",
-                                 "traceback": f.traceback} for f in failures]
-        _results.write_json_atomic(folder / "manifest.json", manifest)
-        keys = ", ".join("/".join(str(k) for k in f.key) for f in failures[:5])
-        first = failures[0]
-        raise StudyError(
-            f"{len(failures)} of {len(tasks)} runs failed ({keys}{', ...' if len(failures) > 5 else ''}); "
-            f"first error: {type(first.error).__name__}: {first.error}. The {len(tasks) - len(failures)} finished "
-            f"runs are stored in {folder}; run the same command again to retry only the failed ones.", failures)
+        _steps.record_failures(manifest, folder, failures)
+        raise _steps.study_error(failures, len(tasks), folder, StudyError)
 
-    # Combine every run of this configuration into the tidy tables.
-    todo_keys = {job.key for job in todo}
-    rows: List[Dict[str, Any]] = []
-    extrapolation: List[Dict[str, Any]] = []
-    run_records = []
-    for job in jobs:
-        stored = store.load(*job.key)
-        assert stored is not None and stored["config_hash"] == job.config_hash
-        rows.extend(stored["rows"])
-        run_records.append({"algorithm": job.variant.label, "slug": job.variant.slug, "run": job.run,
-                            "seed": job.seed, "file": str(store.path(*job.key).relative_to(folder)),
-                            "config_hash": job.config_hash, "wall_seconds": stored.get("wall_seconds"),
-                            "backend": stored.get("backend"), "computed_now": job.key in todo_keys})
-        loo = stored.get("artifacts", {}).get("leave_one_out")
-        if loo:
-            for i in range(len(loo["entry"])):
-                extrapolation.append({"study": cfg.name, "algorithm": job.variant.label, "run": job.run,
-                                      "seed": job.seed, **{k: loo[k][i] for k in loo}})
+    rows, extrapolation, run_records = _steps.combine_runs(cfg, jobs, {job.key for job in todo}, store, folder)
     files: Dict[str, List[str]] = {"trials": _results.write_table(rows, folder / "trials")}
     if extrapolation:
         files["extrapolation"] = _results.write_table(extrapolation, folder / "extrapolation",
                                                       _results.EXTRAPOLATION_COLUMNS)
-    table = _results.read_table(folder / "trials.csv")
-    labels = [v.label for v in cfg.variants]
-    summary = _results.summarize(table, labels, cfg.figures["ci"])
-    text = _results.format_summary(summary, _SCORE_NAME.get(cfg.task, "score"))
-    extra = _results.format_extrapolation_summary(extrapolation)
-    if extra:
-        text += "\n\n" + extra
-    if reference is not None:
-        text += (f"\n\nDP reference ({reference['grid'][0]}x{reference['grid'][1]} grid, {len(reference['torques'])} "
-                 f"torques): score (37) {reference['score_discounted']:.2f} (value iteration, gamma "
-                 f"{reference['gamma']:g}), {reference['score_finite_horizon']:.2f} (50-step optimum); "
-                 f"u = 0 scores {reference['score_zero']:.2f}")
-
+    summary, text = _steps.summary(cfg, folder, extrapolation, reference, _SCORE_NAME.get(cfg.task, "score"))
     manifest.update({
         "status": "complete", "runs": run_records, "summary": summary, "reference": reference,
         "computed_runs": len(todo), "reused_runs": len(done), "wall_seconds": time.perf_counter() - started,
