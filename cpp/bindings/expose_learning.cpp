@@ -103,6 +103,12 @@ void expose_learning(py::module_& m) {
           return evaluate(agent, env, initial_states, steps, discount, discount_first_reward);
         }, py::arg("agent"), py::arg("env"), py::arg("initial_states"), py::arg("steps"),
         py::arg("discount") = 1.0, py::arg("discount_first_reward") = false);
+  m.def("greedy_return", [](const OnlineAgent& agent, Environment& env, std::uint64_t seed, long long steps,
+                            double discount) {
+          InUse use({key(agent), key(env), simulator_key(env)}, "evaluate");
+          py::gil_scoped_release release;
+          return greedy_return(agent, env, seed, steps, discount);
+        }, py::arg("agent"), py::arg("env"), py::arg("seed"), py::arg("steps"), py::arg("discount"));
 }
 
 }  // namespace lspi::bindings

@@ -144,12 +144,6 @@ void expose_population(py::module_& m) {
           py::gil_scoped_release release;
           return learn_trial(population, env, steps_per_trial, schedule);
         }, py::arg("population"), py::arg("env"), py::arg("steps_per_trial"), py::arg("schedule"));
-  m.def("greedy_return", [](const OnlineAgent& agent, Environment& env, std::uint64_t seed, long long steps,
-                            double discount) {
-          InUse use({key(agent), key(env), simulator_key(env)}, "evaluate");
-          py::gil_scoped_release release;
-          return greedy_return(agent, env, seed, steps, discount);
-        }, py::arg("agent"), py::arg("env"), py::arg("seed"), py::arg("steps"), py::arg("discount"));
 }
 
 }  // namespace lspi::bindings

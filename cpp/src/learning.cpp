@@ -10,6 +10,20 @@ void check_env(const OnlineAgent& agent, const Environment& env) {
     throw_invalid("env", "an environment with state dimension " + std::to_string(agent.state_dim()) +
                              ", got " + std::to_string(env.state_dim()));
 }
+
+// One greedy episode from `state` (the environment just reset there): adds weight * R_j to
+// `total` for j = 1..steps, the weight multiplied by `discount` after each reward, stopping at a
+// terminal or truncated state. The one loop behind evaluate() and greedy_return().
+void greedy_episode(const OnlineAgent& agent, Environment& env, Vector& state, Vector& next_state, long long steps,
+                    double weight, double discount, double& total) {
+  for (long long j = 0; j < steps; ++j) {
+    const StepOutcome outcome = env.step(agent.greedy(state), next_state);
+    total += weight * outcome.reward;
+    weight *= discount;
+    if (outcome.terminal || outcome.truncated) break;
+    state.swap(next_state);
+  }
+}
 }  // namespace
 
 std::vector<TrialRecord> learn(OnlineAgent& agent, Environment& env, long long trials,
@@ -40,16 +54,21 @@ double evaluate(const OnlineAgent& agent, Environment& env, ConstMatrixRef initi
   for (Index i = 0; i < initial_states.rows(); ++i) {
     initial = initial_states.row(i).transpose();
     env.reset_to(initial, state);
-    double weight = discount_first_reward ? discount : 1.0;
-    for (long long j = 0; j < steps; ++j) {
-      const StepOutcome outcome = env.step(agent.greedy(state), next_state);
-      total += weight * outcome.reward;
-      weight *= discount;
-      if (outcome.terminal || outcome.truncated) break;
-      state.swap(next_state);
-    }
+    greedy_episode(agent, env, state, next_state, steps, discount_first_reward ? discount : 1.0, discount, total);
   }
   return total / static_cast<double>(initial_states.rows());
+}
+
+double greedy_return(const OnlineAgent& agent, Environment& env, std::uint64_t seed, long long steps,
+                     double discount) {
+  require_positive_count(steps, "steps");
+  require_in_range(discount, 0.0, 1.0, false, false, "discount");
+  check_env(agent, env);
+  Vector state(agent.state_dim()), next_state(agent.state_dim());
+  env.reset(seed, state);
+  double total = 0.0;
+  greedy_episode(agent, env, state, next_state, steps, 1.0, discount, total);
+  return total;
 }
 
 }  // namespace lspi

@@ -63,13 +63,17 @@ void AgentPopulation::require_members_unchanged() const {
                                    " to " + std::to_string(members_[k]->steps()) + ")");
 }
 
+void AgentPopulation::require_member(Index k, const char* argument) const {
+  if (k < 0 || k >= size()) throw_invalid(argument, "a member in [0, " + std::to_string(size()) + ")");
+}
+
 const OnlineAgent& AgentPopulation::member(Index k) const {
-  if (k < 0 || k >= size()) throw_invalid("k", "a member in [0, " + std::to_string(size()) + ")");
+  require_member(k, "k");
   return *members_[static_cast<std::size_t>(k)];
 }
 
 void AgentPopulation::choose(Index k) {
-  if (k < 0 || k >= size()) throw_invalid("k", "a member in [0, " + std::to_string(size()) + ")");
+  require_member(k, "k");
   selected_ = k;
 }
 
@@ -117,8 +121,7 @@ void AgentPopulation::restore(long long steps, long long trials, long long trial
   if (trials < 0 || trials >= (1LL << 62)) throw_invalid("trials", "a trial count in [0, 2^62)");
   if (trials_since_selection < 0 || trials_since_selection > trials)
     throw_invalid("trials_since_selection", "a count in [0, trials]");
-  if (selected < 0 || selected >= size())
-    throw_invalid("selected", "a member in [0, " + std::to_string(size()) + ")");
+  require_member(selected, "selected");
   require_size(td_square, size(), "td_square");
   require_size(validation, size(), "validation");
   if (!td_square.allFinite() || (td_square.array() < 0.0).any())
@@ -168,25 +171,6 @@ void AgentPopulation::set_validation_steps(long long steps) {
   parameters_.validation_steps = steps;
 }
 
-double greedy_return(const OnlineAgent& agent, Environment& env, std::uint64_t seed, long long steps,
-                     double discount) {
-  require_positive_count(steps, "steps");
-  require_in_range(discount, 0.0, 1.0, false, false, "discount");
-  if (env.state_dim() != agent.state_dim())
-    throw_invalid("env", "an environment with state dimension " + std::to_string(agent.state_dim()));
-  Vector state(agent.state_dim()), next_state(agent.state_dim());
-  env.reset(seed, state);
-  double total = 0.0, weight = 1.0;
-  for (long long j = 0; j < steps; ++j) {
-    const StepOutcome outcome = env.step(agent.greedy(state), next_state);
-    total += weight * outcome.reward;
-    weight *= discount;
-    if (outcome.terminal || outcome.truncated) break;
-    state.swap(next_state);
-  }
-  return total;
-}
-
 TrialRecord learn_trial(AgentPopulation& population, Environment& env, long long steps_per_trial,
                         const ExplorationSchedule& schedule) {
   require_positive_count(steps_per_trial, "steps_per_trial");
@@ -201,10 +185,7 @@ TrialRecord learn_trial(AgentPopulation& population, Environment& env, long long
 
 std::vector<TrialRecord> learn(AgentPopulation& population, Environment& env, long long trials,
                                long long steps_per_trial, const ExplorationSchedule& schedule) {
-  require_positive_count(trials, "trials");
-  require_positive_count(steps_per_trial, "steps_per_trial");
-  if (env.state_dim() != population.state_dim())
-    throw_invalid("env", "an environment with state dimension " + std::to_string(population.state_dim()));
+  require_positive_count(trials, "trials");  // the rest is checked by learn_trial, before the first step
   std::vector<TrialRecord> records;
   records.reserve(static_cast<std::size_t>(trials));
   for (long long trial = 0; trial < trials; ++trial) {

@@ -79,15 +79,16 @@ def _plant_identities(env: Any) -> set:
 
 
 def controller_return(env: Any, policy: Callable[[np.ndarray], float], states: np.ndarray, steps: int,
-                      discount: float = 1.0) -> float:
+                      discount: float = 1.0, discount_first_reward: bool = False) -> float:
     """Mean over the start ``states`` (rows) of sum_j discount^j r_j under the state feedback
     ``policy`` for at most ``steps`` steps, stopping at a terminal or truncated state (the greedy
-    evaluation of (37) for a controller that is not an agent, e.g. baseline + learnt residual)."""
+    evaluation of (37), or of (35) with ``discount_first_reward``, for a controller that is not an
+    agent, e.g. baseline + learnt residual)."""
     environment: Any = as_environment(env)  # reset_to/step: every lspi environment has them
     total = 0.0
     for initial in states:
         state = np.asarray(environment.reset_to(initial))
-        weight = 1.0
+        weight = discount if discount_first_reward else 1.0
         for _ in range(steps):
             state, reward, terminal, truncated = environment.step(policy(state))
             total += weight * reward

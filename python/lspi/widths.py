@@ -71,16 +71,10 @@ def relative_sigma(state_box: Any, width: Union[float, Sequence[float]]) -> np.n
     if not isinstance(state_box, (tuple, list)) or len(state_box) != 2:
         raise ValueError(f"state_box: expected (low, high), got {state_box!r}")
     lo, hi = _checked_box(state_box[0], state_box[1])
-    if not (np.isfinite(lo).all() and np.isfinite(hi).all()):
-        raise ValueError("state_box: expected finite bounds for a relative width (state_box(env) estimates "
-                         "the range of an unbounded variable)")
-    w = np.asarray(width, dtype=np.float64).ravel()
-    if w.size not in (1, lo.size):
-        raise ValueError(f"width: expected one number or one per state variable ({lo.size}), got {w.size}")
-    if not (np.isfinite(w).all() and (w > 0).all()):
-        raise ValueError(f"width: expected positive, finite fractions of the range, got {w.tolist()}")
-    sigma = np.asarray(_core.relative_sigma(lo, hi, w))  # the mapping, in C++ (lspi/widths.hpp)
-    return sigma
+    # The mapping and its checks (finite bounds, one width or one per variable, each positive and
+    # finite, usable variances) are the C++ ones (lspi/widths.hpp); unbounded variables get their
+    # range from state_box(env).
+    return np.asarray(_core.relative_sigma(lo, hi, np.asarray(width, dtype=np.float64).ravel()))
 
 
 def relative_widths(sigma: Sequence[float], state_box: Any) -> np.ndarray:

@@ -148,15 +148,11 @@ TEST(Population, IsDeterministicForASeedAndNeverChangesAnEntry) {
 
   // Learning on: the entries a member had keep their points (and so their features) for ever.
   Members c = three_widths();
-  lspi::PopulationParameters params;
-  params.seed = 4;
-  params.validation_episodes = 3;
-  lspi::AgentPopulation population(c.pointers(), params);
-  lspi_test::PointMass env;
-  lspi::learn(population, env, 5, 30, schedule());
+  const auto population = run(4, 5, c);
   std::vector<lspi::Matrix> before;
   for (const auto& agent : c.agents) before.push_back(agent->dictionary().points());
-  lspi::learn(population, env, 10, 30, schedule());
+  lspi_test::PointMass env;
+  lspi::learn(*population, env, 10, 30, schedule());
   for (std::size_t k = 0; k < 3; ++k) {
     const auto& points = c.agents[k]->dictionary().points();
     ASSERT_GE(points.rows(), before[k].rows());

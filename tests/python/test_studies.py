@@ -427,27 +427,41 @@ def test_cli_refuses_bad_scheduler_and_unwritable_out(capsys):
     assert "/proc/lspi-cannot-write" in capsys.readouterr().err
 
 
-def test_a_killed_run_resumes_from_its_checkpoint_with_the_same_rows(tmp_path, monkeypatch):
-    """Issue 11: a run killed after its checkpoint goes on from there, and its rows are those of
-    the uninterrupted run (timings aside)."""
+def _checkpointed_car_job(tmp_path, monkeypatch):
+    """A 5-trial OKLSPI car run that checkpoints every 2 trials into tmp_path/checkpoints."""
     from lspi.studies import config as _config, runner
 
     monkeypatch.setattr(runner, "CHECKPOINT_EVERY", 2)
     cfg = _config.resolve("car-on-hill", None, runs=1, trials=5)
     variant = cfg.variants[0]
-    job = runner.RunJob(cfg.name, cfg.task, "native", variant, 1, cfg.seeds()[1], 5, cfg.steps_per_trial,
-                        cfg.eval_every, cfg.clock, cfg.run_hash(variant, 1), cfg.analysis,
-                        checkpoint_dir=str(tmp_path / "checkpoints"))
-    whole = runner.run_one(job.__class__(**{**job.__dict__, "checkpoint_dir": None}))
+    return runner.RunJob(cfg.name, cfg.task, "native", variant, 1, cfg.seeds()[1], 5, cfg.steps_per_trial,
+                         cfg.eval_every, cfg.clock, cfg.run_hash(variant, 1), cfg.analysis,
+                         checkpoint_dir=str(tmp_path / "checkpoints"))
+
+
+def _killed_at_trial_5(job) -> None:
+    """Runs `job` and interrupts it after its 5th trial (its last checkpoint: trial 4)."""
+    from lspi.studies import runner
+
     calls = []
 
-    def kill_at_trial_5() -> None:
+    def kill() -> None:
         calls.append(1)
         if len(calls) == 5:
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt):
-        runner.run_one(job, on_trial=kill_at_trial_5)
+        runner.run_one(job, on_trial=kill)
+
+
+def test_a_killed_run_resumes_from_its_checkpoint_with_the_same_rows(tmp_path, monkeypatch):
+    """Issue 11: a run killed after its checkpoint goes on from there, and its rows are those of
+    the uninterrupted run (timings aside)."""
+    from lspi.studies import runner
+
+    job = _checkpointed_car_job(tmp_path, monkeypatch)
+    whole = runner.run_one(job.__class__(**{**job.__dict__, "checkpoint_dir": None}))
+    _killed_at_trial_5(job)
     resumed = runner.run_one(job)
     assert resumed["resumed_at_trial"] == 4 and whole["resumed_at_trial"] == 0
     strip = lambda rows: [{k: v for k, v in r.items() if k not in runner.TIMING_COLUMNS} for r in rows]  # noqa: E731
@@ -461,23 +475,10 @@ def test_a_killed_run_resumes_from_its_checkpoint_with_the_same_rows(tmp_path, m
 def test_a_foreign_or_unusable_checkpoint_is_not_used(tmp_path, monkeypatch):
     """The review: an agent file of another run in checkpoints/ was resumed from; a directory in
     place of the checkpoint made every retry fail."""
-    from lspi.studies import config as _config, runner
+    from lspi.studies import runner
 
-    monkeypatch.setattr(runner, "CHECKPOINT_EVERY", 2)
-    cfg = _config.resolve("car-on-hill", None, runs=1, trials=5)
-    variant = cfg.variants[0]
-    job = runner.RunJob(cfg.name, cfg.task, "native", variant, 1, cfg.seeds()[1], 5, cfg.steps_per_trial,
-                        cfg.eval_every, cfg.clock, cfg.run_hash(variant, 1), cfg.analysis,
-                        checkpoint_dir=str(tmp_path / "checkpoints"))
-    calls = []
-
-    def kill_at_trial_5() -> None:
-        calls.append(1)
-        if len(calls) == 5:
-            raise KeyboardInterrupt
-
-    with pytest.raises(KeyboardInterrupt):
-        runner.run_one(job, on_trial=kill_at_trial_5)
+    job = _checkpointed_car_job(tmp_path, monkeypatch)
+    _killed_at_trial_5(job)
     other = lspi.Oklspi(**{**lspi.load(tmp_path / "checkpoints" / "oklspi-run1.lspi").config, "seed": 99})
     other.history = [{}] * 4
     other.save(tmp_path / "checkpoints" / "oklspi-run1.lspi")  # a foreign agent with the right history length

@@ -50,4 +50,9 @@ std::vector<TrialRecord> learn(OnlineAgent& agent, Environment& env, long long t
 double evaluate(const OnlineAgent& agent, Environment& env, ConstMatrixRef initial_states,
                 long long steps, double discount = 1.0, bool discount_first_reward = false);
 
+// Greedy discounted return of `agent` from env.reset(seed) over at most `steps` steps, stopping at
+// a terminal or truncated state (the validation return of one episode, population.hpp).
+double greedy_return(const OnlineAgent& agent, Environment& env, std::uint64_t seed, long long steps,
+                     double discount);
+
 }  // namespace lspi

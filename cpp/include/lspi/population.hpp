@@ -103,6 +103,8 @@ class AgentPopulation {
  private:
   // Members' step counts as the population left them.
   void snapshot_member_steps();
+  // Throws InvalidArgument naming `argument` unless k is a member's index.
+  void require_member(Index k, const char* argument) const;
 
   std::vector<OnlineAgent*> members_;
   std::vector<long long> member_steps_;
@@ -122,10 +124,5 @@ std::vector<TrialRecord> learn(AgentPopulation& population, Environment& env, lo
 // One trial of learn(), counted, without a selection (for a caller that selects itself).
 TrialRecord learn_trial(AgentPopulation& population, Environment& env, long long steps_per_trial,
                         const ExplorationSchedule& schedule);
-
-// Greedy discounted return of `agent` from env.reset(seed) over at most `steps` steps, stopping at
-// a terminal or truncated state: the validation return of one episode.
-double greedy_return(const OnlineAgent& agent, Environment& env, std::uint64_t seed, long long steps,
-                     double discount);
 
 }  // namespace lspi

@@ -24,6 +24,7 @@ import subprocess
 import tempfile
 import uuid
 import zipfile
+from xml.sax.saxutils import escape
 from pathlib import Path
 from typing import Any, Optional, Sequence, Union
 
@@ -63,7 +64,8 @@ def _platform() -> str:
 
 
 def _xml(text: str) -> str:
-    return text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;").replace('"', "&quot;")
+    """``text`` for an XML attribute value in double quotes."""
+    return escape(text, {'"': "&quot;"})
 
 
 def export_fmu(agent: Any, path: PathLike, *, name: str = "lspi_controller",

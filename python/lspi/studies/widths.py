@@ -62,19 +62,11 @@ def _rollout_score(plant: str, env: Any, policy: Any) -> float:
                     break
             lengths.append(n)
         return float(np.mean(lengths))
+    from ..running import controller_return
+
     task = env.task
-    total = 0.0
-    states = np.asarray(task.score_states)
-    for s0 in states:
-        state = np.asarray(env.reset_to(s0), dtype=np.float64)
-        weight = task.score_discount if task.score_discounts_first_reward else 1.0
-        for _ in range(int(task.score_steps)):
-            state, reward, terminal, truncated = env.step(float(policy(state)))
-            total += weight * reward
-            weight *= task.score_discount
-            if terminal or truncated:
-                break
-    return total / len(states)
+    return controller_return(env, lambda state: float(policy(state)), np.asarray(task.score_states),
+                             int(task.score_steps), task.score_discount, task.score_discounts_first_reward)
 
 
 def _reference(plant: str) -> float:
