@@ -20,6 +20,8 @@ add_library(lspi STATIC
   src/checkpoint.cpp
   src/action_noise.cpp
   src/safety.cpp
+  src/deployed.cpp
+  src/residual.cpp
   src/running.cpp
   src/task.cpp
   src/model_description.cpp

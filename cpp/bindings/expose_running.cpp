@@ -1,6 +1,7 @@
 #include "expose.hpp"
 #include "in_use.hpp"
 
+#include "lspi/residual.hpp"
 #include "lspi/running.hpp"
 
 #include <pybind11/eigen.h>
@@ -50,6 +51,57 @@ void expose_running(py::module_& m) {
       .def_property_readonly("fallback_active", &SafetyLayer::fallback_active)
       .def_property_readonly("rate_limited", &SafetyLayer::rate_limited);
 
+  // keep_alive: the controller refers to its agent. action() and deployed_return mark the agent
+  // in use (a learning run elsewhere is refused, not raced).
+  py::class_<DeployedController>(m, "DeployedController")
+      .def(py::init<const OnlineAgent&, SafetyLayer, Controller>(), py::arg("agent"), py::arg("safety"),
+           py::arg("baseline") = Controller(), py::keep_alive<1, 2>())
+      .def("reset", [](DeployedController& c, ConstVectorRef state) {
+             InUse use({key(c), key(c.agent())}, "reset");
+             c.reset(state);
+           }, py::arg("state"))
+      .def("action", [](DeployedController& c, ConstVectorRef state) {
+             InUse use({key(c), key(c.agent())}, "action");
+             return c.action(state);
+           }, py::arg("state"))
+      .def_property_readonly("fallback_active", &DeployedController::fallback_active)
+      .def_property_readonly("has_baseline", &DeployedController::has_baseline);
+  m.def("deployed_return", [](DeployedController& controller, Environment& env, ConstMatrixRef initial_states,
+                              long long steps, double discount, bool discount_first_reward) {
+          InUse use({key(controller), key(controller.agent()), key(env), simulator_key(env)}, "deployed_return");
+          py::gil_scoped_release release;  // Python controllers take the GIL back for each call
+          return deployed_return(controller, env, initial_states, steps, discount, discount_first_reward);
+        }, py::arg("controller"), py::arg("env"), py::arg("initial_states"), py::arg("steps"),
+        py::arg("discount") = 1.0, py::arg("discount_first_reward") = false);
+
+  // keep_alive: the decorator refers to its plant. The loops mark the plant in use through it
+  // (in_use.hpp, simulator_key).
+  py::class_<ResidualEnvironment, Environment>(m, "ResidualEnvironment")
+      .def(py::init<Environment&, Controller, double, double>(), py::arg("plant"), py::arg("baseline"),
+           py::arg("input_low"), py::arg("input_high"), py::keep_alive<1, 2>())
+      // The gymnasium-like calls of every lspi environment, refused while a loop drives it or its plant.
+      .def("reset", [](ResidualEnvironment& e, std::uint64_t seed) {
+             InUse use({key(e), simulator_key(e)}, "reset");
+             Vector s(e.state_dim());
+             e.reset(seed, s);
+             return s;
+           }, py::arg("seed"))
+      .def("reset_to", [](ResidualEnvironment& e, ConstVectorRef x) {
+             InUse use({key(e), simulator_key(e)}, "reset_to");
+             Vector s(e.state_dim());
+             e.reset_to(x, s);
+             return s;
+           }, py::arg("initial_state"))
+      .def("step", [](ResidualEnvironment& e, double action) {
+             InUse use({key(e), simulator_key(e)}, "step");
+             Vector s(e.state_dim());
+             const StepOutcome o = e.step(action, s);
+             return py::make_tuple(s, o.reward, o.terminal, o.truncated);
+           }, py::arg("action"))
+      .def_property_readonly("last_input", when_idle(&ResidualEnvironment::last_input))
+      .def_property_readonly("input_low", &ResidualEnvironment::input_low)
+      .def_property_readonly("input_high", &ResidualEnvironment::input_high);
+
   py::class_<SegmentRecord>(m, "SegmentRecord")
       .def_readonly("steps", &SegmentRecord::steps)
       .def_readonly("total_reward", &SegmentRecord::total_reward)
@@ -81,6 +133,10 @@ void expose_running(py::module_& m) {
              py::gil_scoped_release release;
              return r.run(steps);
            }, py::arg("steps"))
+      .def("controller", [](const RunningLearner& r) {
+             InUse use({key(r.agent())}, "controller");
+             return r.controller();
+           }, py::keep_alive<0, 1>())  // the controller refers to the learner's agent
       .def("td_error", when_idle(&RunningLearner::td_error))
       .def_property_readonly("started", when_idle(&RunningLearner::started))
       .def_property_readonly("terminated", when_idle(&RunningLearner::terminated))

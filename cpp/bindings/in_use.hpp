@@ -9,6 +9,7 @@
 
 #include "lspi/agents.hpp"
 #include "lspi/learning.hpp"
+#include "lspi/residual.hpp"
 #include "lspi/running.hpp"
 #include "lspi/simulator.hpp"
 #include "lspi/task.hpp"
@@ -33,8 +34,15 @@ inline const void* key(const Environment& env) noexcept { return &env; }
 inline const void* key(const Simulator& simulator) noexcept { return &simulator; }
 // A running learner is busy while its agent is (a run() marks the agent).
 inline const void* key(const RunningLearner& learner) noexcept { return key(learner.agent()); }
-// The simulator inside a TaskEnvironment (the loop drives it too), or nullptr.
+// A deployed controller has state of its own (the safety layer's hysteresis and last input).
+inline const void* key(const DeployedController& controller) noexcept { return &controller; }
+// The simulator inside a TaskEnvironment (the loop drives it too), the plant under a
+// ResidualEnvironment (its simulator, for a TaskEnvironment), or nullptr.
 inline const void* simulator_key(const Environment& env) noexcept {
+  if (const auto* residual = dynamic_cast<const ResidualEnvironment*>(&env)) {
+    const void* inner = simulator_key(residual->plant());
+    return inner != nullptr ? inner : key(residual->plant());
+  }
   const auto* task_env = dynamic_cast<const TaskEnvironment*>(&env);
   return task_env != nullptr ? key(task_env->simulator()) : nullptr;
 }

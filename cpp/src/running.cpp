@@ -54,10 +54,7 @@ void RunningLearner::begin() {
 }
 
 double RunningLearner::base_action(ConstVectorRef state) const {
-  if (!baseline_) return 0.0;
-  const double base = baseline_(state);
-  if (!std::isfinite(base)) throw_invalid("baseline", "a finite action, got " + std::to_string(base));
-  return base;
+  return controller_action(baseline_, state, "baseline");
 }
 
 SegmentRecord RunningLearner::run(long long steps) {

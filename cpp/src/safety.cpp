@@ -35,6 +35,14 @@ std::string describe(ConstVectorRef state) {
 }
 }  // namespace
 
+double controller_action(const Controller& controller, ConstVectorRef state, const char* name) {
+  if (!controller) return 0.0;
+  const double action = controller(state);
+  if (!std::isfinite(action))
+    throw_invalid(name, "a finite action, got " + std::to_string(action) + " at state " + describe(state));
+  return action;
+}
+
 StateEnvelope StateEnvelope::box(ConstVectorRef low, ConstVectorRef high, double takeover, double handback) {
   if (low.size() != high.size() || low.size() < 1)
     throw_invalid("envelope", "low and high bounds of the same, positive length");

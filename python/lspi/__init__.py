@@ -15,6 +15,7 @@ their gymnasium environments.
 from . import _core, problem, tasks, widths
 from .health import HealthMonitor, Validation
 from .running import RunningPlantLearner
+from .residual import ResidualEnvironment
 from .population import WidthPopulation
 from .agents import Aolspi, Oklspi, Olspi, load
 from .environments import Environment, FunctionEnvironment, GymEnvironment, as_environment
@@ -32,6 +33,7 @@ __all__ = [
     "FunctionEnvironment",
     "as_environment",
     "RunningPlantLearner",
+    "ResidualEnvironment",
     "HealthMonitor",
     "Validation",
     "tasks",

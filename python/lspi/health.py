@@ -97,6 +97,12 @@ class Validation:
         Stop after this many validations in a row without an improvement of more than ``min_delta``.
     min_delta : float
         The improvement that counts.
+    safety_layer : bool
+        Score the controller as it runs on the plant, inside the learner's safety layer (the
+        fallback drives outside the envelope's take-over box, the rate limit holds; see
+        :meth:`~lspi.running.RunningPlantLearner.controller`), instead of the greedy policy (on its
+        baseline) alone. A policy learnt on a running plant knows only the states inside the
+        take-over box; validation starts outside it are then scored as they would run.
     restore_best : bool
         When the run stops (patience, divergence, a terminal state, the callback), give the agent
         the best validated policy (its whole learnt state); at any other time
@@ -111,6 +117,7 @@ class Validation:
     patience: Optional[int] = None
     min_delta: float = 0.0
     restore_best: bool = True
+    safety_layer: bool = False
 
     def __post_init__(self) -> None:
         states = np.asarray(self.states, dtype=np.float64)
@@ -128,9 +135,12 @@ class Validation:
             raise ValueError(f"discount: expected a number in [0, 1], got {self.discount!r}")
         if not (0.0 <= float(self.discount) <= 1.0):
             raise ValueError(f"discount: expected a number in [0, 1], got {self.discount!r}")
+        if not isinstance(self.safety_layer, (bool, np.bool_)):
+            raise ValueError(f"safety_layer: expected a bool, got {self.safety_layer!r}")
         if not (math.isfinite(float(self.min_delta)) and float(self.min_delta) >= 0.0):
             raise ValueError(f"min_delta: expected a non-negative number, got {self.min_delta!r}")
 
     def summary(self) -> Dict[str, Any]:
         return {"validation_starts": int(self.states.shape[0]), "validation_steps": self.steps,
-                "validate_every": self.every, "patience": self.patience}
+                "validate_every": self.every, "patience": self.patience,
+                "validation_safety_layer": bool(self.safety_layer)}

@@ -20,36 +20,11 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import _core
+from .controllers import Controller, checked_controller as _controller
 from .environments import as_environment
 from .health import HealthMonitor, Validation
 
 __all__ = ["RunningPlantLearner", "HealthMonitor", "Validation"]
-
-Controller = Callable[[np.ndarray], float]
-
-
-def _controller(function: Optional[Controller], name: str) -> Optional[Callable[[np.ndarray], float]]:
-    """Wraps a user's state feedback so that a wrong return value is a ValueError naming it."""
-    if function is None:
-        return None
-    if not callable(function):
-        raise TypeError(f"{name}: expected a callable state -> action, got {type(function).__name__}")
-
-    def checked(state: np.ndarray) -> float:
-        result = function(np.asarray(state))
-        try:
-            value = np.asarray(result, dtype=np.float64)
-        except (TypeError, ValueError):
-            raise ValueError(f"{name}: expected a scalar action, got {type(result).__name__} {result!r}") from None
-        if result is None or value.size != 1:
-            raise ValueError(f"{name}: expected a scalar action, got shape {value.shape}")
-        action = float(value.reshape(()))
-        if not math.isfinite(action):
-            raise ValueError(f"{name}: expected a finite action, got {action} at state {np.asarray(state).tolist()}")
-        return action
-
-    return checked
-
 
 # The running plant of each live learner: one trajectory per plant (a second learner would reset it
 # under the first one's feet).
@@ -79,18 +54,24 @@ def _plant_identities(env: Any) -> set:
 
 
 def controller_return(env: Any, policy: Callable[[np.ndarray], float], states: np.ndarray, steps: int,
-                      discount: float = 1.0, discount_first_reward: bool = False) -> float:
+                      discount: float = 1.0, discount_first_reward: bool = False,
+                      safety_layer: Optional[Any] = None) -> float:
     """Mean over the start ``states`` (rows) of sum_j discount^j r_j under the state feedback
     ``policy`` for at most ``steps`` steps, stopping at a terminal or truncated state (the greedy
     evaluation of (37), or of (35) with ``discount_first_reward``, for a controller that is not an
-    agent, e.g. baseline + learnt residual)."""
+    agent, e.g. baseline + learnt residual). With ``safety_layer`` (an ``lspi._core.SafetyLayer``,
+    restarted at each start from the policy's action there) the policy runs inside it, as
+    :meth:`RunningPlantLearner.deployed_score` runs a learnt controller."""
     environment: Any = as_environment(env)  # reset_to/step: every lspi environment has them
     total = 0.0
     for initial in states:
         state = np.asarray(environment.reset_to(initial))
+        if safety_layer is not None:
+            safety_layer.restart(policy(state))
         weight = discount if discount_first_reward else 1.0
         for _ in range(steps):
-            state, reward, terminal, truncated = environment.step(policy(state))
+            action = policy(state) if safety_layer is None else safety_layer.apply(state, policy(state))
+            state, reward, terminal, truncated = environment.step(action)
             total += weight * reward
             weight *= discount
             if terminal or truncated:
@@ -323,6 +304,27 @@ class RunningPlantLearner:
         u = self.agent.greedy(s) + (0.0 if self._baseline is None else self._baseline(s))
         return float(np.clip(u, *self._plant_range))
 
+    def controller(self) -> Any:
+        """The learnt controller as it runs on the plant: ``baseline(s) + greedy(s)`` through a copy of
+        this learner's safety layer (input range, rate limit, the envelope's fallback), without
+        exploration. An ``lspi._core.DeployedController``: ``reset(state)`` at the start of an
+        episode, then ``action(state)`` per step; it follows what the agent learns next."""
+        with self.agent._exclusive("controller"):
+            return self._learner.controller()
+
+    def deployed_score(self, env: Any, states: Any, steps: int, discount: float = 1.0,
+                       discount_first_reward: bool = False) -> float:
+        """The mean return over the start ``states`` (rows) of :meth:`controller` on ``env``, a copy of
+        the plant (never the one learnt on), for at most ``steps`` steps: the score (37), or (35)
+        with ``discount_first_reward``, of what runs on the plant. :meth:`agent.evaluate
+        <lspi.agents._Agent.evaluate>` scores the greedy policy alone."""
+        if _plant_identities(env) & _plant_identities(self.environment):
+            raise ValueError("env: expected a copy of the plant (a second instance), not the plant being learnt on")
+        starts = np.asarray(states, dtype=np.float64)
+        with self.agent._exclusive("deployed_score"):
+            return float(_core.deployed_return(self._learner.controller(), as_environment(env), starts, int(steps),
+                                               float(discount), bool(discount_first_reward)))
+
     def learn(self, steps: int, segment: int = 150,
               callback: Optional[Callable[["RunningPlantLearner", Dict[str, Any]], Optional[bool]]] = None
               ) -> "RunningPlantLearner":
@@ -412,9 +414,13 @@ class RunningPlantLearner:
             self.stopped = f"diverged: {self._rollbacks_in_a_row} unhealthy segments in a row ({reason})"
 
     def _score(self, core: Any) -> float:
-        """The validation return of the greedy policy (with the baseline underneath, if any)."""
+        """The validation return of the greedy policy (with the baseline underneath, if any), or of the
+        deployed controller with ``Validation.safety_layer``."""
         v = self.validation
         assert v is not None
+        if v.safety_layer:  # the controller as deployed (the caller holds the agent)
+            return float(_core.deployed_return(self._learner.controller(), as_environment(v.env), v.states, v.steps,
+                                               float(v.discount), False))
         low, high = self._plant_range
         actions = core.actions
         if self._baseline is None and low <= actions.low and actions.high <= high:  # nothing to clip: in C++

@@ -1,5 +1,7 @@
 // Learning on a running plant (running.hpp, safety.hpp, action_noise.hpp): one trajectory without
-// resets, the envelope kept by the fallback, the rate limit, the residual's applied input.
+// resets, the envelope kept by the fallback, the rate limit, the residual's applied input; and the
+// learnt controller deployed inside its safety layer (deployed.hpp).
+#include "lspi/residual.hpp"
 #include "lspi/running.hpp"
 
 #include <gtest/gtest.h>
@@ -112,4 +114,114 @@ TEST(Running, BadOptionsAreRefused) {
   StateEnvelope crossed = StateEnvelope::box(vec2(-1, -1), vec2(1, 1));
   crossed.handback_high[0] = 2.0;  // outside the take-over box
   EXPECT_THROW(safety.set_envelope(crossed, [](ConstVectorRef) { return 0.0; }), InvalidArgument);
+}
+
+// The deployed controller (deployed.hpp) against the loop written out by hand: the hysteresis of
+// the envelope, the clip and the rate limit, the baseline under the greedy action.
+TEST(Deployed, ScoresWhatRunsOnThePlant) {
+  Aolspi agent = make_agent();
+  Recorder plant;
+  const double inf = std::numeric_limits<double>::infinity();
+  const auto fallback = [](ConstVectorRef s) { return std::clamp(-5.0 * s[1], -1.0, 1.0); };
+  const auto baseline = [](ConstVectorRef s) { return -0.5 * s[0]; };
+  const StateEnvelope envelope = StateEnvelope::box(vec2(-inf, -0.3), vec2(inf, 0.3));
+  SafetyLayer safety(2, -1.0, 1.0, /*max_rate=*/0.4);
+  safety.set_envelope(envelope, fallback);
+  RunningLearner learner(agent, plant, ActionNoise(ActionNoise::Kind::Gaussian, 0.5, 0.05, 2000), safety, baseline);
+  learner.start(vec2(0.0, 0.0));
+  learner.run(2000);
+  ASSERT_GT(agent.td().theta().norm(), 0.0);
+
+  Matrix starts(4, 2);
+  starts << 0.5, 0.0, -1.0, 0.29, 0.2, 0.35, 0.0, -0.5;  // the last two outside the take-over box
+  const long long steps = 30;
+  const double discount = 0.9;
+  double expected = 0.0;
+  Recorder copy;
+  Vector s(2), next(2);
+  for (Index i = 0; i < starts.rows(); ++i) {
+    copy.reset_to(starts.row(i).transpose(), s);
+    bool active = false;
+    double previous = std::clamp(baseline(s), -1.0, 1.0), weight = 1.0;
+    for (long long j = 0; j < steps; ++j) {
+      const bool in_handback = std::abs(s[1]) <= envelope.handback_high[1];
+      const bool in_takeover = std::abs(s[1]) <= envelope.takeover_high[1];
+      if (active && in_handback) active = false;
+      else if (!active && !in_takeover) active = true;
+      if (i >= 2 && j == 0) {
+        EXPECT_TRUE(active);
+      }
+      const double proposed = active ? fallback(s) : baseline(s) + agent.greedy(s);
+      const double u = std::clamp(std::clamp(proposed, -1.0, 1.0), previous - 0.4, previous + 0.4);
+      previous = u;
+      expected += weight * copy.step(u, next).reward;
+      weight *= discount;
+      s = next;
+    }
+  }
+  expected /= static_cast<double>(starts.rows());
+  DeployedController controller = learner.controller();
+  Recorder scored;
+  EXPECT_DOUBLE_EQ(deployed_return(controller, scored, starts, steps, discount, /*discount_first_reward=*/false),
+                   expected);
+  EXPECT_EQ(scored.resets, 4);
+  EXPECT_EQ(plant.resets, 1);  // the learning plant was not touched
+
+  // Without baseline, envelope or rate limit the deployed controller is the greedy policy.
+  DeployedController bare(agent, SafetyLayer(2, -1.0, 1.0));
+  Recorder a, b;
+  EXPECT_DOUBLE_EQ(deployed_return(bare, a, starts, steps, discount, true),
+                   evaluate(agent, b, starts, steps, discount, true));
+}
+
+TEST(Deployed, BadInputIsRefused) {
+  Aolspi agent = make_agent();
+  Recorder plant;
+  EXPECT_THROW(DeployedController(agent, SafetyLayer(3, -1.0, 1.0)), InvalidArgument);
+  DeployedController controller(agent, SafetyLayer(2, -1.0, 1.0), [](ConstVectorRef) { return std::nan(""); });
+  EXPECT_THROW(controller.action(vec2(0.0, 0.0)), InvalidArgument);  // a NaN baseline
+  EXPECT_THROW(controller.action(Vector::Zero(3)), InvalidArgument);
+  DeployedController fine(agent, SafetyLayer(2, -1.0, 1.0));
+  EXPECT_THROW(deployed_return(fine, plant, Matrix::Zero(2, 3), 10), InvalidArgument);
+  EXPECT_THROW(deployed_return(fine, plant, Matrix::Zero(2, 2), 0), InvalidArgument);
+  EXPECT_THROW(deployed_return(fine, plant, Matrix::Zero(2, 2), 10, 1.5), InvalidArgument);
+  Olspi discrete(RbfFeatures(rbf_grid(vec2(-1, -1), vec2(1, 1), {3, 3}), vec2(0.5, 0.5)),
+                 std::make_unique<DiscreteActions>(std::vector<double>{-1.0, 1.0}), LearningParameters{});
+  EXPECT_THROW(DeployedController(discrete, SafetyLayer(2, -1.0, 1.0), [](ConstVectorRef) { return 0.0; }),
+               InvalidArgument);
+}
+
+// Residual learning in trials (residual.hpp): the plant receives clip(baseline(s) + a).
+TEST(Residual, ThePlantReceivesBaselinePlusTheAgentsAction) {
+  Recorder plant;
+  ResidualEnvironment residual(plant, [](ConstVectorRef s) { return -2.0 * s[0]; }, -1.0, 1.0);
+  Vector s(2), next(2);
+  EXPECT_THROW(residual.step(0.1, next), InvalidArgument);  // no state yet for the baseline
+  residual.reset_to(vec2(0.2, 0.0), s);
+  residual.step(0.1, next);  // -0.4 + 0.1
+  EXPECT_DOUBLE_EQ(plant.inputs.back(), -0.30000000000000004);
+  residual.step(5.0, next);  // clipped to the input range
+  EXPECT_DOUBLE_EQ(plant.inputs.back(), 1.0);
+  EXPECT_DOUBLE_EQ(residual.last_input(), 1.0);
+  EXPECT_THROW(residual.step(std::nan(""), next), InvalidArgument);
+  EXPECT_EQ(plant.inputs.size(), 2u);  // a refused step does not reach the plant
+  EXPECT_THROW(ResidualEnvironment(plant, Controller(), -1.0, 1.0), InvalidArgument);
+  EXPECT_THROW(ResidualEnvironment(plant, [](ConstVectorRef) { return 0.0; }, 1.0, -1.0), InvalidArgument);
+  ResidualEnvironment broken(plant, [](ConstVectorRef) { return std::nan(""); }, -1.0, 1.0);
+  broken.reset_to(vec2(0.0, 0.0), s);
+  EXPECT_THROW(broken.step(0.0, next), InvalidArgument);
+
+  // Learning from trials runs through the decorator like through any environment; the greedy
+  // policy scored on it is the deployed controller with the same baseline (two implementations).
+  Aolspi learner = make_agent();
+  const auto records = learn(learner, residual, 5, 20, ExplorationSchedule(0.5, 0.1, 5));
+  EXPECT_EQ(learner.steps(), 100);
+  Matrix starts(2, 2);
+  starts << 0.5, 0.0, -0.3, 0.1;
+  Recorder a, b;
+  const auto base = [](ConstVectorRef s) { return -2.0 * s[0]; };
+  ResidualEnvironment scored(a, base, -1.0, 1.0);
+  DeployedController deployed(learner, SafetyLayer(2, -1.0, 1.0), base);
+  EXPECT_DOUBLE_EQ(evaluate(learner, scored, starts, 20, 1.0, false), deployed_return(deployed, b, starts, 20));
+  EXPECT_EQ(records.size(), 5u);
 }

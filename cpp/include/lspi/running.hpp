@@ -20,6 +20,7 @@
 #pragma once
 
 #include "lspi/action_noise.hpp"
+#include "lspi/deployed.hpp"
 #include "lspi/learning.hpp"
 #include "lspi/safety.hpp"
 
@@ -68,6 +69,10 @@ class RunningLearner {
   bool terminated() const noexcept { return terminated_; }
   bool lost() const noexcept { return lost_; }
   const SafetyLayer& safety() const noexcept { return safety_; }
+  // The learnt controller as it would run on the plant now: greedy on top of the baseline, through
+  // a copy of this run's safety layer (deployed.hpp). It refers to the agent, so it follows what
+  // the run learns next.
+  DeployedController controller() const { return DeployedController(agent_, safety_, baseline_); }
   const ActionNoise& noise() const noexcept { return noise_; }
 
  private:

@@ -16,6 +16,10 @@ namespace lspi {
 // A state feedback u = f(s): a fallback or a baseline controller.
 using Controller = std::function<double(ConstVectorRef state)>;
 
+// controller(state), 0 for an empty controller; throws InvalidArgument naming `name` unless the
+// action is finite.
+double controller_action(const Controller& controller, ConstVectorRef state, const char* name);
+
 struct StateEnvelope {
   Vector allowed_low, allowed_high;    // the states the plant may be in
   Vector takeover_low, takeover_high;  // the fallback drives outside this box
