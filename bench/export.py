@@ -3,11 +3,13 @@
 All in one run, on this machine:
 
 - ``export_c`` of AOLSPI with |D| = 121 (an 11 x 11 grid over the pendulum's box, M = 2, random
-  theta), compiled with ``cc -O2`` (the C library's exp) and with ``-O3 -march=native -ffast-math``
-  (a faster, vectorised exp: what it costs in agreement is reported as the largest difference
-  of the action from the library's over the same states); the time per greedy action, measured in
-  C over 10^5 states; the same actions from the library (``greedy_batch``, C++ through one
-  binding call) and from NumPy (vectorised over all states) as references.
+  theta), compiled with ``cc -O2`` and ``-O3 -march=native`` with the C library's exp, with the
+  source's own vectorisable exp (``exp="inline"``), and with ``-ffast-math`` (glibc's vector exp);
+  what a faster exp costs in agreement is reported as the largest difference of the action from the
+  library's over the same states; the time per greedy action, measured in C over 10^5 states; the
+  floor of the C library's exp: 121 calls of it alone, timed in C; the same actions from the
+  library (``greedy_batch``, C++ through one binding call) and from NumPy (vectorised over all
+  states) as references.
 - loading an agent file with |D| = 1000, dense A (M = 2: n = 3000, 72 MB of A): ``lspi.load`` of
   the policy file, and, as the NumPy reference, ``np.load`` of the same arrays in an .npz.
 
@@ -31,6 +33,30 @@ from pathlib import Path
 import numpy as np
 
 REPO = Path(__file__).resolve().parents[1]
+# 121 independent calls of the C library's exp, the kernel's share of one greedy action at |D| = 121.
+EXP_FLOOR = r"""
+#define _POSIX_C_SOURCE 199309L
+#include <math.h>
+#include <stdio.h>
+#include <time.h>
+int main(void) {
+  double x[121], y[121], sink = 0.0, best = 1e30;
+  struct timespec t0, t1;
+  int i, k, r;
+  for (i = 0; i < 121; ++i) x[i] = -0.37 * i;
+  for (r = 0; r < 200; ++r) {
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    for (k = 0; k < 100; ++k) {
+      for (i = 0; i < 121; ++i) y[i] = exp(x[i] - 1e-9 * k);
+      sink += y[7];
+    }
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    { double ns = ((t1.tv_sec - t0.tv_sec) * 1e9 + (t1.tv_nsec - t0.tv_nsec)) / 100; if (ns < best) best = ns; }
+  }
+  printf("%.3f %g\n", best, sink);
+  return 0;
+}
+"""
 HARNESS = r"""
 #define _POSIX_C_SOURCE 199309L
 #include <stdio.h>
@@ -93,12 +119,22 @@ def bench_greedy(n_states: int = 100_000) -> dict:
     rows = {"library greedy_batch (C++, Eigen)": {"ns": library_ns, "max_diff": 0.0},
             "NumPy, vectorised over the states": {"ns": numpy_ns, "max_diff": float(np.max(np.abs(numpy_actions - library)))}}
     cc = shutil.which("cc") or shutil.which("gcc")
+    variants = (("exported C, cc -O2 (the C library's exp)", "libm", ["-O2"]),
+                ("exported C, -O3 -march=native (the C library's exp)", "libm", ["-O3", "-march=native"]),
+                ("exported C, exp=inline, cc -O2", "inline", ["-O2"]),
+                ("exported C, exp=inline, -O3 -march=native", "inline", ["-O3", "-march=native"]),
+                ("exported C, -O3 -march=native -ffast-math (glibc's vector exp)", "libm",
+                 ["-O3", "-march=native", "-ffast-math"]))
     with tempfile.TemporaryDirectory() as tmp:
-        export_c(agent, tmp, "policy")
         (Path(tmp) / "harness.c").write_text(HARNESS)
+        (Path(tmp) / "floor.c").write_text(EXP_FLOOR)
         states.astype("<f8").tofile(Path(tmp) / "states.bin")
-        for label, flags in (("exported C, cc -O2 (libm exp)", ["-O2"]),
-                             ("exported C, -O3 -march=native -ffast-math", ["-O3", "-march=native", "-ffast-math"])):
+        subprocess.run([cc, "-std=c99", "-O2", "-o", str(Path(tmp) / "floor"), str(Path(tmp) / "floor.c"), "-lm"], check=True)
+        floor = subprocess.run([str(Path(tmp) / "floor")], capture_output=True, check=True, text=True)
+        rows["121 calls of the C library's exp alone (the floor)"] = {"ns": float(floor.stdout.split()[0]),
+                                                                       "max_diff": float("nan")}
+        for label, exp, flags in variants:
+            export_c(agent, tmp, "policy", exp=exp)
             exe = Path(tmp) / "harness"
             subprocess.run([cc, "-std=c99", *flags, "-o", str(exe), str(Path(tmp) / "harness.c"),
                             str(Path(tmp) / "policy.c"), "-lm"], check=True)
@@ -143,9 +179,10 @@ def main() -> int:
     greedy = bench_greedy()
     load = bench_load()
     print(f"Exported C greedy action, AOLSPI |D| = {greedy['entries']}, M = 2, {greedy['states']} states")
-    print(f"{'implementation':46s} {'ns/action':>10s} {'max |u - library|':>18s}")
+    width = max(len(label) for label in greedy["rows"])
+    print(f"{'implementation':{width}s} {'ns/action':>10s} {'max |u - library|':>18s}")
     for label, row in greedy["rows"].items():
-        print(f"{label:46s} {row['ns']:10.1f} {row['max_diff']:18.3g}")
+        print(f"{label:{width}s} {row['ns']:10.1f} {row['max_diff']:18.3g}")
     print()
     print(f"Loading a policy file: |D| = {load['entries']}, n = {load['features']}, {load['file_bytes'] / 1e6:.1f} MB")
     print(f"  lspi.load (C++ reader, CRC-32, checks, agent built): {load['lspi_load_ms']:.1f} ms")

@@ -16,6 +16,7 @@ add_library(lspi STATIC
   src/learning.cpp
   src/population.cpp
   src/widths.cpp
+  src/crc32.cpp
   src/agent_file.cpp
   src/checkpoint.cpp
   src/action_noise.cpp

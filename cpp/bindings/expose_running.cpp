@@ -14,6 +14,22 @@ namespace py = pybind11;
 
 namespace lspi::bindings {
 
+namespace {
+// A state feedback from Python (pybind11 wraps the callable; it takes the GIL for each call) whose
+// result must convert to one number: pybind11's cast error does not name the argument, this does.
+// Empty (None) stays empty.
+Controller named(Controller function, const char* name) {
+  if (!function) return function;
+  return [function = std::move(function), name](ConstVectorRef state) {
+    try {
+      return function(state);
+    } catch (const py::cast_error&) {
+      throw InvalidArgument(std::string(name) + ": expected a function of the state returning one number");
+    }
+  };
+}
+}  // namespace
+
 void expose_running(py::module_& m) {
   py::class_<ActionNoise>(m, "ActionNoise")
       .def(py::init([](const std::string& kind, double scale, double scale_min, long long horizon, double ou_theta) {
@@ -44,7 +60,9 @@ void expose_running(py::module_& m) {
   py::class_<SafetyLayer>(m, "SafetyLayer")
       .def(py::init<Index, double, double, double>(), py::arg("state_dim"), py::arg("action_low"),
            py::arg("action_high"), py::arg("max_rate") = SafetyLayer::kUnlimited)
-      .def("set_envelope", &SafetyLayer::set_envelope, py::arg("envelope"), py::arg("fallback"))
+      .def("set_envelope", [](SafetyLayer& layer, const StateEnvelope& envelope, Controller fallback) {
+             layer.set_envelope(envelope, named(std::move(fallback), "fallback"));
+           }, py::arg("envelope"), py::arg("fallback"))
       .def("apply", &SafetyLayer::apply, py::arg("state"), py::arg("proposed"))
       .def("restart", &SafetyLayer::restart, py::arg("initial_action"))
       .def("violated", &SafetyLayer::violated, py::arg("state"))
@@ -54,8 +72,9 @@ void expose_running(py::module_& m) {
   // keep_alive: the controller refers to its agent. action() and deployed_return mark the agent
   // in use (a learning run elsewhere is refused, not raced).
   py::class_<DeployedController>(m, "DeployedController")
-      .def(py::init<const OnlineAgent&, SafetyLayer, Controller>(), py::arg("agent"), py::arg("safety"),
-           py::arg("baseline") = Controller(), py::keep_alive<1, 2>())
+      .def(py::init([](const OnlineAgent& agent, SafetyLayer safety, Controller baseline) {
+             return DeployedController(agent, std::move(safety), named(std::move(baseline), "baseline"));
+           }), py::arg("agent"), py::arg("safety"), py::arg("baseline") = Controller(), py::keep_alive<1, 2>())
       .def("reset", [](DeployedController& c, ConstVectorRef state) {
              InUse use({key(c), key(c.agent())}, "reset");
              c.reset(state);
@@ -77,8 +96,9 @@ void expose_running(py::module_& m) {
   // keep_alive: the decorator refers to its plant. The loops mark the plant in use through it
   // (in_use.hpp, simulator_key).
   py::class_<ResidualEnvironment, Environment>(m, "ResidualEnvironment")
-      .def(py::init<Environment&, Controller, double, double>(), py::arg("plant"), py::arg("baseline"),
-           py::arg("input_low"), py::arg("input_high"), py::keep_alive<1, 2>())
+      .def(py::init([](Environment& plant, Controller baseline, double low, double high) {
+             return std::make_unique<ResidualEnvironment>(plant, named(std::move(baseline), "baseline"), low, high);
+           }), py::arg("plant"), py::arg("baseline"), py::arg("input_low"), py::arg("input_high"), py::keep_alive<1, 2>())
       // The gymnasium-like calls of every lspi environment, refused while a loop drives it or its plant.
       .def("reset", [](ResidualEnvironment& e, std::uint64_t seed) {
              InUse use({key(e), simulator_key(e)}, "reset");
@@ -114,7 +134,11 @@ void expose_running(py::module_& m) {
   // keep_alive: the learner refers to its agent and environment. run() releases the GIL after
   // marking both in use; Python controllers take the GIL back for each call (pybind11/functional).
   py::class_<RunningLearner>(m, "RunningLearner")
-      .def(py::init<OnlineAgent&, Environment&, ActionNoise, SafetyLayer, Controller, Index>(), py::arg("agent"),
+      .def(py::init([](OnlineAgent& agent, Environment& env, ActionNoise noise, SafetyLayer safety, Controller baseline,
+                       Index memory) {
+             return std::make_unique<RunningLearner>(agent, env, std::move(noise), std::move(safety),
+                                                     named(std::move(baseline), "baseline"), memory);
+           }), py::arg("agent"),
            py::arg("env"), py::arg("noise"), py::arg("safety"), py::arg("baseline") = Controller(),
            py::arg("memory") = 256, py::keep_alive<1, 2>(), py::keep_alive<1, 3>())
       .def("start", [](RunningLearner& r, std::optional<Vector> initial_state) {

@@ -86,22 +86,27 @@ void expose_tasks(py::module_& m) {
   py::class_<TaskEnvironment, Environment>(m, "TaskEnvironment", py::dynamic_attr())
       .def(py::init<const Task&, Simulator&>(), py::arg("task"), py::arg("simulator"),
            py::keep_alive<1, 2>(), py::keep_alive<1, 3>())
-      .def("reset", when_idle([](TaskEnvironment& e, std::uint64_t seed) {
+      // The simulator is marked too: a loop through a decorator of this environment (a
+      // ResidualEnvironment) marks the simulator, not this object.
+      .def("reset", [](TaskEnvironment& e, std::uint64_t seed) {
+             InUse use({key(e), simulator_key(e)}, "reset");
              Vector s(e.state_dim());
              e.reset(seed, s);
              return s;
-           }), py::arg("seed"))
-      .def("reset_to", when_idle([](TaskEnvironment& e, ConstVectorRef x) {
+           }, py::arg("seed"))
+      .def("reset_to", [](TaskEnvironment& e, ConstVectorRef x) {
+             InUse use({key(e), simulator_key(e)}, "reset_to");
              Vector s(e.state_dim());
              e.reset_to(x, s);
              return s;
-           }), py::arg("initial_state"))
-      .def("step", when_idle([](TaskEnvironment& e, double action) {
+           }, py::arg("initial_state"))
+      .def("step", [](TaskEnvironment& e, double action) {
              require_finite(action, "action");
+             InUse use({key(e), simulator_key(e)}, "step");
              Vector s(e.state_dim());
              const StepOutcome o = e.step(action, s);
              return py::make_tuple(s, o.reward, o.terminal, o.truncated);
-           }), py::arg("action"));
+           }, py::arg("action"));
 
   m.def("score", [](const OnlineAgent& agent, Environment& env, const Task& task) {
           InUse use({key(agent), key(env), simulator_key(env)}, "score");

@@ -12,6 +12,7 @@
 #include <new>
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -57,11 +58,11 @@ void put_values(std::string& out, const std::vector<T>& values) {
 
 class Reader {
  public:
-  Reader(const std::string& bytes, std::size_t end, const std::string& path) : bytes_(bytes), end_(end), path_(path) {}
+  Reader(const unsigned char* bytes, std::size_t end, const std::string& path) : bytes_(bytes), end_(end), path_(path) {}
   std::uint64_t u(int width) {
     need(static_cast<std::uint64_t>(width));
     std::uint64_t v = 0;
-    for (int i = 0; i < width; ++i) v |= static_cast<std::uint64_t>(static_cast<unsigned char>(bytes_[pos_ + i])) << (8 * i);
+    for (int i = 0; i < width; ++i) v |= static_cast<std::uint64_t>(bytes_[pos_ + static_cast<std::size_t>(i)]) << (8 * i);
     pos_ += static_cast<std::size_t>(width);
     return v;
   }
@@ -71,7 +72,7 @@ class Reader {
     static_assert(sizeof(T) == 8, "8-byte values");
     need(static_cast<std::uint64_t>(n) * 8);
     if (little_endian()) {
-      std::memcpy(out, bytes_.data() + pos_, n * 8);
+      std::memcpy(out, bytes_ + pos_, n * 8);
       pos_ += n * 8;
       return;
     }
@@ -80,11 +81,16 @@ class Reader {
       std::memcpy(&out[i], &v, 8);
     }
   }
-  std::string take(std::uint64_t n) {
+  // Where the next n bytes are, skipped over (a view: the caller keeps the bytes alive).
+  const unsigned char* skip(std::uint64_t n) {
     need(n);
-    std::string s = bytes_.substr(pos_, static_cast<std::size_t>(n));
+    const unsigned char* at = bytes_ + pos_;
     pos_ += static_cast<std::size_t>(n);
-    return s;
+    return at;
+  }
+  std::string take(std::uint64_t n) {
+    const unsigned char* at = skip(n);
+    return std::string(reinterpret_cast<const char*>(at), static_cast<std::size_t>(n));
   }
   void need(std::uint64_t n) const {
     if (n > end_ - pos_) bad_file(path_, "truncated: a record runs past the end of the file");
@@ -92,10 +98,52 @@ class Reader {
   std::size_t remaining() const noexcept { return end_ - pos_; }
 
  private:
-  const std::string& bytes_;
+  const unsigned char* bytes_;
   std::size_t end_, pos_ = 0;
   const std::string& path_;
 };
+
+// The little-endian float64 at `at` (any alignment).
+inline double load_double(const unsigned char* at) noexcept {
+  std::uint64_t v;
+  if (little_endian()) {
+    std::memcpy(&v, at, 8);
+  } else {
+    v = 0;
+    for (int i = 0; i < 8; ++i) v |= static_cast<std::uint64_t>(at[i]) << (8 * i);
+  }
+  double x;
+  std::memcpy(&x, &v, 8);
+  return x;
+}
+
+// The values of a float64 record, wherever they are kept.
+std::vector<double> real_values(const RecordFile::Record& r) {
+  if (r.payload == nullptr) return r.reals;
+  std::size_t n = 1;
+  for (const std::uint64_t d : r.dims) n *= static_cast<std::size_t>(d);
+  std::vector<double> values(n);
+  for (std::size_t i = 0; i < n; ++i) values[i] = load_double(r.payload + 8 * i);
+  return values;
+}
+
+// `size` bytes of uninitialised memory for a file's contents: no zero-filling pass (the read
+// writes every byte), and for a large file anonymous memory the kernel may back with huge pages,
+// so that the first touch of each page (a page fault) comes 512 times less often.
+std::shared_ptr<unsigned char> file_buffer(std::size_t size) {
+  constexpr std::size_t kLarge = std::size_t{4} << 20;
+#if defined(MAP_ANONYMOUS) && defined(MADV_HUGEPAGE)
+  if (size >= kLarge) {
+    void* at = mmap(nullptr, size, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+    if (at != MAP_FAILED) {
+      madvise(at, size, MADV_HUGEPAGE);  // advice only: without it, ordinary pages
+      return std::shared_ptr<unsigned char>(static_cast<unsigned char*>(at),
+                                            [size](unsigned char* p) { munmap(p, size); });
+    }
+  }
+#endif
+  return std::shared_ptr<unsigned char>(new unsigned char[size > 0 ? size : 1], std::default_delete<unsigned char[]>());
+}
 
 // Whether `s` is well-formed UTF-8 (no overlong forms, surrogates or code points past U+10FFFF).
 bool valid_utf8(const std::string& s) noexcept {
@@ -128,20 +176,6 @@ void require_plain_path(const std::string& path) {
     throw InvalidArgument("path: expected a file name (not empty, without NUL bytes)");
 }
 
-// Slicing-by-8 tables: table[0] is the classic byte table, table[k][n] the CRC of byte n followed
-// by k zero bytes, so that eight bytes are folded per step (about 5x the byte-wise loop).
-std::array<std::array<std::uint32_t, 256>, 8> crc_tables() {
-  std::array<std::array<std::uint32_t, 256>, 8> table{};
-  for (std::uint32_t n = 0; n < 256; ++n) {
-    std::uint32_t c = n;
-    for (int k = 0; k < 8; ++k) c = (c & 1u) != 0 ? 0xEDB88320u ^ (c >> 1) : c >> 1;
-    table[0][n] = c;
-  }
-  for (std::uint32_t n = 0; n < 256; ++n)
-    for (int k = 1; k < 8; ++k) table[k][n] = table[0][table[k - 1][n] & 0xFFu] ^ (table[k - 1][n] >> 8);
-  return table;
-}
-
 bool little_endian() noexcept {
   const std::uint16_t probe = 1;
   unsigned char first;
@@ -150,21 +184,6 @@ bool little_endian() noexcept {
 }
 
 }  // namespace
-
-std::uint32_t crc32(const unsigned char* data, std::size_t size, std::uint32_t crc) noexcept {
-  static const std::array<std::array<std::uint32_t, 256>, 8> t = crc_tables();
-  crc = ~crc;
-  std::size_t i = 0;
-  for (; i + 8 <= size; i += 8) {
-    const std::uint32_t lo = crc ^ (static_cast<std::uint32_t>(data[i]) | static_cast<std::uint32_t>(data[i + 1]) << 8 |
-                                    static_cast<std::uint32_t>(data[i + 2]) << 16 |
-                                    static_cast<std::uint32_t>(data[i + 3]) << 24);
-    crc = t[7][lo & 0xFFu] ^ t[6][(lo >> 8) & 0xFFu] ^ t[5][(lo >> 16) & 0xFFu] ^ t[4][lo >> 24] ^
-          t[3][data[i + 4]] ^ t[2][data[i + 5]] ^ t[1][data[i + 6]] ^ t[0][data[i + 7]];
-  }
-  for (; i < size; ++i) crc = t[0][(crc ^ data[i]) & 0xFFu] ^ (crc >> 8);
-  return ~crc;
-}
 
 // --------------------------------------------------------------------------------- RecordFile
 void RecordFile::put(const std::string& name, double value) {
@@ -230,19 +249,41 @@ Vector RecordFile::vector(const std::string& name) const {
 }
 Matrix RecordFile::matrix(const std::string& name) const {
   const Record& r = find(name, Type::Float64, 2);
-  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-  const Eigen::Map<const RowMajor> source(r.reals.data(), static_cast<Index>(r.dims[0]), static_cast<Index>(r.dims[1]));
-  // Row-major on disk, column-major in memory: transposed in tiles, so that both sides are read and
-  // written in cache lines (an element-wise copy strides through memory: 3x slower at n = 3000).
-  Matrix m(source.rows(), source.cols());
-  constexpr Index kTile = 64;
-  for (Index i = 0; i < m.rows(); i += kTile)
-    for (Index j = 0; j < m.cols(); j += kTile) {
-      const Index rows = std::min(kTile, m.rows() - i), cols = std::min(kTile, m.cols() - j);
-      m.block(i, j, rows, cols) = source.block(i, j, rows, cols);
-    }
+  Matrix m(static_cast<Index>(r.dims[0]), static_cast<Index>(r.dims[1]));
+  matrix_into(name, m);
   return m;
 }
+
+void RecordFile::matrix_into(const std::string& name, MatrixRef out) const {
+  const Record& r = find(name, Type::Float64, 2);
+  const auto rows = static_cast<Index>(r.dims[0]), cols = static_cast<Index>(r.dims[1]);
+  if (out.rows() != rows || out.cols() != cols)
+    throw_invalid(name, "a " + std::to_string(out.rows()) + " x " + std::to_string(out.cols()) + " matrix, got " +
+                            std::to_string(rows) + " x " + std::to_string(cols));
+  // Row-major on disk, column-major in memory: transposed in tiles, so that both sides are read and
+  // written in cache lines (an element-wise copy strides through memory: 3x slower at n = 3000).
+  // Each tile's rows are first copied (contiguous runs, any alignment) into an aligned local tile.
+  constexpr Index kTile = 64;
+  alignas(64) double tile[kTile][kTile];
+  const bool native = little_endian();
+  for (Index i = 0; i < rows; i += kTile)
+    for (Index j = 0; j < cols; j += kTile) {
+      const Index tile_rows = std::min(kTile, rows - i), tile_cols = std::min(kTile, cols - j);
+      for (Index k = 0; k < tile_rows; ++k) {
+        const auto first = static_cast<std::size_t>((i + k) * cols + j);
+        if (r.payload == nullptr) {
+          std::memcpy(tile[k], r.reals.data() + first, static_cast<std::size_t>(tile_cols) * sizeof(double));
+        } else if (native) {
+          std::memcpy(tile[k], r.payload + 8 * first, static_cast<std::size_t>(tile_cols) * sizeof(double));
+        } else {
+          for (Index c = 0; c < tile_cols; ++c) tile[k][c] = load_double(r.payload + 8 * (first + static_cast<std::size_t>(c)));
+        }
+      }
+      for (Index c = 0; c < tile_cols; ++c)
+        for (Index k = 0; k < tile_rows; ++k) out(i + k, j + c) = tile[k][c];
+    }
+}
+
 std::vector<std::uint64_t> RecordFile::words(const std::string& name) const { return find(name, Type::UInt64, 1).words; }
 std::string RecordFile::text(const std::string& name) const { return find(name, Type::Text, 1).text; }
 
@@ -259,7 +300,15 @@ void RecordFile::write(const std::string& path) const {
     out.push_back(static_cast<char>(r.dims.size()));
     for (const std::uint64_t d : r.dims) put_u64(out, d);
     switch (r.type) {
-      case Type::Float64: put_values(out, r.reals); break;
+      case Type::Float64:
+        if (r.payload != nullptr) {
+          std::size_t n = 1;
+          for (const std::uint64_t d : r.dims) n *= static_cast<std::size_t>(d);
+          out.append(reinterpret_cast<const char*>(r.payload), n * 8);
+        } else {
+          put_values(out, r.reals);
+        }
+        break;
       case Type::Int64: put_values(out, r.integers); break;
       case Type::UInt64: put_values(out, r.words); break;
       case Type::Text: out += r.text; break;
@@ -308,29 +357,31 @@ RecordFile RecordFile::read(const std::string& path) {
   require_plain_path(path);
   std::error_code error;
   if (std::filesystem::is_directory(path, error)) throw InvalidArgument("path: '" + path + "' is a directory");
-  std::ifstream file(path, std::ios::binary);
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"), &std::fclose);
   if (!file) throw InvalidArgument("path: '" + path + "' cannot be opened (" + std::strerror(errno) + ")");
-  std::string bytes;
+  struct stat info {};
+  if (fstat(fileno(file.get()), &info) != 0 || info.st_size < 0)
+    throw InvalidArgument("path: '" + path + "' cannot be read (" + std::strerror(errno) + ")");
+  const auto length = static_cast<std::size_t>(info.st_size);
+  std::shared_ptr<unsigned char> buffer;
   try {
-    file.seekg(0, std::ios::end);
-    const std::streamoff length = file.tellg();
-    if (length < 0) throw std::ios_base::failure("cannot tell the file's length");
-    bytes.resize(static_cast<std::size_t>(length));
-    file.seekg(0, std::ios::beg);
-    file.read(bytes.data(), length);
-    if (file.gcount() != length) throw std::ios_base::failure("short read");
-  } catch (const std::ios_base::failure& failure) {
-    throw InvalidArgument("path: '" + path + "' cannot be read (" + failure.what() + ")");
+    buffer = file_buffer(length);
+  } catch (const std::bad_alloc&) {
+    bad_file(path, "a file of " + std::to_string(length) + " bytes does not fit in memory");
   }
-  if (bytes.size() < sizeof kMagic + 4 + 4 + 8 + 4 || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0)
+  // One more byte asked for than fstat reported: a file that grew since is refused, not cut.
+  unsigned char probe;
+  if (std::fread(buffer.get(), 1, length, file.get()) != length || std::fread(&probe, 1, 1, file.get()) != 0)
+    throw InvalidArgument("path: '" + path + "' cannot be read (it changed while it was read, or a read failed)");
+  const unsigned char* bytes = buffer.get();
+  if (length < sizeof kMagic + 4 + 4 + 8 + 4 || std::memcmp(bytes, kMagic, sizeof kMagic) != 0)
     bad_file(path, "no LSPIFILE header");
-  const std::size_t body = bytes.size() - 4;
+  const std::size_t body = length - 4;
   std::uint32_t stored_crc = 0;
-  for (int i = 0; i < 4; ++i)
-    stored_crc |= static_cast<std::uint32_t>(static_cast<unsigned char>(bytes[body + static_cast<std::size_t>(i)])) << (8 * i);
-  if (crc32(reinterpret_cast<const unsigned char*>(bytes.data()), body) != stored_crc)
-    bad_file(path, "the CRC-32 does not match: the file was truncated or changed");
+  for (int i = 0; i < 4; ++i) stored_crc |= static_cast<std::uint32_t>(bytes[body + static_cast<std::size_t>(i)]) << (8 * i);
+  if (crc32(bytes, body) != stored_crc) bad_file(path, "the CRC-32 does not match: the file was truncated or changed");
   Reader in(bytes, body, path);
+  const std::shared_ptr<const unsigned char> kept(buffer);
   in.take(sizeof kMagic);
   const auto major = static_cast<std::uint32_t>(in.u(4));
   in.u(4);  // minor: records this reader does not know are ignored
@@ -367,8 +418,13 @@ RecordFile RecordFile::read(const std::string& path) {
     const auto n = static_cast<std::size_t>(count_values);
     switch (r.type) {
       case Type::Float64:
-        r.reals.resize(n);
-        in.values(r.reals.data(), n);
+        if (rank == 2) {  // a view: matrix() decodes it where the caller wants it
+          r.file_bytes = kept;
+          r.payload = in.skip(count_values * 8);
+        } else {
+          r.reals.resize(n);
+          in.values(r.reals.data(), n);
+        }
         break;
       case Type::Int64:
         r.integers.resize(n);
@@ -453,9 +509,11 @@ RecordFile agent_records(const OnlineAgent& agent) {
 bool RecordFile::Record::operator==(const Record& other) const {
   // Bitwise for numbers (a NaN equals itself, -0 differs from 0): "the same file content".
   if (type != other.type || dims != other.dims || integers != other.integers || words != other.words ||
-      text != other.text || reals.size() != other.reals.size())
+      text != other.text)
     return false;
-  return reals.empty() || std::memcmp(reals.data(), other.reals.data(), reals.size() * sizeof(double)) == 0;
+  const std::vector<double> mine = real_values(*this), theirs = real_values(other);
+  return mine.size() == theirs.size() &&
+         (mine.empty() || std::memcmp(mine.data(), theirs.data(), mine.size() * sizeof(double)) == 0);
 }
 
 bool same_configuration(const OnlineAgent& a, const OnlineAgent& b) {
@@ -573,11 +631,14 @@ std::unique_ptr<OnlineAgent> agent_from_records(const RecordFile& f) {
   if (agent->state_dim() != state_dim) throw_invalid("state_dim", "the dimension of the saved basis");
   if (kernel_agent != nullptr) kernel_agent->restore_dictionary(f.matrix("dictionary.points"));
   const std::int64_t steps = f.integer("steps");
+  // A (or the stored matrix) decoded straight into the new agent's storage: no copy of it on the way.
   if (p.solver == Solver::ShermanMorrison) {
-    agent->restore_raw_system(f.matrix("A.stored"), f.vector("b"), f.vector("theta"), steps, f.vector("A.diagonal"),
-                              f.vector("sm.z"), f.vector("sm.w"), f.number("sm.d"), flag(f, "sm.pending"));
+    agent->restore_raw_system_filled([&f](MatrixRef out) { f.matrix_into("A.stored", out); }, f.vector("b"),
+                                     f.vector("theta"), steps, f.vector("A.diagonal"), f.vector("sm.z"),
+                                     f.vector("sm.w"), f.number("sm.d"), flag(f, "sm.pending"));
   } else {
-    agent->restore_system(f.matrix("A"), f.vector("b"), f.vector("theta"), steps);
+    agent->restore_system_filled([&f](MatrixRef out) { f.matrix_into("A", out); }, f.vector("b"), f.vector("theta"),
+                                 steps);
   }
   const auto words = f.words("rng_state");
   if (words.size() != 4) throw_invalid("rng_state", "four 64-bit words");

@@ -137,8 +137,14 @@ void OnlineAgent::step(ConstVectorRef state, double action, double reward, Const
   if (steps_ % parameters_.k_theta == 0) td_.solve();  // lines 15-19
 }
 
-void OnlineAgent::require_system_size(ConstMatrixRef matrix, long long steps) const {
+namespace {
+void require_step_count(long long steps) {
   if (steps < 0 || steps >= (1LL << 62)) throw_invalid("steps", "a step count in [0, 2^62)");
+}
+}  // namespace
+
+void OnlineAgent::require_system_size(ConstMatrixRef matrix, long long steps) const {
+  require_step_count(steps);
   // The system always has one feature per basis function and action term (|D| P, or N P for
   // OLSPI); a restore cannot change that, only the values.
   const Index n = td_.size();
@@ -161,6 +167,21 @@ void OnlineAgent::restore_raw_system(ConstMatrixRef stored, ConstVectorRef b, Co
                                      ConstVectorRef w, double d, bool pending) {
   require_system_size(stored, steps);
   td_.assign_raw(stored, b, theta, diagonal, z, w, d, pending);
+  steps_ = steps;
+}
+
+void OnlineAgent::restore_system_filled(const TdSystem::MatrixFill& fill, ConstVectorRef b, ConstVectorRef theta,
+                                        long long steps) {
+  require_step_count(steps);
+  td_.assign_filled(fill, b, theta);
+  steps_ = steps;
+}
+
+void OnlineAgent::restore_raw_system_filled(const TdSystem::MatrixFill& fill, ConstVectorRef b,
+                                            ConstVectorRef theta, long long steps, ConstVectorRef diagonal,
+                                            ConstVectorRef z, ConstVectorRef w, double d, bool pending) {
+  require_step_count(steps);
+  td_.assign_raw_filled(fill, b, theta, diagonal, z, w, d, pending);
   steps_ = steps;
 }
 

@@ -6,11 +6,12 @@
 namespace lspi {
 
 ResidualEnvironment::ResidualEnvironment(Environment& plant, Controller baseline, double input_low, double input_high)
-    : plant_(plant), baseline_(std::move(baseline)), low_(input_low), high_(input_high), state_(plant.state_dim()) {
+    : plant_(plant), baseline_(std::move(baseline)), low_(input_low), high_(input_high) {
+  if (plant.state_dim() < 1) throw_invalid("plant", "an environment with at least one state variable");
   if (!baseline_) throw_invalid("baseline", "a controller state -> input underneath the agent");
   if (!std::isfinite(input_low) || !std::isfinite(input_high) || !(input_low <= input_high))
     throw_invalid("input_range", "finite bounds with low <= high");
-  state_.setZero();
+  state_ = Vector::Zero(plant.state_dim());
 }
 
 void ResidualEnvironment::reset(std::uint64_t seed, VectorRef state) {

@@ -16,8 +16,7 @@ RunningLearner::RunningLearner(OnlineAgent& agent, Environment& env, ActionNoise
   if (safety_.state_dim() != agent.state_dim())
     throw_invalid("safety", "a safety layer for " + std::to_string(agent.state_dim()) + " state variables, got " +
                                 std::to_string(safety_.state_dim()));
-  if (agent.actions().is_discrete() && (baseline_ || std::isfinite(safety_.max_rate())))
-    throw_invalid("baseline", "none, and no rate limit, for a discrete agent (they make inputs outside its action set)");
+  require_discrete_compatible(agent, safety_, baseline_);
   state_.setZero();
   next_.setZero();
   memory_states_.resize(memory, agent.state_dim());

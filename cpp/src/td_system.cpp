@@ -121,11 +121,12 @@ void TdSystem::reset_identity(Index n) {
   ensure_capacity(n);
   recursive_.clear();
   size_ = n;
-  a_.topLeftCorner(n, n).setIdentity();
+  // One pass: zeros, then the diagonal (the same values as setIdentity() times the diagonal).
+  a_.topLeftCorner(n, n).setZero();
   if (solver_ == Solver::Direct) {
-    a_.topLeftCorner(n, n) *= start_diagonal();
+    a_.diagonal().head(n).setConstant(start_diagonal());
   } else {
-    a_.topLeftCorner(n, n) /= beta_;  // (beta I)^{-1}
+    a_.diagonal().head(n).setConstant(1.0 / beta_);  // (beta I)^{-1}
     diagonal_.head(n).setConstant(beta_);
   }
   b_.head(n).setZero();
@@ -298,6 +299,58 @@ void TdSystem::assign(ConstMatrixRef matrix, ConstVectorRef b, ConstVectorRef th
   b_.head(n) = b;
   theta_.head(n) = theta;
   sync_theta_by_term();
+}
+
+void TdSystem::fill_matrix(const MatrixFill& fill) {
+  const Index n = size_;
+  try {
+    MatrixRef block = a_.topLeftCorner(n, n);
+    fill(block);
+    if (!block.allFinite()) throw_invalid("A, b, theta", "finite values");
+  } catch (...) {
+    reset_identity(n);  // within the capacity: allocates nothing, cannot fail
+    throw;
+  }
+}
+
+void TdSystem::assign_filled(const MatrixFill& fill, ConstVectorRef b, ConstVectorRef theta) {
+  if (solver_ != Solver::Direct)
+    throw_invalid("solver", "the direct solver for a filled restore of A (assign_raw_filled for Sherman-Morrison)");
+  const Index n = size_;
+  require_size(b, n, "b");
+  require_size(theta, n, "theta");
+  if (!b.allFinite() || !theta.allFinite()) throw_invalid("A, b, theta", "finite values");
+  recursive_.clear();
+  fill_matrix(fill);
+  b_.head(n) = b;
+  theta_.head(n) = theta;
+  sync_theta_by_term();
+}
+
+void TdSystem::assign_raw_filled(const MatrixFill& fill, ConstVectorRef b, ConstVectorRef theta,
+                                 ConstVectorRef diagonal, ConstVectorRef z, ConstVectorRef w, double d, bool pending) {
+  if (solver_ != Solver::ShermanMorrison) throw_invalid("solver", "a Sherman-Morrison system for a raw restore");
+  const Index n = size_;
+  require_size(b, n, "b");
+  require_size(theta, n, "theta");
+  if (!b.allFinite() || !theta.allFinite()) throw_invalid("A, b, theta", "finite values");
+  require_size(diagonal, n, "diagonal");
+  require_finite(diagonal, "diagonal");
+  if (pending) {  // checked, and room made, before anything changes
+    require_size(z, n, "pending z");
+    require_size(w, n, "pending w");
+    require_finite(z, "pending z");
+    require_finite(w, "pending w");
+    if (!std::isfinite(d) || d == 0.0) throw_invalid("pending d", "a finite, non-zero d");
+    recursive_.reserve(n);
+  }
+  recursive_.clear();
+  fill_matrix(fill);
+  diagonal_.head(n) = diagonal;
+  b_.head(n) = b;
+  theta_.head(n) = theta;
+  sync_theta_by_term();
+  if (pending) recursive_.set_pending(z, w, d);
 }
 
 Vector TdSystem::diagonal_of_A() const {

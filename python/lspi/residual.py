@@ -20,6 +20,8 @@ from __future__ import annotations
 import math
 from typing import Any, Sequence
 
+import numpy as np
+
 from . import _core
 from .controllers import Controller, checked_controller
 from .environments import as_environment
@@ -44,7 +46,8 @@ class ResidualEnvironment(_core.ResidualEnvironment):
     -----
     The agent learns the transitions of this decorated plant, where ``a`` maps to the clipped input:
     a Markov decision process in ``a``, so a clipped step is not a mislabelled one. The task's score
-    states and horizon stay those of ``env`` (``task``, if it has one, is passed on).
+    states and horizon stay those of ``env`` (``task``, if it has one, is passed on). Drive the plant
+    only through the decorator between its resets: it knows the plant's state from its own calls.
     """
 
     def __init__(self, env: Any, baseline: Controller, input_range: Sequence[float]) -> None:
@@ -55,6 +58,10 @@ class ResidualEnvironment(_core.ResidualEnvironment):
         low, high = (float(v) for v in input_range)
         if not (math.isfinite(low) and math.isfinite(high) and low <= high):
             raise ValueError(f"input_range: expected finite bounds with low <= high, got {input_range!r}")
+        space = getattr(env, "action_space", None)
+        if space is not None and hasattr(space, "low") and (low < float(np.min(space.low)) or high > float(np.max(space.high))):
+            raise ValueError(f"input_range: [{low}, {high}] is wider than the env's action space "
+                             f"[{float(np.min(space.low))}, {float(np.max(space.high))}]")
         plant = as_environment(env)
         checked = checked_controller(baseline, "baseline")
         assert checked is not None  # baseline is not None

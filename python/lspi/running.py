@@ -20,6 +20,7 @@ from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 import numpy as np
 
 from . import _core
+from .agents import _number
 from .controllers import Controller, checked_controller as _controller
 from .environments import as_environment
 from .health import HealthMonitor, Validation
@@ -33,7 +34,8 @@ _LEARNERS: "weakref.WeakKeyDictionary[Any, Callable[[], Any]]" = weakref.WeakKey
 
 def _plant_identities(env: Any) -> set:
     """Everything that is this plant: the object, its lspi environment, gymnasium's unwrapped env
-    and wrapped envs, a GymEnvironment's env, a TaskEnvironment's simulator."""
+    and wrapped envs, a GymEnvironment's env, a TaskEnvironment's simulator, the plant under a
+    ResidualEnvironment."""
     seen: set = set()
     stack = [env]
     while stack:
@@ -41,7 +43,7 @@ def _plant_identities(env: Any) -> set:
         if obj is None or id(obj) in seen:
             continue
         seen.add(id(obj))
-        for attribute in ("unwrapped", "env", "environment", "simulator", "_env"):
+        for attribute in ("unwrapped", "env", "environment", "simulator", "_env", "plant"):
             inner = getattr(obj, attribute, None)
             if inner is not None and not callable(inner) or isinstance(inner, _core.Environment):
                 stack.append(inner)
@@ -59,24 +61,36 @@ def controller_return(env: Any, policy: Callable[[np.ndarray], float], states: n
     """Mean over the start ``states`` (rows) of sum_j discount^j r_j under the state feedback
     ``policy`` for at most ``steps`` steps, stopping at a terminal or truncated state (the greedy
     evaluation of (37), or of (35) with ``discount_first_reward``, for a controller that is not an
-    agent, e.g. baseline + learnt residual). With ``safety_layer`` (an ``lspi._core.SafetyLayer``,
-    restarted at each start from the policy's action there) the policy runs inside it, as
-    :meth:`RunningPlantLearner.deployed_score` runs a learnt controller."""
+    agent, e.g. baseline + learnt residual). With ``safety_layer`` (an ``lspi._core.SafetyLayer``;
+    it is restarted at each start, from the policy's action there, so its hysteresis and last input
+    are reset) the policy runs inside it: a fixed controller as it would be deployed.
+    (:meth:`RunningPlantLearner.deployed_score` restarts from the baseline's action instead, the
+    learnt part being a correction on top of it.)"""
+    if safety_layer is not None and not isinstance(safety_layer, _core.SafetyLayer):
+        raise TypeError(f"safety_layer: expected an lspi._core.SafetyLayer, got {type(safety_layer).__name__}")
+    starts = np.asarray(states, dtype=np.float64)
+    if starts.ndim != 2 or starts.shape[0] < 1:
+        raise ValueError(f"states: expected shape (n, state_dim) with n >= 1, got {starts.shape}")
+    steps_value = _number(steps, "steps", integer=True)
+    if steps_value < 1:
+        raise ValueError(f"steps: expected a positive integer, got {steps!r}")
+    checked = _controller(policy, "policy")
+    assert checked is not None
     environment: Any = as_environment(env)  # reset_to/step: every lspi environment has them
     total = 0.0
-    for initial in states:
+    for initial in starts:
         state = np.asarray(environment.reset_to(initial))
         if safety_layer is not None:
-            safety_layer.restart(policy(state))
+            safety_layer.restart(checked(state))
         weight = discount if discount_first_reward else 1.0
-        for _ in range(steps):
-            action = policy(state) if safety_layer is None else safety_layer.apply(state, policy(state))
+        for _ in range(steps_value):
+            action = checked(state) if safety_layer is None else safety_layer.apply(state, checked(state))
             state, reward, terminal, truncated = environment.step(action)
             total += weight * reward
             weight *= discount
             if terminal or truncated:
                 break
-    return total / len(states)
+    return total / len(starts)
 
 
 def _positive(value: Any, name: str) -> float:
@@ -165,10 +179,11 @@ class RunningPlantLearner:
         self.agent = agent
         self.environment = as_environment(env)
         core = agent._agent
-        previous = _LEARNERS.get(self.environment)
-        if previous is not None and previous() is not None:
-            raise ValueError("env: already the running plant of another RunningPlantLearner (one trajectory "
-                             "per plant: a second learner would reset it under the first); go on with that one")
+        identities = _plant_identities(env)
+        for other, learner in list(_LEARNERS.items()):  # the plant itself, or a wrapper of it
+            if learner() is not None and identities & _plant_identities(other):
+                raise ValueError("env: already the running plant of another RunningPlantLearner (one trajectory "
+                                 "per plant: a second learner would reset it under the first); go on with that one")
         if hasattr(self.environment, "check_actions"):
             self.environment.check_actions(core.actions)
         actions = core.actions
@@ -321,9 +336,13 @@ class RunningPlantLearner:
         if _plant_identities(env) & _plant_identities(self.environment):
             raise ValueError("env: expected a copy of the plant (a second instance), not the plant being learnt on")
         starts = np.asarray(states, dtype=np.float64)
+        steps_value = _number(steps, "steps", integer=True)
+        discount_value = _number(discount, "discount")
+        if not isinstance(discount_first_reward, (bool, np.bool_)):
+            raise TypeError(f"discount_first_reward: expected a bool, got {type(discount_first_reward).__name__}")
         with self.agent._exclusive("deployed_score"):
-            return float(_core.deployed_return(self._learner.controller(), as_environment(env), starts, int(steps),
-                                               float(discount), bool(discount_first_reward)))
+            return float(_core.deployed_return(self._learner.controller(), as_environment(env), starts, steps_value,
+                                               discount_value, bool(discount_first_reward)))
 
     def learn(self, steps: int, segment: int = 150,
               callback: Optional[Callable[["RunningPlantLearner", Dict[str, Any]], Optional[bool]]] = None

@@ -13,6 +13,7 @@
 #include <iterator>
 #include <memory>
 #include <string>
+#include <vector>
 
 namespace {
 
@@ -88,6 +89,31 @@ INSTANTIATE_TEST_SUITE_P(AgentFile, RoundTrip,
 TEST(AgentFile, TheCrcIsZlibsCrc32) {
   const std::string text = "123456789";  // the standard check value of CRC-32/ISO-HDLC
   EXPECT_EQ(lspi::crc32(reinterpret_cast<const unsigned char*>(text.data()), text.size()), 0xCBF43926u);
+  // 1 MiB of 0xFF bytes, and of zeros: the values of zlib.crc32 (Python), an independent oracle
+  // for the folding path (used from 64 bytes on where the CPU has it).
+  const std::vector<unsigned char> ones(1u << 20, 0xFF), zeros(1u << 20, 0);
+  EXPECT_EQ(lspi::crc32(ones.data(), ones.size()), 0x956BAC74u);
+  EXPECT_EQ(lspi::crc32(zeros.data(), zeros.size()), 0xA738EA1Cu);
+}
+
+// The carry-less-multiplication path and the tables agree for every length and alignment, in one
+// call and continued over two.
+TEST(AgentFile, BothCrcImplementationsAgree) {
+  std::vector<unsigned char> data(5000);
+  std::uint64_t state = 12345;
+  for (auto& byte : data) {
+    state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+    byte = static_cast<unsigned char>(state >> 56);
+  }
+  for (std::size_t offset = 0; offset < 16; ++offset)
+    for (std::size_t size = 0; size + offset <= 600; ++size)
+      ASSERT_EQ(lspi::crc32(data.data() + offset, size), lspi::detail::crc32_tables(data.data() + offset, size, 0))
+          << "offset " << offset << " size " << size;
+  const std::uint32_t whole = lspi::detail::crc32_tables(data.data(), data.size(), 0);
+  EXPECT_EQ(lspi::crc32(data.data(), data.size()), whole);
+  for (std::size_t split : {0u, 1u, 63u, 64u, 65u, 1000u, 4999u})
+    EXPECT_EQ(lspi::crc32(data.data() + split, data.size() - split, lspi::crc32(data.data(), split)), whole);
+  std::printf("crc32 uses carry-less multiplication: %s\n", lspi::detail::crc32_uses_clmul() ? "yes" : "no");
 }
 
 TEST(AgentFile, DamagedForeignAndNewerFilesAreRefusedNamingTheFile) {

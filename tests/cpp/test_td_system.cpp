@@ -7,6 +7,9 @@
 #include <set>
 
 using lspi::Matrix;
+using lspi::MatrixRef;
+using lspi::InvalidArgument;
+using lspi::Solver;
 using lspi::TdSystem;
 using lspi::Vector;
 
@@ -271,4 +274,46 @@ TEST(TdSystem, ZeroStartKeepsThetaUntilAIsRegular) {
   EXPECT_DOUBLE_EQ(system.theta()[0], 2.0);
   EXPECT_DOUBLE_EQ(system.theta()[2], 3.0);
   EXPECT_THROW(TdSystem(1, 0.5, lspi::Solver::ShermanMorrison, true), lspi::InvalidArgument);
+}
+
+// The filled restores (a loader writes A straight into the storage): the same values as assign(),
+// and a fill that throws or writes a NaN leaves the start (A = beta I, b = theta = 0), not a
+// half-written A.
+TEST(TdSystem, AFilledRestoreEqualsAssignOrLeavesTheStart) {
+  Matrix a = Matrix::Random(4, 4) + 4.0 * Matrix::Identity(4, 4);
+  const Vector b = Vector::LinSpaced(4, 1.0, 2.0), theta = Vector::LinSpaced(4, -1.0, 1.0);
+  TdSystem assigned(2, 0.5), filled(2, 0.5);
+  assigned.reset_identity(4);
+  filled.reset_identity(4);
+  assigned.assign(a, b, theta);
+  filled.assign_filled([&a](MatrixRef out) { out = a; }, b, theta);
+  EXPECT_EQ(filled.stored(), assigned.stored());
+  EXPECT_EQ(Vector(filled.theta()), Vector(assigned.theta()));
+  EXPECT_EQ(filled.theta_by_term(), assigned.theta_by_term());
+
+  const Matrix start = 0.5 * Matrix::Identity(4, 4);
+  EXPECT_THROW(filled.assign_filled([](MatrixRef out) { out.setConstant(std::nan("")); }, b, theta), InvalidArgument);
+  EXPECT_EQ(filled.stored(), start);
+  EXPECT_EQ(Vector(filled.theta()), Vector::Zero(4));
+  filled.assign_filled([&a](MatrixRef out) { out = a; }, b, theta);
+  EXPECT_THROW(filled.assign_filled([](MatrixRef out) {
+                 out.setZero();
+                 throw InvalidArgument("a truncated record");
+               }, b, theta),
+               InvalidArgument);
+  EXPECT_EQ(filled.stored(), start);
+  EXPECT_THROW(filled.assign_filled([&a](MatrixRef out) { out = a; }, Vector::Zero(3), theta), InvalidArgument);
+  EXPECT_THROW(filled.assign_raw_filled([&a](MatrixRef out) { out = a; }, b, theta, b, b, b, 1.0, false),
+               InvalidArgument);  // a direct system has no raw form
+
+  TdSystem sm(2, 0.5, Solver::ShermanMorrison), sm_filled(2, 0.5, Solver::ShermanMorrison);
+  sm.reset_identity(4);
+  sm_filled.reset_identity(4);
+  const Vector diagonal = a.diagonal(), z = Vector::Ones(4), w = Vector::LinSpaced(4, 0.1, 0.4);
+  sm.assign_raw(a, b, theta, diagonal, z, w, 2.0, true);
+  sm_filled.assign_raw_filled([&a](MatrixRef out) { out = a; }, b, theta, diagonal, z, w, 2.0, true);
+  EXPECT_EQ(sm_filled.stored(), sm.stored());
+  EXPECT_EQ(sm_filled.pending_z(), sm.pending_z());
+  EXPECT_EQ(sm_filled.pending_d(), sm.pending_d());
+  EXPECT_EQ(sm_filled.diagonal_of_A(), sm.diagonal_of_A());
 }

@@ -197,3 +197,129 @@ def test_the_residual_of_the_study_starts_from_the_pd_law():
     states = np.asarray(env.task.score_states)
     assert fresh.evaluate(ResidualEnvironment(env, pd_law, (-3.0, 3.0)), states, 50) == pytest.approx(
         controller_return(make_environment("pendulum_swingup"), pd_law, states, 50), rel=1e-12)
+
+
+# ------------------------------------------------------------------------- from the hostile review
+def test_a_loop_through_a_residual_of_a_task_environment_guards_that_environment():
+    from lspi.tasks import make_environment
+
+    plant = make_environment("pendulum_swingup")
+
+    def slow_baseline(state):
+        entered.set()
+        release.wait(5)
+        return 0.0
+
+    entered, release = threading.Event(), threading.Event()
+    residual = ResidualEnvironment(plant, slow_baseline, (-3.0, 3.0))
+    fresh = lspi.Aolspi([0.2, 50.0], action_range=(-1.0, 1.0))
+    thread = threading.Thread(target=lambda: fresh.evaluate(residual, np.zeros((1, 2)), 3))
+    thread.start()
+    try:
+        assert entered.wait(5)
+        for call in (lambda: plant.reset_to(np.zeros(2)), lambda: plant.step(0.0), lambda: plant.reset(1)):
+            with pytest.raises(Exception, match="in use|running"):
+                call()
+    finally:
+        release.set()
+        thread.join()
+    plant.reset_to(np.zeros(2))  # free again
+
+
+def test_the_running_plant_guards_see_through_a_residual_environment():
+    plant = CountingPlant()
+    learner = RunningPlantLearner(agent(1), plant, horizon=100, noise=0.1)
+    learner.learn(50)
+    wrapped = ResidualEnvironment(plant, baseline, (-1.0, 1.0))
+    with pytest.raises(ValueError, match="env"):
+        learner.deployed_score(wrapped, STARTS, 10)
+    other = CountingPlant()
+    with pytest.raises(ValueError, match="validation.env"):
+        RunningPlantLearner(agent(2), other, horizon=10,
+                            validation=Validation(ResidualEnvironment(other, baseline, (-1.0, 1.0)), STARTS, 5))
+    with pytest.raises(ValueError, match="another RunningPlantLearner"):
+        RunningPlantLearner(agent(3), wrapped, horizon=10)
+
+
+@pytest.mark.parametrize("kwargs,error,message", [
+    ({"steps": 2.9}, ValueError, "steps"), ({"steps": "7"}, TypeError, "steps"), ({"steps": True}, TypeError, "steps"),
+    ({"discount": "0.5"}, TypeError, "discount"), ({"discount_first_reward": "no"}, TypeError, "discount_first_reward"),
+])
+def test_the_deployed_score_takes_its_arguments_as_given(kwargs, error, message):
+    learner = learnt()
+    arguments = {"env": CountingPlant(), "states": STARTS, "steps": 10, **kwargs}
+    with pytest.raises(error, match=message):
+        learner.deployed_score(**arguments)
+
+
+@pytest.mark.parametrize("bad", [lambda s: np.zeros(2), lambda s: "x", lambda s: None])
+def test_the_core_entry_points_name_a_controller_that_returns_garbage(bad):
+    from lspi import _core
+
+    core = agent(1)._agent
+    plant = CountingPlant()
+    residual = _core.ResidualEnvironment(plant, bad, -1.0, 1.0)
+    residual.reset_to(np.zeros(2))
+    with pytest.raises(ValueError, match="baseline"):
+        residual.step(0.0)
+    with pytest.raises(ValueError, match="baseline"):
+        _core.DeployedController(core, _core.SafetyLayer(2, -1.0, 1.0), bad).action(np.zeros(2))
+    layer = _core.SafetyLayer(2, -1.0, 1.0)
+    layer.set_envelope(_core.StateEnvelope(np.array([-1.0, -1.0]), np.array([1.0, 1.0])), bad)
+    with pytest.raises(ValueError, match="fallback"):
+        layer.apply(np.array([0.95, 0.0]), 0.0)
+    with pytest.raises(ValueError, match="state"):
+        _core.DeployedController(core, _core.SafetyLayer(2, -1.0, 1.0)).reset(np.array([math.nan, 0.0]))
+
+
+def test_discrete_agents_name_what_they_refuse_and_keep_to_their_set():
+    from lspi import _core
+
+    discrete = lspi.Aolspi([0.05, 0.05], actions=[-1.0, 1.0], seed=1)._agent
+    with pytest.raises(ValueError, match="max_rate"):
+        _core.DeployedController(discrete, _core.SafetyLayer(2, -1.0, 1.0, 0.5))
+    with pytest.raises(ValueError, match="baseline"):
+        _core.DeployedController(discrete, _core.SafetyLayer(2, -1.0, 1.0), baseline)
+    layer = _core.SafetyLayer(2, -1.0, 1.0)
+    layer.set_envelope(_core.StateEnvelope(np.array([-1.0, -1.0]), np.array([1.0, 1.0])), lambda s: 0.37)
+    controller = _core.DeployedController(discrete, layer)
+    controller.reset(np.zeros(2))
+    with pytest.raises(ValueError, match="fallback"):
+        controller.action(np.array([0.95, 0.0]))  # the fallback's 0.37 is not one of the agent's actions
+
+
+def test_a_residual_environment_refuses_a_plant_without_states_and_a_range_wider_than_the_env():
+    class Empty(CountingPlant):
+        def state_dim(self):
+            return 0
+
+    with pytest.raises(ValueError, match="plant"):
+        ResidualEnvironment(Empty(), baseline, (-1.0, 1.0))
+    gymnasium = pytest.importorskip("gymnasium")
+    with pytest.raises(ValueError, match="input_range"):
+        ResidualEnvironment(gymnasium.make("Pendulum-v1"), baseline, (-50.0, 50.0))
+
+
+def test_controller_return_checks_what_it_is_given():
+    from lspi.running import controller_return
+
+    with pytest.raises(TypeError, match="safety_layer"):
+        controller_return(CountingPlant(), baseline, STARTS, 5, safety_layer="x")
+    with pytest.raises(ValueError, match="states"):
+        controller_return(CountingPlant(), baseline, np.zeros((0, 2)), 5)
+    with pytest.raises(ValueError, match="steps"):
+        controller_return(CountingPlant(), baseline, STARTS, 0)
+    with pytest.raises(ValueError, match="policy"):
+        controller_return(CountingPlant(), lambda s: math.nan, STARTS, 5)
+
+
+def test_the_running_plant_study_goes_on_from_the_runs_it_stored(tmp_path):
+    from lspi.studies.running_plant import run_running_plant
+
+    first = run_running_plant(runs=1, trials=2, out=str(tmp_path), eval_every=1, progress=False)
+    stored = (tmp_path / "results.csv").read_text()
+    again = run_running_plant(runs=1, trials=2, out=str(tmp_path), eval_every=1, progress=False)
+    assert (tmp_path / "results.csv").read_text() == stored  # every run kept, none rerun (timings too)
+    assert again["summary_text"] == first["summary_text"]
+    other = run_running_plant(runs=1, trials=3, out=str(tmp_path), eval_every=1, progress=False)
+    assert all(row["trials"] == 3 for row in other["rows"])  # another size: rerun, not mixed

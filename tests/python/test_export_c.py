@@ -19,11 +19,11 @@ from lspi.tasks import make_environment
 CC = shutil.which("cc") or shutil.which("gcc")
 
 
-def compiled(agent, tmp_path, name="policy"):
+def compiled(agent, tmp_path, name="policy", exp="libm", optimise="-O2"):
     """(greedy, q) of the exported C, compiled as strict C99 and loaded through ctypes."""
-    header, source = export_c(agent, tmp_path, name)
+    header, source = export_c(agent, tmp_path, name, exp=exp)
     library = tmp_path / f"lib{name}.so"
-    subprocess.run([CC, "-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror", "-O2", "-shared", "-fPIC",
+    subprocess.run([CC, "-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror", optimise, "-shared", "-fPIC",
                     source, "-o", str(library), "-lm"], check=True, capture_output=True, text=True)
     lib = ctypes.CDLL(str(library))
     greedy, q = getattr(lib, f"{name}_greedy"), getattr(lib, f"{name}_q")
@@ -64,14 +64,16 @@ def magnitude(agent, state, action) -> float:
     return float(np.kron(k, psi) @ theta)
 
 
-@pytest.mark.parametrize("index", range(5))
-def test_the_compiled_policy_gives_the_librarys_q_and_greedy_actions(index, tmp_path):
+@pytest.mark.parametrize("index,exp,optimise", [(i, "libm", "-O2") for i in range(5)] +
+                         [(0, "inline", "-O3"), (3, "inline", "-O2"), (4, "inline", "-O3")])
+def test_the_compiled_policy_gives_the_librarys_q_and_greedy_actions(index, exp, optimise, tmp_path):
     """Issue 11: Q to 1e-12 (relative to the size of its sum) on 10^4 states, and the greedy actions
-    except near-ties: two actions whose Q differ by less than that."""
+    except near-ties: two actions whose Q differ by less than that; with the C library's exp and
+    with the inline one."""
     agent = list(pendulum_agents())[index]
     env = make_environment("pendulum_swingup")
     agent.learn(env, 5, 100)
-    greedy, q = compiled(agent, tmp_path)
+    greedy, q = compiled(agent, tmp_path, exp=exp, optimise=optimise)
     states = np.random.default_rng(index).uniform([-np.pi, -47], [np.pi, 47], size=(10_000, 2))
     different = 0
     for s in states:
@@ -86,6 +88,30 @@ def test_the_compiled_policy_gives_the_librarys_q_and_greedy_actions(index, tmp_
             different += 1
     if agent._agent.actions.is_discrete:
         assert different <= 10  # near-ties only
+@pytest.mark.parametrize("flags", [[], ["-march=native"]])  # with and without fused multiply-adds
+def test_the_inline_exp_is_within_four_units_in_the_last_place(tmp_path, flags):
+    """The exponential of exp="inline" against NumPy's over [-745, 0]: at most 4 ulp where the result
+    is normal (x >= -708), and 0 below -708 as the library flushes kernel values there."""
+    from lspi.export.c_source import _INLINE_EXP
+
+    source = tmp_path / "inline_exp.c"
+    source.write_text("#include <math.h>\n#include <stdint.h>\n#include <string.h>\n" + _INLINE_EXP +
+                      "void values(const double *x, double *y, long n) { long i; for (i = 0; i < n; ++i) "
+                      "y[i] = lspi_exp_nonpositive(x[i]); }\n")
+    library = tmp_path / "libinline_exp.so"
+    subprocess.run([CC, "-std=c99", "-pedantic", "-Wall", "-Wextra", "-Werror", "-O3", *flags, "-shared", "-fPIC",
+                    str(source), "-o", str(library), "-lm"], check=True, capture_output=True, text=True)
+    values = ctypes.CDLL(str(library)).values
+    x = np.concatenate([np.linspace(-745.0, 0.0, 200_001), -np.logspace(-300, 2.8, 20_001), [0.0, -0.0, -708.0]])
+    y = np.empty_like(x)
+    pointer = ctypes.POINTER(ctypes.c_double)
+    values(x.ctypes.data_as(pointer), y.ctypes.data_as(pointer), ctypes.c_long(x.size))
+    normal = x >= -708.0
+    exact = np.exp(x[normal])
+    assert np.max(np.abs(y[normal] - exact) / exact) <= 4 * np.finfo(float).eps
+    assert np.all(y[~normal] == 0.0) and y[-3] == 1.0
+
+
 def test_an_untrained_agent_and_a_population_export(tmp_path):
     agent = lspi.Aolspi([0.2, 50.0], action_range=(-3, 3))
     greedy, q = compiled(agent, tmp_path, "empty")
@@ -106,6 +132,8 @@ def test_bad_arguments_are_named(tmp_path):
         export_c(agent, tmp_path / "missing")
     with pytest.raises(ValueError, match="agent"):
         export_c(object(), tmp_path)
+    with pytest.raises(ValueError, match="exp"):
+        export_c(agent, tmp_path, exp="fast")
 
 
 def test_the_cli_exports_a_saved_agent(tmp_path, capsys):
@@ -115,6 +143,9 @@ def test_the_cli_exports_a_saved_agent(tmp_path, capsys):
     agent.save(tmp_path / "a.lspi")
     assert main(["export-c", str(tmp_path / "a.lspi"), str(tmp_path / "out"), "--name", "ctrl"]) == 0
     assert (tmp_path / "out" / "ctrl.c").is_file() and (tmp_path / "out" / "ctrl.h").is_file()
+    assert "lspi_exp_nonpositive" not in (tmp_path / "out" / "ctrl.c").read_text()
+    assert main(["export-c", str(tmp_path / "a.lspi"), str(tmp_path / "fast"), "--exp", "inline"]) == 0
+    assert "lspi_exp_nonpositive" in (tmp_path / "fast" / "lspi_policy.c").read_text()
     assert main(["export-c", str(tmp_path / "missing.lspi"), str(tmp_path / "out")]) == 2
     assert "AGENT" in capsys.readouterr().err
 

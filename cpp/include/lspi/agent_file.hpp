@@ -12,6 +12,7 @@
 #pragma once
 
 #include "lspi/agents.hpp"
+#include "lspi/crc32.hpp"
 
 #include <cstdint>
 #include <map>
@@ -31,7 +32,12 @@ class RecordFile {
   struct Record {
     Type type = Type::Float64;
     std::vector<std::uint64_t> dims;  // rank 0 (a scalar), 1 or 2 (rows, columns; row-major)
-    std::vector<double> reals;
+    std::vector<double> reals;  // float64 values (but see `payload`)
+    // A rank-2 float64 record read from a file keeps its little-endian payload in the bytes read
+    // (`file_bytes` keeps them alive) instead of a copy in `reals`: a large matrix is then decoded
+    // once, straight into the Matrix that matrix() returns.
+    std::shared_ptr<const unsigned char> file_bytes;
+    const unsigned char* payload = nullptr;
     std::vector<std::int64_t> integers;
     std::vector<std::uint64_t> words;
     std::string text;
@@ -52,6 +58,8 @@ class RecordFile {
   std::int64_t integer(const std::string& name) const;
   Vector vector(const std::string& name) const;
   Matrix matrix(const std::string& name) const;
+  // matrix() written into `out`, whose size must be the record's (InvalidArgument naming it).
+  void matrix_into(const std::string& name, MatrixRef out) const;
   std::vector<std::uint64_t> words(const std::string& name) const;
   std::string text(const std::string& name) const;
   const std::map<std::string, Record>& records() const noexcept { return records_; }
@@ -85,7 +93,5 @@ std::unique_ptr<OnlineAgent> load(const std::string& path, RecordFile* all = nul
 // load() from records already read.
 std::unique_ptr<OnlineAgent> agent_from_records(const RecordFile& file);
 
-// CRC-32 (IEEE 802.3, reflected, polynomial 0xEDB88320; zlib.crc32) of `size` bytes.
-std::uint32_t crc32(const unsigned char* data, std::size_t size, std::uint32_t crc = 0) noexcept;
 
 }  // namespace lspi

@@ -103,6 +103,14 @@ class OnlineAgent {
   // (TdSystem::stored(), pending_z(), ...), so that learning goes on bit for bit as it would have.
   void restore_raw_system(ConstMatrixRef stored, ConstVectorRef b, ConstVectorRef theta, long long steps,
                           ConstVectorRef diagonal, ConstVectorRef z, ConstVectorRef w, double d, bool pending);
+  // The two restores with the matrix written by `fill` straight into the agent's own storage, of
+  // size feature_count() (TdSystem::assign_filled): for a loader, which saves a copy of A. A fill
+  // that throws, or values refused, leave the agent's system at its start (A = beta I).
+  void restore_system_filled(const TdSystem::MatrixFill& fill, ConstVectorRef b, ConstVectorRef theta,
+                             long long steps);
+  void restore_raw_system_filled(const TdSystem::MatrixFill& fill, ConstVectorRef b, ConstVectorRef theta,
+                                 long long steps, ConstVectorRef diagonal, ConstVectorRef z, ConstVectorRef w,
+                                 double d, bool pending);
 
  protected:
   // block: features per dictionary entry / state basis function; 0 means the action basis size P.

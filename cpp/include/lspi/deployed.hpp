@@ -39,6 +39,10 @@ class DeployedController {
   Controller baseline_;
 };
 
+// A discrete agent takes neither a baseline nor a rate limit (they make inputs outside its action
+// set): InvalidArgument naming "baseline" or "max_rate" otherwise. Shared with RunningLearner.
+void require_discrete_compatible(const OnlineAgent& agent, const SafetyLayer& safety, const Controller& baseline);
+
 // The mean over the rows of `initial_states` of sum_j w_j R_j over at most `steps` steps of the
 // deployed controller (reset at each start), as evaluate() does for the greedy policy: the score
 // (37), or (35) with discount_first_reward, of what runs on the plant.

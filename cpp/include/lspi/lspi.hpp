@@ -7,6 +7,7 @@
 #include "lspi/agents.hpp"
 #include "lspi/chebyshev.hpp"
 #include "lspi/checkpoint.hpp"
+#include "lspi/crc32.hpp"
 #include "lspi/deployed.hpp"
 #include "lspi/dictionary.hpp"
 #include "lspi/exploration.hpp"

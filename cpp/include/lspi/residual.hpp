@@ -6,6 +6,9 @@
 //
 // The agent learns the transitions (s, a, r, s') of this decorated plant, in which a maps to the
 // clipped input: that is a Markov decision process in a, so no transition is mislabelled.
+// The decorator knows the plant's state from its own resets and steps: drive the plant only
+// through it between resets (a step or reset of the plant directly, in between, leaves the
+// baseline acting on the state the decorator last saw).
 #pragma once
 
 #include "lspi/learning.hpp"

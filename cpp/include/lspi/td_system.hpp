@@ -17,6 +17,7 @@
 
 #include <Eigen/LU>
 
+#include <functional>
 #include <vector>
 
 namespace lspi {
@@ -115,9 +116,21 @@ class TdSystem {
   void assign(ConstMatrixRef matrix, ConstVectorRef b, ConstVectorRef theta, bool is_inverse = false,
               ConstVectorRef diagonal = Vector());
 
+  // assign() / assign_raw() at the system's present size n, with the n x n matrix (A under the
+  // direct solver, the stored matrix of the raw Sherman-Morrison form) written by `fill` straight
+  // into the system's own storage: a loader decoding a file saves a copy of the matrix. The same
+  // checks, A's made after the fill; if `fill` throws or a check fails, the system is reset to its
+  // start of size n (A = beta I, b = theta = 0) and the error rethrown, never half-written.
+  using MatrixFill = std::function<void(MatrixRef out)>;
+  void assign_filled(const MatrixFill& fill, ConstVectorRef b, ConstVectorRef theta);
+  void assign_raw_filled(const MatrixFill& fill, ConstVectorRef b, ConstVectorRef theta, ConstVectorRef diagonal,
+                         ConstVectorRef z, ConstVectorRef w, double d, bool pending);
+
  private:
   void ensure_capacity(Index n);
   void sync_theta_by_term() noexcept;
+  // The matrix part of the filled restores: fill, check, or reset to the start and rethrow.
+  void fill_matrix(const MatrixFill& fill);
 
   Index block_;
   double beta_;

@@ -9,6 +9,12 @@ isolated by recursion on the degree and bisection) or the first best discrete ac
 the best of Q([s; u]) over its action set. It links with ``-lm`` only; the only library call is
 ``exp``. Results agree with ``agent.greedy`` to rounding (tested).
 
+``exp="inline"`` replaces the C library's exp by one written into the source (:data:`_INLINE_EXP`):
+branch-free, so that a compiler vectorises the kernel loop over the entries with it (``-O3``), where
+a call of the C library's exp per entry cannot be (about 4.5 ns each here: 121 calls alone exceed
+0.3 us). It is accurate to a few units in the last place, so the greedy action differs from the
+library's by rounding only (bench/export.py reports the largest difference; tested to 1e-9).
+
     double NAME_greedy(const double state[NAME_STATE_DIM]);
 """
 
@@ -176,7 +182,50 @@ def _check_name(name: Any, limit: int = 63) -> None:
         raise ValueError(f"name: {name!r} would shadow the C header <{name.lower()}.h>; choose another")
 
 
-def export_c(agent: Any, directory: PathLike, name: str = "lspi_policy") -> Tuple[str, str]:
+# exp(x) for x <= 0, for the kernel exp(-q) (34): 2^n exp(r) with n = round(x / ln 2) and
+# r = x - n ln 2 (ln 2 in two parts, Cody and Waite), exp(r) by its Taylor series to degree 13 on
+# |r| <= ln(2) / 2 (truncation below 1e-17 relative). n is read from the bits of x / ln 2 + 1.5 2^52
+# and 2^n built in the exponent field, without an int conversion or a branch; x < -708 gives 0, as
+# the library flushes kernel values below exp(-708). All of it vectorises; the Horner steps are fused
+# multiply-adds where the target has them (one rounding fewer each).
+_INLINE_EXP = r"""
+/* p * r + c, fused where the target has a fast fma (C99's FP_FAST_FMA), else two operations. */
+#ifdef FP_FAST_FMA
+#define LSPI_MADD(p, r, c) fma(p, r, c)
+#else
+#define LSPI_MADD(p, r, c) ((p) * (r) + (c))
+#endif
+static double lspi_exp_nonpositive(double x) {
+  const double shifter = 6755399441055744.0; /* 1.5 * 2^52 */
+  const double t = x * 1.4426950408889634 + shifter;
+  const double n = t - shifter;
+  const double r = (x - n * 0.6931471803691238) - n * 1.9082149292705877e-10;
+  uint64_t bits, scale_bits;
+  double scale, p;
+  memcpy(&bits, &t, sizeof bits);
+  scale_bits = (bits << 52) + ((uint64_t)1023 << 52);
+  memcpy(&scale, &scale_bits, sizeof scale);
+  p = 1.0 / 6227020800.0;
+  p = LSPI_MADD(p, r, 1.0 / 479001600.0);
+  p = LSPI_MADD(p, r, 1.0 / 39916800.0);
+  p = LSPI_MADD(p, r, 1.0 / 3628800.0);
+  p = LSPI_MADD(p, r, 1.0 / 362880.0);
+  p = LSPI_MADD(p, r, 1.0 / 40320.0);
+  p = LSPI_MADD(p, r, 1.0 / 5040.0);
+  p = LSPI_MADD(p, r, 1.0 / 720.0);
+  p = LSPI_MADD(p, r, 1.0 / 120.0);
+  p = LSPI_MADD(p, r, 1.0 / 24.0);
+  p = LSPI_MADD(p, r, 1.0 / 6.0);
+  p = LSPI_MADD(p, r, 0.5);
+  p = LSPI_MADD(p, r, 1.0);
+  p = LSPI_MADD(p, r, 1.0);
+  return x < -708.0 ? 0.0 : p * scale;
+}
+"""
+EXP_KINDS = ("libm", "inline")
+
+
+def export_c(agent: Any, directory: PathLike, name: str = "lspi_policy", exp: str = "libm") -> Tuple[str, str]:
     """Write ``NAME.h`` and ``NAME.c`` with the greedy policy of ``agent`` into ``directory``.
 
     Parameters
@@ -187,6 +236,9 @@ def export_c(agent: Any, directory: PathLike, name: str = "lspi_policy") -> Tupl
         An existing folder.
     name : str
         A C identifier: the files' names and the prefix of the functions and macros.
+    exp : {"libm", "inline"}
+        The kernel's exponential: the C library's ``exp`` (default), or one written into the
+        source, which compilers vectorise (see the module's notes; agreement to rounding).
 
     Returns
     -------
@@ -198,6 +250,8 @@ def export_c(agent: Any, directory: PathLike, name: str = "lspi_policy") -> Tupl
         raise ValueError(f"agent: expected an lspi agent, got {type(agent).__name__}")
     core: Any = agent._agent  # an Olspi, Oklspi or Aolspi of the core
     _check_name(name)
+    if exp not in EXP_KINDS:
+        raise ValueError(f"exp: expected one of {', '.join(map(repr, EXP_KINDS))}, got {exp!r}")
     folder = os.fspath(directory)
     if not os.path.isdir(folder):
         raise ValueError(f"directory: {folder!r} is not a folder")
@@ -208,7 +262,8 @@ def export_c(agent: Any, directory: PathLike, name: str = "lspi_policy") -> Tupl
     points = np.asarray(core.centers if kind == "olspi" else core.dictionary, dtype=np.float64)
     n, upper = points.shape[0], name.upper()
     body: List[str] = [f"/* Greedy policy exported by lspi {_core.__version__} ({kind}); generated, do not edit. */",
-                       f'#include "{name}.h"', "", "#include <math.h>", ""]
+                       f'#include "{name}.h"', "", "#include <math.h>"]
+    body += ["#include <stdint.h>", "#include <string.h>", _INLINE_EXP] if exp == "inline" else [""]
     if n:  # an empty dictionary needs no kernel: Q is 0 everywhere
         body += [f"static const double {name}_half_inverse_sigma[{sigma.size}] = {_array(0.5 / sigma)};",
                  # one row per coordinate (the points as columns): the kernel loop runs over the
@@ -227,8 +282,9 @@ def export_c(agent: Any, directory: PathLike, name: str = "lspi_policy") -> Tupl
               f"        const double t = {name}_points[i][l] - point[i];",
               f"        k[l] += t * t * {name}_half_inverse_sigma[i];", "      }",
               f"    for (l = 0; l < {n}; ++l) {{",
-              "      k[l] = exp(-k[l]);",
-              "      if (k[l] < 3.307553003638408e-308) k[l] = 0.0; /* 0 below exp(-708), as the library */",
+              *(["      k[l] = lspi_exp_nonpositive(-k[l]); /* 0 below exp(-708), as the library */"] if exp == "inline"
+                else ["      k[l] = exp(-k[l]);",
+                      "      if (k[l] < 3.307553003638408e-308) k[l] = 0.0; /* 0 below exp(-708), as the library */"]),
               "    }",
               "  }"]
     if kind == "oklspi":
@@ -255,15 +311,24 @@ def export_c(agent: Any, directory: PathLike, name: str = "lspi_policy") -> Tupl
     else:
         terms = len(space.values) if space.is_discrete else int(space.M) + 1
         if n:
-            body.append(f"static const double {name}_theta[{n}][{terms}] = {_array(theta.reshape(n, terms))};")
+            # by action term (column j holds theta[l*P + j] over the entries l): each coefficient
+            # is one contiguous dot product with the kernel vector
+            body.append(f"static const double {name}_theta[{terms}][{n}] = {_array(theta.reshape(n, terms).T)};")
         if not space.is_discrete:
             body.append(_CHEBYSHEV_ARGMAX)
         body += ["", "/* The coefficients of Q(s, .) in the action basis: c_j = sum_l k_l(s) theta[l][j] (7). */",
                  f"static void {name}_coefficients(const double point[{d}], double c[{terms}]) {{", "  int j;",
                  f"  for (j = 0; j < {terms}; ++j) c[j] = 0.0;"]
         if n:
+            # Four partial sums per coefficient, added in a fixed order: the chain of dependent
+            # additions is four times shorter (and vectorises) without any licence to reassociate.
             body += ["  {", f"    double k[{n}];", "    int l;", *["  " + line for line in kernel],
-                     f"    for (l = 0; l < {n}; ++l)", f"      for (j = 0; j < {terms}; ++j) c[j] += k[l] * {name}_theta[l][j];",
+                     f"    for (j = 0; j < {terms}; ++j) {{", "      double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;",
+                     f"      const double *t = {name}_theta[j];",
+                     f"      for (l = 0; l + 4 <= {n}; l += 4) {{",
+                     "        s0 += k[l] * t[l];", "        s1 += k[l + 1] * t[l + 1];",
+                     "        s2 += k[l + 2] * t[l + 2];", "        s3 += k[l + 3] * t[l + 3];", "      }",
+                     f"      for (; l < {n}; ++l) s0 += k[l] * t[l];", "      c[j] = (s0 + s1) + (s2 + s3);", "    }",
                      "  }", "}"]
         else:
             body += ["  (void)point;", "}"]

@@ -94,6 +94,9 @@ def build_parser() -> argparse.ArgumentParser:
     export.add_argument("agent", metavar="AGENT", help="an agent file (agent.save) or a population file")
     export.add_argument("dir", metavar="DIR", help="output folder (created if needed)")
     export.add_argument("--name", default="lspi_policy", help="C identifier of the files and functions")
+    export.add_argument("--exp", choices=("libm", "inline"), default="libm",
+                        help="the kernel's exp: the C library's (default) or one in the source that compilers "
+                             "vectorise (agreement to rounding)")
 
     fmu = sub.add_parser("export-fmu", help="write an agent's greedy policy as an FMI 2.0 co-simulation controller FMU")
     fmu.add_argument("agent", metavar="AGENT", help="an agent file (agent.save) or a population file")
@@ -260,7 +263,7 @@ def _export_c(args: argparse.Namespace) -> int:
     _check_name(args.name)  # before anything is made
     agent = _load_policy(args.agent)
     os.makedirs(args.dir, exist_ok=True)
-    for path in export_c(agent, args.dir, args.name):
+    for path in export_c(agent, args.dir, args.name, exp=args.exp):
         print(path)
     return 0
 

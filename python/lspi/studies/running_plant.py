@@ -18,7 +18,9 @@
 
 Each run is scored with (37) on a second instance of the plant (never the learning one) every
 ``eval_every`` trial-equivalents of 150 steps; a row per run and score goes to ``results.csv`` as
-soon as the run ends, so a killed study keeps what it finished. Every learnt controller gets two
+soon as the run ends, so a killed study keeps what it finished, and the same command goes on from
+there (runs of the same seed and size already in ``results.csv`` are kept, not rerun). Every learnt
+controller gets two
 final scores: ``score``, the greedy policy (on the baseline) alone, and ``deployed_score``, the
 controller inside the study's safety layer (the envelope, its braking fallback); for the reset-based
 agent that is the same safety layer put around it. The ``as deployed`` variant's curve is of the
@@ -34,6 +36,8 @@ import time
 from typing import Any, Callable, Dict, List, Optional, Tuple
 
 import numpy as np
+
+from .._atomic import replaced
 
 __all__ = ["run_running_plant", "PD_GAINS"]
 
@@ -201,6 +205,32 @@ def _trials(agent: Any, backend: str, trials: int, baseline: Optional[Callable[[
     return {"final": score(agent), "deployed_score": scorer.deployed(agent, baseline)}
 
 
+_INTEGER_FIELDS = ("run", "seed", "trials", "violations", "fallback_steps", "rollbacks", "dictionary_size")
+_REAL_FIELDS = ("score", "deployed_score", "learn_seconds")
+
+
+def _finished_rows(path: str, fields: List[str], trials: int, seeds: Dict[int, int]) -> Dict[Any, Dict[str, Any]]:
+    """The rows of an earlier run of the same study (same fields, size and seeds) in ``path``, by
+    (variant, run): a killed study goes on from there. Anything unreadable is ignored (rerun)."""
+    kept: Dict[Any, Dict[str, Any]] = {}
+    try:
+        with open(path, newline="") as handle:
+            reader = csv.DictReader(handle)
+            if reader.fieldnames != fields:
+                return {}
+            for raw in reader:
+                row: Dict[str, Any] = dict(raw)
+                for key in _INTEGER_FIELDS:
+                    row[key] = int(row[key]) if row[key] != "" else ""
+                for key in _REAL_FIELDS:
+                    row[key] = float(row[key]) if row[key] != "" else ""
+                if row["variant"] in VARIANTS and row["trials"] == trials and seeds.get(row["run"]) == row["seed"]:
+                    kept[(row["variant"], row["run"])] = row
+    except (OSError, ValueError, KeyError, csv.Error):
+        return {}
+    return kept
+
+
 def run_running_plant(runs: int = 3, trials: int = 100, seed: int = 1, out: str = "results/running-plant",
                       backend: str = "native", eval_every: int = 10, progress: bool = True) -> Dict[str, Any]:
     """Run the study; returns the rows and a summary table (text). See the module docstring."""
@@ -212,14 +242,26 @@ def run_running_plant(runs: int = 3, trials: int = 100, seed: int = 1, out: str 
     fields = ["variant", "run", "seed", "trials", "score", "deployed_score", "violations", "fallback_steps", "rollbacks",
               "dictionary_size", "trials_to_reset_level", "learn_seconds", "stopped", "curve"]
     scorer = _Scorer(backend)
-    rows: List[Dict[str, Any]] = []
     steps = trials * STEPS_PER_TRIAL
-    with open(path, "w", newline="") as handle:
-        writer = csv.DictWriter(handle, fieldnames=fields)
+    seeds = {k + 1: int(np.random.SeedSequence(seed, spawn_key=(k,)).generate_state(1, np.uint64)[0])
+             for k in range(runs)}
+    finished = _finished_rows(path, fields, trials, seeds)
+    rows: List[Dict[str, Any]] = []
+    with replaced(path, "w") as kept_file:  # the finished rows first, replaced in one step
+        writer = csv.DictWriter(kept_file, fieldnames=fields)
         writer.writeheader()
         for variant in VARIANTS:
             for k in range(runs):
-                run_seed = int(np.random.SeedSequence(seed, spawn_key=(k,)).generate_state(1, np.uint64)[0])
+                if (variant, k + 1) in finished and (variant not in CONTROLLERS or k == 0):
+                    rows.append(finished[(variant, k + 1)])
+                    writer.writerow(rows[-1])
+    with open(path, "a", newline="") as handle:
+        writer = csv.DictWriter(handle, fieldnames=fields)
+        for variant in VARIANTS:
+            for k in range(runs):
+                run_seed = seeds[k + 1]
+                if (variant, k + 1) in finished:
+                    continue
                 row: Dict[str, Any] = {"variant": variant, "run": k + 1, "seed": run_seed, "trials": trials,
                                        "deployed_score": "", "violations": "", "fallback_steps": "", "rollbacks": "", "stopped": "",
                                        "dictionary_size": "", "trials_to_reset_level": "", "curve": ""}
@@ -255,7 +297,9 @@ def run_running_plant(runs: int = 3, trials: int = 100, seed: int = 1, out: str 
             curve_values = [float(c) for c in str(r["curve"]).split()]
             reached = [i for i, c in enumerate(curve_values) if c >= reset_level]
             r["trials_to_reset_level"] = (reached[0] + 1) * eval_every if reached else ""
-    with open(path, "w", newline="") as handle:  # rewritten with trials_to_reset_level filled in
+    order = {v: i for i, v in enumerate(VARIANTS)}
+    rows.sort(key=lambda r: (order[r["variant"]], r["run"]))
+    with replaced(path, "w") as handle:  # rewritten with trials_to_reset_level filled in, in one step
         writer = csv.DictWriter(handle, fieldnames=fields)
         writer.writeheader()
         writer.writerows(rows)
