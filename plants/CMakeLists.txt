@@ -88,12 +88,23 @@ endif()
 
 # --- one FMU per plant ----------------------------------------------------------------------
 set(LSPI_PLANT_NAMES dc_motor_pendulum car_on_hill)
+# Test FMUs (tests/fmus/<name>): the same wrapper and equations in the export styles of other
+# tools, for the hosts' tests; built beside the plants, never installed.
+set(_lspi_test_fmu_dir "${CMAKE_CURRENT_SOURCE_DIR}/../tests/fmus")
+set(LSPI_TEST_FMU_NAMES "")
+if(EXISTS "${_lspi_test_fmu_dir}/pendulum_start_values/model.c")
+  list(APPEND LSPI_TEST_FMU_NAMES pendulum_start_values)
+endif()
 set(_lspi_fmu_files "")
 set(_lspi_fmu_targets "")
 
-foreach(_name IN LISTS LSPI_PLANT_NAMES)
+foreach(_name IN LISTS LSPI_PLANT_NAMES LSPI_TEST_FMU_NAMES)
   set(_lib lspi_plant_${_name})
-  set(_src "${CMAKE_CURRENT_SOURCE_DIR}/${_name}")
+  if(_name IN_LIST LSPI_PLANT_NAMES)
+    set(_src "${CMAKE_CURRENT_SOURCE_DIR}/${_name}")
+  else()
+    set(_src "${_lspi_test_fmu_dir}/${_name}")
+  endif()
   set(_stage "${CMAKE_CURRENT_BINARY_DIR}/fmu_stage/${_name}")
   set(_binary "binaries/${_lspi_platform}/${_name}${_lspi_suffix}")
   set(_fmu "${CMAKE_CURRENT_BINARY_DIR}/${_name}.fmu")
@@ -111,7 +122,8 @@ foreach(_name IN LISTS LSPI_PLANT_NAMES)
     C_EXTENSIONS OFF
     C_VISIBILITY_PRESET hidden      # only the FMI2_Export (fmi2*) functions stay visible
     POSITION_INDEPENDENT_CODE ON)
-  target_include_directories(${_lib} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/common" "${_lspi_fmi_dir}")
+  target_include_directories(${_lib} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/common" "${_lspi_fmi_dir}"
+                             "${CMAKE_CURRENT_SOURCE_DIR}/dc_motor_pendulum")  # pendulum_equations.h
   if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")
     target_compile_options(${_lib} PRIVATE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
                                            -Wno-sign-conversion -Wstrict-prototypes
@@ -141,7 +153,9 @@ foreach(_name IN LISTS LSPI_PLANT_NAMES)
     VERBATIM)
   add_custom_target(lspi_fmu_${_name} ALL DEPENDS "${_fmu}")
 
-  list(APPEND _lspi_fmu_files "${_fmu}")
+  if(_name IN_LIST LSPI_PLANT_NAMES)
+    list(APPEND _lspi_fmu_files "${_fmu}")  # installed; the test FMUs are not
+  endif()
   list(APPEND _lspi_fmu_targets lspi_fmu_${_name})
 endforeach()
 
@@ -151,7 +165,7 @@ add_custom_target(lspi_fmus DEPENDS ${_lspi_fmu_targets})
 # FMU host's tests and benchmarks: LSPI_EXTRACTED_FMU_DIR/<name>/modelDescription.xml.
 set(LSPI_EXTRACTED_FMU_DIR "${CMAKE_CURRENT_BINARY_DIR}/extracted" CACHE INTERNAL "extracted plant FMUs")
 set(_lspi_extracted_files "")
-foreach(_name IN LISTS LSPI_PLANT_NAMES)
+foreach(_name IN LISTS LSPI_PLANT_NAMES LSPI_TEST_FMU_NAMES)
   set(_out "${LSPI_EXTRACTED_FMU_DIR}/${_name}")
   add_custom_command(
     OUTPUT "${_out}/modelDescription.xml"

@@ -266,6 +266,28 @@ struct FmuSimulator::Impl {
                                 (candidates.empty() ? "none" : joined(candidates)) + ")");
   }
 
+  // A Real variable whose value, set between fmi2Instantiate (or fmi2Reset) and
+  // fmi2ExitInitializationMode, gives the initial state: FMI 2.0 allows setting a variable there
+  // when it is not constant and is a parameter or has initial="exact" or "approx" (the way tools
+  // export states: outputs with start values).
+  const ScalarVariable& start_variable(const std::string& name, const char* argument) const {
+    const ScalarVariable* v = md.find(name);
+    std::string problem;
+    if (v == nullptr)
+      problem = "there is no variable '" + name + "'";
+    else if (v->type != VariableType::Real)
+      problem = "'" + name + "' is of type " + to_string(v->type);
+    else if (v->variability == "constant")
+      problem = "'" + name + "' is a constant";
+    else if (v->causality != "parameter" && v->initial != "exact" && v->initial != "approx")
+      problem = "'" + name + "' has causality " + v->causality + " and initial=\"" +
+                (v->initial.empty() ? std::string("(absent)") : v->initial) +
+                "\": FMI 2.0 lets an importer set it before initialization only with initial=\"exact\" or \"approx\"";
+    if (problem.empty()) return *v;
+    throw_invalid(argument, "variables whose start values set the initial state (Real, not constant, a parameter "
+                            "or initial=\"exact\"/\"approx\") of " + who() + ", got '" + name + "': " + problem);
+  }
+
   std::vector<fmi2::ValueReference> references(const std::vector<std::string>& names, const char* causality,
                                                const char* argument) const {
     std::vector<fmi2::ValueReference> vrs;
@@ -319,13 +341,19 @@ FmuSimulator::FmuSimulator(const std::string& extracted_dir, const std::string& 
 
   // Every name and the step size are checked before the library is touched.
   if (state_outputs.empty()) throw_invalid("state_outputs", "at least one output name");
+  if (state_start_parameters.empty()) state_start_parameters = state_outputs;  // their own start values
   if (state_start_parameters.size() != state_outputs.size())
-    throw_invalid("state_start_parameters", "one start parameter per state output (" +
+    throw_invalid("state_start_parameters", "one start variable per state output (" +
                                                 std::to_string(state_outputs.size()) + "), got " +
                                                 std::to_string(state_start_parameters.size()));
   d.input_vr = d.variable(input, "input", "input").value_reference;
   d.output_vrs = d.references(state_outputs, "output", "state_outputs");
-  d.start_vrs = d.references(state_start_parameters, "parameter", "state_start_parameters");
+  for (std::size_t i = 0; i < state_start_parameters.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j)
+      if (state_start_parameters[j] == state_start_parameters[i])
+        throw_invalid("state_start_parameters", "distinct names, got '" + state_start_parameters[i] + "' twice");
+    d.start_vrs.push_back(d.start_variable(state_start_parameters[i], "state_start_parameters").value_reference);
+  }
   d.input = input;
   d.outputs = std::move(state_outputs);
   d.starts = std::move(state_start_parameters);

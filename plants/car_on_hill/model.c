@@ -32,15 +32,15 @@ enum {
 
 static const PlantVariable variables[N_VARIABLES] = {
     /* name          type          causality        variability       start  min   max  open */
-    {"m",           PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    1.0,   0.0,  INF, 1},
-    {"g",           PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    9.81, -INF,  INF, 0},
-    {"u_max",       PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    4.0,   0.0,  INF, 0},
-    {"p0",          PLANT_REAL,    PLANT_PARAMETER, PLANT_FIXED,     -0.5,  -INF,  INF, 0},
-    {"p_dot0",      PLANT_REAL,    PLANT_PARAMETER, PLANT_FIXED,      0.0,  -INF,  INF, 0},
-    {"u",           PLANT_REAL,    PLANT_INPUT,     PLANT_CONTINUOUS, 0.0,  -INF,  INF, 0},
-    {"p",           PLANT_REAL,    PLANT_OUTPUT,    PLANT_CONTINUOUS, 0.0,  -INF,  INF, 0},
-    {"p_dot",       PLANT_REAL,    PLANT_OUTPUT,    PLANT_CONTINUOUS, 0.0,  -INF,  INF, 0},
-    {"n_substeps",  PLANT_INTEGER, PLANT_PARAMETER, PLANT_FIXED,      10.0,  1.0,  1e6, 0},
+    {"m",           PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    1.0,   0.0,  INF, 1, 0},
+    {"g",           PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    9.81, -INF,  INF, 0, 0},
+    {"u_max",       PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    4.0,   0.0,  INF, 0, 0},
+    {"p0",          PLANT_REAL,    PLANT_PARAMETER, PLANT_FIXED,     -0.5,  -INF,  INF, 0, 0},
+    {"p_dot0",      PLANT_REAL,    PLANT_PARAMETER, PLANT_FIXED,      0.0,  -INF,  INF, 0, 0},
+    {"u",           PLANT_REAL,    PLANT_INPUT,     PLANT_CONTINUOUS, 0.0,  -INF,  INF, 0, 0},
+    {"p",           PLANT_REAL,    PLANT_OUTPUT,    PLANT_CONTINUOUS, 0.0,  -INF,  INF, 0, 0},
+    {"p_dot",       PLANT_REAL,    PLANT_OUTPUT,    PLANT_CONTINUOUS, 0.0,  -INF,  INF, 0, 0},
+    {"n_substeps",  PLANT_INTEGER, PLANT_PARAMETER, PLANT_FIXED,      10.0,  1.0,  1e6, 0, 0},
 };
 
 enum { VALLEY = 0, HILL = 1 };

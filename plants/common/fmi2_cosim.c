@@ -21,8 +21,9 @@
  * derivatives, input/output derivatives, asynchronous steps) return fmi2Error.
  *
  * Initialization scheme: the initial continuous state is taken from the
- * parameters named in PlantModel.state_start at fmi2ExitInitializationMode
- * (as given, no wrapping or clipping). fmi2Reset restores every variable to
+ * variables named in PlantModel.state_start at fmi2ExitInitializationMode
+ * (as given, no wrapping or clipping): start parameters, or the state outputs
+ * themselves where their start value may be set (settable_start). fmi2Reset restores every variable to
  * its start value, as after fmi2Instantiate; an importer that changed
  * parameters sets them again before the next fmi2ExitInitializationMode.
  */
@@ -439,9 +440,14 @@ static fmi2Status check_vr(Instance *inst, const char *fn, fmi2ValueReference vr
 static fmi2Status check_settable(Instance *inst, const char *fn, fmi2ValueReference vr,
                                  double value) {
     const PlantVariable *var = &inst->model->variables[vr];
-    if (var->causality == PLANT_OUTPUT)
+    if (var->causality == PLANT_OUTPUT && !var->settable_start)
         return fail(inst, "%s: '%s' (value reference %u) is an output and cannot be set.", fn,
                     var->name, vr);
+    if (var->causality == PLANT_OUTPUT && !(inst->state & (ST_INSTANTIATED | ST_INITIALIZATION)))
+        return fail(inst,
+                    "%s: '%s' is an output whose start value sets the initial state; set it before "
+                    "fmi2ExitInitializationMode (after fmi2Instantiate or fmi2Reset).",
+                    fn, var->name);
     if (var->causality == PLANT_PARAMETER && var->variability == PLANT_FIXED &&
         !(inst->state & (ST_INSTANTIATED | ST_INITIALIZATION)))
         return fail(inst,

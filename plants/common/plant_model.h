@@ -47,6 +47,11 @@ typedef struct {
     double min;       /* admissible range for values set by the importer */
     double max;
     int min_exclusive; /* nonzero: the value must be strictly greater than min */
+    /* nonzero for an output whose start value the importer may set before
+     * fmi2ExitInitializationMode (initial="exact" in the model description): a
+     * state whose initial value is its own start value, as modelling tools
+     * export states, instead of a separate start parameter. */
+    int settable_start;
 } PlantVariable;
 
 typedef struct {
@@ -56,7 +61,8 @@ typedef struct {
     const PlantVariable *variables;
     size_t n_states;
     /* state i is reported in Real output state_output[i] and starts from the
-     * value of the Real parameter state_start[i] at fmi2ExitInitializationMode */
+     * value of the Real variable state_start[i] at fmi2ExitInitializationMode:
+     * a parameter, or the output itself when it has settable_start */
     unsigned state_output[PLANT_MAX_STATES];
     unsigned state_start[PLANT_MAX_STATES];
     unsigned substeps; /* value reference of the Integer sub-step count */

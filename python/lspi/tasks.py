@@ -26,7 +26,9 @@ class PlantSpec:
     fmu: str                                # name of the shipped FMU (lspi.plants.path)
     input: str                              # the actuator command
     outputs: Tuple[str, ...]                # the measured state, in the agent's order
-    start_parameters: Tuple[str, ...]       # parameters that set the initial state, same order
+    # the variables whose start values set the initial state, same order: start parameters, or
+    # () for the outputs' own start values (states exported with initial="exact", as most tools do)
+    start_parameters: Tuple[str, ...] = ()
 
 
 PLANTS: Dict[str, PlantSpec] = {
@@ -58,15 +60,17 @@ class FmuPlantSimulator(_core.Simulator):
     plant : lspi.plants.FmuPlant
         An open plant whose ``outputs`` are the state, in the agent's order.
     start_parameters : sequence of str
-        The parameters that set the initial state, in the same order.
+        The variables whose start values set the initial state, in the same order (parameters, or
+        variables with initial="exact" or "approx"); empty: the outputs' own start values.
     """
 
-    def __init__(self, plant: Any, start_parameters: Sequence[str]) -> None:
+    def __init__(self, plant: Any, start_parameters: Sequence[str] = ()) -> None:
         super().__init__()
-        if len(start_parameters) != len(plant.outputs):
-            raise ValueError("start_parameters: expected one start parameter per state output")
+        starts = tuple(start_parameters) or tuple(plant.outputs)
+        if len(starts) != len(plant.outputs):
+            raise ValueError("start_parameters: expected one start variable per state output")
         self.plant = plant
-        self._start = tuple(start_parameters)
+        self._start = starts
 
     def state_dim(self) -> int:
         return len(self.plant.outputs)
@@ -88,7 +92,7 @@ def make_task(name: str, **kwargs: Any) -> _core.Task:
 
 
 def make_simulator(plant: str, backend: str = "native", fmu: Optional[Union[str, "os.PathLike[str]"]] = None,
-                   step_size: Optional[float] = None) -> _core.Simulator:
+                   step_size: Optional[float] = None, spec: Optional[PlantSpec] = None) -> _core.Simulator:
     """A simulator of ``plant`` (a key of :data:`PLANTS`).
 
     Parameters
@@ -98,13 +102,25 @@ def make_simulator(plant: str, backend: str = "native", fmu: Optional[Union[str,
     backend : {"native", "fmpy"}
         The C++ FMI host (the GIL-free fast path) or :class:`lspi.plants.FmuPlant`.
     fmu : path, optional
-        A user's FMU of the same plant (same variable names) instead of the shipped one.
+        A user's FMU of the same plant instead of the shipped one.
     step_size : float, optional
         Sampling period; default the FMU's ``DefaultExperiment/stepSize``.
+    spec : PlantSpec, optional
+        The names in a user's FMU, when they differ from the shipped plant's: its input, its state
+        outputs in the task's order, and the variables that set the initial state (``()``: the
+        outputs' own start values). For example a pendulum exported by a modelling tool:
+        ``PlantSpec("", "voltage", ("theta", "omega"))``.
     """
     if plant not in PLANTS:
         raise ValueError(f"plant: expected one of {sorted(PLANTS)}, got {plant!r}")
-    spec = PLANTS[plant]
+    if spec is not None and not isinstance(spec, PlantSpec):
+        raise TypeError(f"spec: expected an lspi.tasks.PlantSpec, got {type(spec).__name__}")
+    if spec is not None and fmu is None:
+        raise ValueError("spec: names of a user's FMU need that FMU (fmu=...)")
+    if spec is not None and len(spec.outputs) != len(PLANTS[plant].outputs):
+        raise ValueError(f"spec.outputs: expected {len(PLANTS[plant].outputs)} state outputs for {plant}, "
+                         f"got {len(spec.outputs)}")
+    spec = spec or PLANTS[plant]
     from . import plants as _plants
 
     path = os.fspath(fmu) if fmu is not None else _plants.path(spec.fmu)
@@ -119,10 +135,14 @@ def make_simulator(plant: str, backend: str = "native", fmu: Optional[Union[str,
 
 
 def make_environment(task: str = "pendulum_swingup", backend: str = "native",
-                     fmu: Optional[Union[str, "os.PathLike[str]"]] = None, **task_kwargs: Any) -> _core.TaskEnvironment:
-    """The environment of ``task`` on its plant, ready for ``agent.learn`` / ``agent.evaluate``."""
+                     fmu: Optional[Union[str, "os.PathLike[str]"]] = None, spec: Optional[PlantSpec] = None,
+                     **task_kwargs: Any) -> _core.TaskEnvironment:
+    """The environment of ``task`` on its plant, ready for ``agent.learn`` / ``agent.evaluate``;
+    ``fmu`` and ``spec`` as in :func:`make_simulator` (a user's FMU of the plant, its names)."""
+    if task not in TASKS:
+        raise ValueError(f"task: expected one of {sorted(TASKS)}, got {task!r}")
     task_obj = make_task(task, **task_kwargs)
-    simulator = make_simulator(TASKS[task][0], backend=backend, fmu=fmu)
+    simulator = make_simulator(TASKS[task][0], backend=backend, fmu=fmu, spec=spec)
     env = _core.TaskEnvironment(task_obj, simulator)
     env.task = task_obj  # type: ignore[attr-defined]  # handy, and keeps both alive with the env
     env.simulator = simulator  # type: ignore[attr-defined]

@@ -302,6 +302,32 @@ TEST(FmuHost, CarOnTheHill) {
 
 // --- errors ----------------------------------------------------------------------------------
 
+// Issue 12: the pendulum exported as most tools do (tests/fmus/pendulum_start_values: the states
+// are outputs with initial="exact" start values, no start parameters) is reset to any state
+// through those start values, and gives the shipped pendulum's trajectories bit for bit.
+TEST(FmuHost, StatesSetThroughTheirStartValuesGiveTheSameTrajectories) {
+  REQUIRE_FMU(dir, "dc_motor_pendulum");
+  REQUIRE_FMU(styled, "pendulum_start_values");
+  auto shipped = pendulum(dir);
+  FmuSimulator by_start_values(styled, "u", {"alpha", "alpha_dot"}, {});
+  EXPECT_EQ(by_start_values.state_start_parameters(), (std::vector<std::string>{"alpha", "alpha_dot"}));
+  FmuSimulator named(styled, "u", {"alpha", "alpha_dot"}, {"alpha", "alpha_dot"});
+  for (const Vector& start : {vec2(-kPi + 0.2, 1.0), vec2(0.3, -20.0), vec2(-kPi, 0.0)}) {
+    shipped->set_state(start);
+    by_start_values.set_state(start);
+    named.set_state(start);
+    Vector a(2), b(2), c(2);
+    for (int i = 0; i < 200; ++i) {
+      const double u = 3.0 * std::sin(0.05 * i);
+      shipped->step(u, a);
+      by_start_values.step(u, b);
+      named.step(u, c);
+      ASSERT_EQ(a, b) << "step " << i;
+      ASSERT_EQ(a, c) << "step " << i;
+    }
+  }
+}
+
 TEST(FmuHost, BadNamesAreInvalidArguments) {
   REQUIRE_FMU(dir, "dc_motor_pendulum");
   using Names = std::vector<std::string>;
@@ -325,7 +351,11 @@ TEST(FmuHost, BadNamesAreInvalidArguments) {
   m = invalid("u", outs, {"alpha0", "n_substeps"});
   EXPECT_NE(m.find("'n_substeps' is of type Integer"), std::string::npos) << m;
   m = invalid("u", outs, {"alpha0"});
-  EXPECT_NE(m.find("one start parameter per state output"), std::string::npos) << m;
+  EXPECT_NE(m.find("one start variable per state output"), std::string::npos) << m;
+  m = invalid("u", outs, {"alpha", "alpha_dot"});  // calculated outputs: their start cannot be set
+  EXPECT_NE(m.find("initial=\"calculated\""), std::string::npos) << m;
+  m = invalid("u", outs, {});  // the outputs' own start values: not settable here either
+  EXPECT_NE(m.find("'alpha' has causality output"), std::string::npos) << m;
   m = invalid("u", {"alpha", "alpha"}, starts);
   EXPECT_NE(m.find("twice"), std::string::npos) << m;
   m = invalid("u", outs, starts, -0.005);

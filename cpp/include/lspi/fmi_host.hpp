@@ -5,9 +5,11 @@
 //
 // FMI 2.0 has no "set the state" call for co-simulation. Like lspi.plants.FmuPlant, the host
 // starts every episode with fmi2Reset (every variable back to its start value), sets the
-// parameters given to set_parameter again, sets the state-start parameters (e.g. alpha0,
-// alpha_dot0) to the requested state and initialises. The FMU must therefore take its initial
-// state from parameters that it reads at fmi2ExitInitializationMode, as the plants in plants/ do.
+// parameters given to set_parameter again, sets the state's start variables to the requested
+// state and initialises. The start variables are either start parameters that the FMU reads at
+// fmi2ExitInitializationMode (e.g. alpha0, alpha_dot0, as the plants in plants/ do), or the state
+// outputs themselves where FMI lets their start values be set (initial="exact" or "approx", the
+// way most modelling tools export states).
 #pragma once
 
 #include "lspi/model_description.hpp"
@@ -32,9 +34,10 @@ class FmuSimulator final : public Simulator {
  public:
   // extracted_dir: the folder of an extracted .fmu (modelDescription.xml, binaries/linux64/...).
   // input: the Real input that carries the action. state_outputs: the Real outputs that make
-  // up the state, in order. state_start_parameters: the Real parameters that set the initial
-  // state, one per output, same order. step_size: the sampling period in seconds; 0 takes the
-  // model description's DefaultExperiment stepSize.
+  // up the state, in order. state_start_parameters: the Real variables whose start values set the
+  // initial state, one per output, same order: parameters, or any non-constant variable with
+  // initial="exact" or "approx"; empty: the state outputs' own start values. step_size: the
+  // sampling period in seconds; 0 takes the model description's DefaultExperiment stepSize.
   //
   // Throws InvalidArgument for a name that is not a variable of the FMU or has the wrong
   // causality or type, and for a negative or non-finite step size; FmuError for everything

@@ -24,8 +24,10 @@ from __future__ import annotations
 import pathlib
 from typing import TYPE_CHECKING, Any, Tuple
 
+from .errors import PlantError, PlantNotFoundError, PlantValueError
+
 if TYPE_CHECKING:  # pragma: no cover
-    from .fmu import FmuPlant, PlantError, PlantNotFoundError, PlantValueError
+    from .fmu import FmuPlant
 
 __all__ = ["FmuPlant", "PlantError", "PlantNotFoundError", "PlantValueError", "NAMES", "path"]
 
@@ -56,8 +58,6 @@ def path(name: str) -> pathlib.Path:
         The plant is known but its ``.fmu`` is not installed (the package was built without the
         plants, e.g. without fmpy at build time).
     """
-    from .fmu import PlantNotFoundError, PlantValueError
-
     if name not in NAMES:
         raise PlantValueError(f"unknown plant {name!r}; known plants: {', '.join(NAMES)}")
     fmu = _FMU_DIR / f"{name}.fmu"
@@ -73,8 +73,8 @@ def path(name: str) -> pathlib.Path:
 
 def __getattr__(attr: str) -> Any:
     # the harness imports fmpy (slow); load it only when it is used
-    if attr in ("FmuPlant", "PlantError", "PlantNotFoundError", "PlantValueError"):
+    if attr == "FmuPlant":
         from . import fmu
 
-        return getattr(fmu, attr)
+        return fmu.FmuPlant
     raise AttributeError(f"module {__name__!r} has no attribute {attr!r}")

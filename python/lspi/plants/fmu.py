@@ -20,7 +20,9 @@ Initial states and parameters
 -----------------------------
 FMI 2.0 has no "set the state" call for co-simulation FMUs. Our plants take their initial state
 from *fixed* parameters (``alpha0``/``alpha_dot0`` for ``dc_motor_pendulum``, ``p0``/``p_dot0``
-for ``car_on_hill``) that are read at ``fmi2ExitInitializationMode``. ``fmi2Reset`` returns every
+for ``car_on_hill``) that are read at ``fmi2ExitInitializationMode``; FMUs exported by modelling
+tools usually take it from the start values of the state variables themselves (outputs with
+``initial="exact"``), which :meth:`FmuPlant.reset` sets as well. ``fmi2Reset`` returns every
 variable to its start value, so the harness keeps the parameters you set with
 :meth:`FmuPlant.set_parameters` and sets them again after every reset, followed by the values
 given to that :meth:`FmuPlant.reset` call (for that episode only)::
@@ -49,13 +51,10 @@ import ctypes
 import math
 import os
 import pathlib
-import shutil
 import tempfile
 import weakref
 import zipfile
-from collections import deque
-from typing import Any, Deque, Dict, Mapping, Optional, Sequence, Tuple, Union
-from xml.etree import ElementTree
+from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 
@@ -66,113 +65,16 @@ from fmpy.fmi2 import (
     fmi2CallbackAllocateMemoryTYPE,
     fmi2CallbackFreeMemoryTYPE,
     fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
 )
+
+from .errors import PlantError, PlantNotFoundError, PlantValueError, status_label as _status_label
+from .fmi2_session import Resources as _Resources, make_logger as _make_logger, read_fmi_version as _read_fmi_version
 
 __all__ = ["FmuPlant", "PlantError", "PlantValueError", "PlantNotFoundError"]
 
-PathLike = Union[str, "os.PathLike[str]"]
-
-_STATUS = ("ok", "warning", "discard", "error", "fatal", "pending")
 _FMI2_WARNING = 1
 
-
-class PlantError(RuntimeError):
-    """A plant (FMU) could not be opened or an FMU call failed."""
-
-
-class PlantValueError(PlantError, ValueError):
-    """An argument given to a plant is invalid (unknown name, wrong causality, NaN, ...)."""
-
-
-class PlantNotFoundError(PlantError, FileNotFoundError):
-    """The FMU file does not exist."""
-
-
-def _status_label(status: int) -> str:
-    return _STATUS[status] if 0 <= status < len(_STATUS) else f"illegal status {status}"
-
-
-class _Resources:
-    """What an :class:`FmuPlant` must release; kept apart so that a finalizer can run it."""
-
-    def __init__(self) -> None:
-        self.tmpdir: Optional[str] = None
-        self.slave: Optional[FMU2Slave] = None
-        self.instantiated = False
-        self.in_step_mode = False  # initialized and no failed call since
-        self.callbacks: Optional[fmi2CallbackFunctions] = None
-        self.messages: Deque[Tuple[int, str, str]] = deque(maxlen=32)
-        self.closed = False
-
-    def close(self) -> None:
-        if self.closed:
-            return
-        self.closed = True
-        slave = self.slave
-        if slave is not None:
-            if self.instantiated:
-                if self.in_step_mode:
-                    try:
-                        slave.fmi2Terminate(slave.component)
-                    except Exception:  # noqa: BLE001 - closing must not raise
-                        pass
-                try:
-                    slave.fmi2FreeInstance(slave.component)
-                except Exception:  # noqa: BLE001
-                    pass
-            try:
-                slave.freeLibrary()
-            except Exception:  # noqa: BLE001
-                pass
-        self.slave = None
-        self.instantiated = False
-        self.in_step_mode = False
-        if self.tmpdir is not None:
-            shutil.rmtree(self.tmpdir, ignore_errors=True)
-            self.tmpdir = None
-
-
-def _make_logger(messages: Deque[Tuple[int, str, str]]) -> Any:
-    """A logger callback that records the FMU's messages (it must not refer to the plant)."""
-
-    def log(env: Any, instance: Any, status: int, category: Any, message: Any) -> None:
-        try:
-            text = message.decode("utf-8", errors="replace") if message else ""
-            # our FMUs pass preformatted text with '%' doubled; this callback does not format
-            messages.append(
-                (int(status), (category or b"").decode("utf-8", "replace"), text.replace("%%", "%"))
-            )
-        except Exception:  # noqa: BLE001 - an exception must never cross into C
-            pass
-
-    return fmi2CallbackLoggerTYPE(log)
-
-
-def _read_fmi_version(path: pathlib.Path) -> str:
-    """Check that ``path`` is a ZIP with a modelDescription.xml and return its fmiVersion."""
-    if not zipfile.is_zipfile(path):
-        raise PlantError(f"{path}: not an FMU (not a ZIP archive)")
-    try:
-        with zipfile.ZipFile(path) as zf:
-            try:
-                xml = zf.read("modelDescription.xml")
-            except KeyError:
-                raise PlantError(
-                    f"{path}: not an FMU (the archive has no modelDescription.xml)"
-                ) from None
-    except zipfile.BadZipFile as exc:
-        raise PlantError(f"{path}: not an FMU (damaged ZIP archive: {exc})") from exc
-    try:
-        root = ElementTree.fromstring(xml)
-    except ElementTree.ParseError as exc:
-        raise PlantError(f"{path}: modelDescription.xml is not well-formed XML ({exc})") from exc
-    if root.tag != "fmiModelDescription":
-        raise PlantError(
-            f"{path}: modelDescription.xml has root <{root.tag}>, not <fmiModelDescription>"
-        )
-    return root.get("fmiVersion", "")
-
+PathLike = Union[str, "os.PathLike[str]"]
 
 class FmuPlant:
     """An FMI 2.0 co-simulation FMU stepped one sampling period at a time.
@@ -429,10 +331,15 @@ class FmuPlant:
         allowed = ("parameter", "input") if allow_inputs else ("parameter",)
         for name, value in values.items():
             var = self._variable(name, what)
-            if var.causality not in allowed:
+            # Before initialization (a reset) FMI 2.0 also lets an importer set any non-constant
+            # variable with initial="exact" or "approx": states exported as outputs with start values.
+            start_value = allow_inputs and var.variability != "constant" and var.initial in ("exact", "approx")
+            if var.causality not in allowed and not start_value:
                 raise PlantValueError(
-                    f"{self._path}: {what}: variable {name!r} has causality {var.causality!r}; "
-                    f"only {' or '.join(allowed)} variables can be set here"
+                    f"{self._path}: {what}: variable {name!r} has causality {var.causality!r}"
+                    + (f" and initial={var.initial!r}; only parameter or input variables, or variables with "
+                       "initial='exact' or 'approx' (their start values), can be set here" if allow_inputs
+                       else f"; only {' or '.join(allowed)} variables can be set here")
                 )
             x = self._finite(value, f"{self._path.name}: {what}[{name!r}]")
             lo = None if var.min is None else float(var.min)

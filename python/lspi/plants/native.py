@@ -51,7 +51,9 @@ class NativeFmuPlant(_core.FmuSimulator):
     outputs : sequence of str
         The Real outputs that make up the state, in the agent's order.
     start_parameters : sequence of str
-        The Real parameters that set the initial state, one per output, same order.
+        The Real variables whose start values set the initial state, one per output, same order:
+        parameters, or variables with initial="exact" or "approx"; empty: the outputs' own start
+        values (states exported as most modelling tools do).
     step_size : float, optional
         Sampling period in seconds; default the FMU's ``DefaultExperiment/stepSize``.
     parameters : mapping of str to float, optional

@@ -1,0 +1,80 @@
+"""Issue 12, any FMU drops in: a user's FMU in the export style of most modelling tools (the states
+are outputs with initial="exact" start values, no start parameters; tests/fmus/pendulum_start_values,
+the shipped pendulum's equations under other conventions) is reset to any state through those start
+values, through fmpy (lspi.plants.FmuPlant) and the native host, and gives the shipped pendulum's
+trajectories and learning bit for bit. Its names map onto the paper's task in one line (PlantSpec)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import lspi
+from lspi.plants import FmuPlant, PlantError
+from lspi.tasks import PlantSpec, make_environment
+
+from fmu_builder import build_fmu
+
+STYLE = PlantSpec("", "u", ("alpha", "alpha_dot"))  # () start variables: the outputs' own start values
+
+
+@pytest.fixture(scope="module")
+def styled_fmu(tmp_path_factory):
+    return build_fmu("pendulum_start_values", tmp_path_factory.mktemp("fmus"))
+
+
+def trajectory(env, start, steps=150):
+    state = env.reset_to(np.asarray(start, dtype=float))
+    states = [np.asarray(state)]
+    for i in range(steps):
+        state, *_ = env.step(3.0 * math.sin(0.05 * i))
+        states.append(np.asarray(state))
+    return np.array(states)
+
+
+@pytest.mark.parametrize("backend", ["native", "fmpy"])
+def test_a_start_value_style_fmu_gives_the_shipped_pendulums_trajectories(styled_fmu, backend):
+    shipped = make_environment("pendulum_swingup", backend=backend)
+    styled = make_environment("pendulum_swingup", backend=backend, fmu=styled_fmu, spec=STYLE)
+    for start in ([-math.pi + 0.2, 1.0], [0.3, -20.0], [-math.pi, 0.0]):
+        assert np.array_equal(trajectory(styled, start), trajectory(shipped, start))
+
+
+def test_an_agent_learns_the_same_through_either_style(styled_fmu):
+    results = []
+    for env in (make_environment("pendulum_swingup"),
+                make_environment("pendulum_swingup", fmu=styled_fmu, spec=STYLE)):
+        agent = lspi.Aolspi([0.2, 50.0], action_range=(-3.0, 3.0), seed=4, solver="sherman-morrison")
+        agent.learn(env, 10, 150)
+        results.append((np.asarray(agent.dictionary), agent.theta))
+    assert np.array_equal(results[0][0], results[1][0]) and np.array_equal(results[0][1], results[1][1])
+
+
+def test_the_test_fmu_passes_fmpy_validate(styled_fmu):
+    from fmpy.validation import validate_fmu
+
+    assert validate_fmu(str(styled_fmu)) == []
+
+
+def test_fmu_plant_sets_start_values_of_exact_outputs_only_before_initialization(styled_fmu):
+    with FmuPlant(styled_fmu, inputs=["u"], outputs=["alpha", "alpha_dot"]) as plant:
+        assert np.array_equal(plant.reset({"alpha": 0.5, "alpha_dot": -2.0}), [0.5, -2.0])
+        with pytest.raises(PlantError, match="alpha"):
+            plant.set_parameters({"alpha": 0.1})  # an output: not a parameter, and initialized now
+    shipped = lspi.plants.path("dc_motor_pendulum")
+    with FmuPlant(shipped, inputs=["u"], outputs=["alpha", "alpha_dot"]) as plant:
+        with pytest.raises(PlantError, match="initial='calculated'"):
+            plant.reset({"alpha": 0.5})  # a calculated output cannot be set, even before initialization
+
+
+def test_names_that_do_not_fit_are_refused(styled_fmu):
+    with pytest.raises(ValueError, match="state_start_parameters"):
+        make_environment("pendulum_swingup", fmu=lspi.plants.path("dc_motor_pendulum"), spec=STYLE)
+    with pytest.raises(ValueError, match="spec.outputs"):
+        make_environment("pendulum_swingup", fmu=styled_fmu, spec=PlantSpec("", "u", ("alpha",)))
+    with pytest.raises(ValueError, match="spec"):
+        make_environment("pendulum_swingup", spec=STYLE)  # names without the FMU they describe
+    with pytest.raises(TypeError, match="spec"):
+        make_environment("pendulum_swingup", fmu=styled_fmu, spec=("u", ("alpha", "alpha_dot")))
