@@ -25,6 +25,7 @@ add_library(lspi STATIC
   src/residual.cpp
   src/running.cpp
   src/task.cpp
+  src/declared_task.cpp
   src/model_description.cpp
   src/fmi_host.cpp
 )

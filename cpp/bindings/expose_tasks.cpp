@@ -1,11 +1,14 @@
 #include "expose.hpp"
 #include "in_use.hpp"
 
+#include "lspi/declared_task.hpp"
 #include "lspi/simulator.hpp"
 #include "lspi/task.hpp"
 
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
+
+#include <optional>
 
 namespace py = pybind11;
 
@@ -81,6 +84,48 @@ void expose_tasks(py::module_& m) {
       .def_property_readonly("state_high", &Task::state_high);
   py::class_<PendulumSwingup, Task>(m, "PendulumSwingup").def(py::init<>());
   py::class_<CarOnHill, Task>(m, "CarOnHill").def(py::init<double>(), py::arg("gamma") = 0.97);
+  // The fields of TaskDeclaration as keyword arguments (declared_task.hpp); None: the default.
+  py::class_<DeclaredTask, Task>(m, "DeclaredTask")
+      .def(py::init([](Vector initial_low, Vector initial_high, Matrix score_states, long long score_steps,
+                       const std::string& name, std::optional<Vector> setpoint, std::optional<Vector> state_weights,
+                       double action_weight, double action_setpoint, bool reward_on_next_state,
+                       std::optional<Vector> allowed_low, std::optional<Vector> allowed_high, double exit_reward,
+                       std::optional<Vector> goal_low, std::optional<Vector> goal_high, double goal_reward,
+                       double score_discount, bool score_discounts_first_reward) {
+             TaskDeclaration d;
+             d.name = name;
+             d.initial_low = std::move(initial_low);
+             d.initial_high = std::move(initial_high);
+             d.score_states = std::move(score_states);
+             d.score_steps = score_steps;
+             if (setpoint) d.setpoint = std::move(*setpoint);
+             if (state_weights) d.state_weights = std::move(*state_weights);
+             d.action_weight = action_weight;
+             d.action_setpoint = action_setpoint;
+             d.reward_on_next_state = reward_on_next_state;
+             if (allowed_low || allowed_high) {
+               if (!allowed_low || !allowed_high) throw_invalid("allowed box", "both allowed_low and allowed_high");
+               d.allowed_low = std::move(*allowed_low);
+               d.allowed_high = std::move(*allowed_high);
+             }
+             d.exit_reward = exit_reward;
+             if (goal_low || goal_high) {
+               if (!goal_low || !goal_high) throw_invalid("goal box", "both goal_low and goal_high");
+               d.goal_low = std::move(*goal_low);
+               d.goal_high = std::move(*goal_high);
+             }
+             d.goal_reward = goal_reward;
+             d.score_discount = score_discount;
+             d.score_discounts_first_reward = score_discounts_first_reward;
+             return DeclaredTask(std::move(d));
+           }),
+           py::arg("initial_low"), py::arg("initial_high"), py::arg("score_states"), py::arg("score_steps"),
+           py::kw_only(), py::arg("name") = "declared", py::arg("setpoint") = std::nullopt,
+           py::arg("state_weights") = std::nullopt, py::arg("action_weight") = 0.0, py::arg("action_setpoint") = 0.0,
+           py::arg("reward_on_next_state") = false, py::arg("allowed_low") = std::nullopt,
+           py::arg("allowed_high") = std::nullopt, py::arg("exit_reward") = 0.0, py::arg("goal_low") = std::nullopt,
+           py::arg("goal_high") = std::nullopt, py::arg("goal_reward") = 0.0, py::arg("score_discount") = 1.0,
+           py::arg("score_discounts_first_reward") = false);
 
   // keep_alive: the environment refers to its task and simulator, which must outlive it.
   py::class_<TaskEnvironment, Environment>(m, "TaskEnvironment", py::dynamic_attr())

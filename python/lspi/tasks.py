@@ -15,7 +15,8 @@ import numpy as np
 
 from . import _core
 
-__all__ = ["PlantSpec", "PLANTS", "TASKS", "make_task", "make_simulator", "make_environment",
+__all__ = ["PlantSpec", "PLANTS", "TASKS", "make_task", "make_simulator", "make_environment", "fmu_simulator",
+           "declare_task", "fmu_environment",
            "FmuPlantSimulator", "score"]
 
 
@@ -123,15 +124,92 @@ def make_simulator(plant: str, backend: str = "native", fmu: Optional[Union[str,
     spec = spec or PLANTS[plant]
     from . import plants as _plants
 
-    path = os.fspath(fmu) if fmu is not None else _plants.path(spec.fmu)
+    return fmu_simulator(os.fspath(fmu) if fmu is not None else _plants.path(spec.fmu), spec, backend, step_size)
+
+
+def fmu_simulator(fmu: Union[str, "os.PathLike[str]"], spec: PlantSpec, backend: str = "native",
+                  step_size: Optional[float] = None) -> _core.Simulator:
+    """A simulator of any FMI 2.0 co-simulation FMU with the names of ``spec`` (its input, its state
+    outputs, the variables that set the initial state), on the native host or through fmpy."""
+    if not isinstance(spec, PlantSpec):
+        raise TypeError(f"spec: expected an lspi.tasks.PlantSpec, got {type(spec).__name__}")
+    path = os.fspath(fmu)
     if backend == "native":
         from .plants.native import native_simulator
 
         return native_simulator(path, spec.input, spec.outputs, spec.start_parameters, step_size=step_size)
     if backend == "fmpy":
+        from . import plants as _plants
+
         plant_obj = _plants.FmuPlant(path, inputs=[spec.input], outputs=list(spec.outputs), step_size=step_size)
         return FmuPlantSimulator(plant_obj, spec.start_parameters)
     raise ValueError(f"backend: expected 'native' or 'fmpy', got {backend!r}")
+
+
+def declare_task(initial_box: Tuple[Sequence[float], Sequence[float]], score_states: Any, score_steps: int, *,
+                 name: str = "declared", setpoint: Optional[Sequence[float]] = None,
+                 state_weights: Optional[Sequence[float]] = None, action_weight: float = 0.0,
+                 action_setpoint: float = 0.0, reward_on_next_state: bool = False,
+                 allowed_box: Optional[Tuple[Sequence[float], Sequence[float]]] = None, exit_reward: float = 0.0,
+                 goal_box: Optional[Tuple[Sequence[float], Sequence[float]]] = None, goal_reward: float = 0.0,
+                 score_discount: float = 1.0, score_discounts_first_reward: bool = False) -> _core.Task:
+    """A task for a user's own plant, declared as data; it runs in the C++ loop (``lspi::DeclaredTask``).
+
+    Parameters
+    ----------
+    initial_box : (low, high)
+        Learning trials start uniformly in this box (finite); relative kernel widths are measured on it.
+    score_states, score_steps
+        The score: the mean return of at most ``score_steps`` greedy steps from each start state (rows).
+    setpoint, state_weights, action_weight, action_setpoint
+        The reward r = -(x - setpoint)^T diag(state_weights) (x - setpoint) - action_weight (u - action_setpoint)^2
+        (default: no cost), x the current state, or the next one with ``reward_on_next_state``.
+    allowed_box, exit_reward
+        A next state outside this box (bounds may be infinite) ends the episode with ``exit_reward``.
+    goal_box, goal_reward
+        A next state inside this box ends the episode with ``goal_reward`` (after the exit check).
+    score_discount, score_discounts_first_reward
+        The score's discount, as (37) (1, undiscounted) or (35) (the first reward discounted too).
+
+    Examples
+    --------
+    The paper's pendulum swing-up, declared (``PendulumSwingup`` to rounding)::
+
+        task = declare_task(([-pi, -15 * pi], [pi, 15 * pi]), S0, 50, state_weights=[5, 0.1], action_weight=1)
+    """
+    def box(value: Any, what: str) -> Tuple[np.ndarray, np.ndarray]:
+        if not isinstance(value, (tuple, list)) or len(value) != 2:
+            raise ValueError(f"{what}: expected (low, high), got {value!r}")
+        return np.asarray(value[0], dtype=np.float64), np.asarray(value[1], dtype=np.float64)
+
+    low, high = box(initial_box, "initial_box")
+    allowed = box(allowed_box, "allowed_box") if allowed_box is not None else (None, None)
+    goal = box(goal_box, "goal_box") if goal_box is not None else (None, None)
+    if not isinstance(score_steps, (int, np.integer)) or isinstance(score_steps, bool):
+        raise TypeError(f"score_steps: expected an integer, got {score_steps!r}")
+    return _core.DeclaredTask(
+        low, high, np.asarray(score_states, dtype=np.float64), int(score_steps), name=name,
+        setpoint=None if setpoint is None else np.asarray(setpoint, dtype=np.float64),
+        state_weights=None if state_weights is None else np.asarray(state_weights, dtype=np.float64),
+        action_weight=float(action_weight), action_setpoint=float(action_setpoint),
+        reward_on_next_state=bool(reward_on_next_state), allowed_low=allowed[0], allowed_high=allowed[1],
+        exit_reward=float(exit_reward), goal_low=goal[0], goal_high=goal[1], goal_reward=float(goal_reward),
+        score_discount=float(score_discount), score_discounts_first_reward=bool(score_discounts_first_reward))
+
+
+def fmu_environment(fmu: Union[str, "os.PathLike[str]"], spec: PlantSpec, task: _core.Task, backend: str = "native",
+                    step_size: Optional[float] = None) -> _core.TaskEnvironment:
+    """A user's own plant and task, ready for ``agent.learn`` / ``agent.evaluate`` / :func:`score`:
+    ``task`` (for example from :func:`declare_task`) on ``fmu`` with the names of ``spec``."""
+    if not isinstance(task, _core.Task):
+        raise TypeError(f"task: expected an lspi task (declare_task, make_task), got {type(task).__name__}")
+    if task.state_dim != len(spec.outputs):
+        raise ValueError(f"spec.outputs: expected {task.state_dim} state outputs for the task, got {len(spec.outputs)}")
+    simulator = fmu_simulator(fmu, spec, backend, step_size)
+    env = _core.TaskEnvironment(task, simulator)
+    env.task = task  # type: ignore[attr-defined]
+    env.simulator = simulator  # type: ignore[attr-defined]
+    return env
 
 
 def make_environment(task: str = "pendulum_swingup", backend: str = "native",

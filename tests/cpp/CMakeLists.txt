@@ -53,6 +53,7 @@ add_executable(lspi_tests
   test_agents.cpp
   test_learning.cpp
   test_running.cpp
+  test_declared_task.cpp
   test_population.cpp
   test_agent_file.cpp
   test_allocation.cpp

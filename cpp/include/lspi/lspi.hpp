@@ -8,6 +8,7 @@
 #include "lspi/chebyshev.hpp"
 #include "lspi/checkpoint.hpp"
 #include "lspi/crc32.hpp"
+#include "lspi/declared_task.hpp"
 #include "lspi/deployed.hpp"
 #include "lspi/dictionary.hpp"
 #include "lspi/exploration.hpp"
