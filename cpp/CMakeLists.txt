@@ -3,6 +3,7 @@ configure_file(include/lspi/version.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/generated
 
 add_library(lspi STATIC
   src/types.cpp
+  src/memory_budget.cpp
   src/kernel.cpp
   src/dictionary.cpp
   src/sparsification.cpp

@@ -1,4 +1,5 @@
 #include "lspi/agents.hpp"
+#include "lspi/memory_budget.hpp"
 
 #include <algorithm>
 
@@ -194,6 +195,10 @@ Olspi::Olspi(const RbfFeatures& basis, std::unique_ptr<ActionSpace> actions,
       product_(*actions_),
       state_basis_(basis.size()),
       next_basis_(basis.size()) {
+  const double features = static_cast<double>(basis.size()) * static_cast<double>(actions_->basis_size());
+  require_fits_in_memory(8.0 * features * features, "basis",
+                         std::to_string(basis.size()) + " centres x " + std::to_string(actions_->basis_size()) +
+                             " action terms (A alone is their product squared, in doubles)");
   td_.reset_identity(basis.size() * actions_->basis_size());  // A = beta I
   ensure_workspace(td_.size());
 }
@@ -235,9 +240,9 @@ void KernelAgent::consider(ConstVectorRef point) {
   kernel_.similarities(dictionary_.points(), point, similarities_.head(n));
   if (!rule_->admits(similarities_.head(n))) return;
   // Room for one more entry everywhere first (the only step that can fail, with bad_alloc, and then
-  // nothing has changed); the growth below then allocates nothing. reserve() may move the
+  // nothing has changed); the growth below then allocates nothing. reserve_unchecked() may move the
   // similarities (kept), so no view of them is held across it.
-  if (n + 1 > dictionary_.capacity()) reserve(grown_capacity(dictionary_.capacity(), n + 1));
+  if (n + 1 > dictionary_.capacity()) reserve_unchecked(grown_capacity(dictionary_.capacity(), n + 1));
   const auto w = similarities_.head(n);
   td_.grow(w, dictionary_parameters_.trust_radius);  // (20)/(25)-(28) with (29)-(32)
   rule_->added(w);
@@ -247,6 +252,23 @@ void KernelAgent::consider(ConstVectorRef point) {
 
 void KernelAgent::reserve(Index entries) {
   if (entries < 0) throw_invalid("entries", "a non-negative number of dictionary entries");
+  const Index block = td_.block_size();
+  if (entries > std::numeric_limits<Index>::max() / block / 2)
+    throw_invalid("entries", "a number of dictionary entries whose features can be counted, got " +
+                                 std::to_string(entries));
+  const std::string what = std::to_string(entries) + " dictionary entries (" + std::to_string(entries * block) +
+                           " features; A alone is that squared, in doubles)";
+  require_fits_in_memory(td_system_bytes(entries * block), "entries", what);
+  try {
+    reserve_unchecked(entries);
+  } catch (const std::bad_alloc&) {
+    throw_invalid("entries", "a reservation the process can allocate: " + what + " need " +
+                                 std::to_string(static_cast<long long>(td_system_bytes(entries * block))) +
+                                 " bytes (the agent is unchanged)");
+  }
+}
+
+void KernelAgent::reserve_unchecked(Index entries) {
   // Each step is strong on its own and only adds capacity, so a bad_alloc anywhere leaves a
   // consistent agent; the workspace comes first so that it is never shorter than what it serves.
   resize_workspace(entries);

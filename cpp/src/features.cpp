@@ -1,4 +1,5 @@
 #include "lspi/features.hpp"
+#include "lspi/memory_budget.hpp"
 
 namespace lspi {
 
@@ -19,6 +20,10 @@ Matrix rbf_grid(ConstVectorRef lo, ConstVectorRef hi, const std::vector<int>& co
       throw_invalid("counts", "a grid of at most 2^31 centres");
     total *= counts[k];
   }
+  // An OLSPI agent on this grid needs (total x P)^2 doubles for A: refuse here a grid whose
+  // centres alone cannot fit, before they are allocated.
+  require_fits_in_memory(8.0 * static_cast<double>(total) * static_cast<double>(d), "counts",
+                         "a grid of " + std::to_string(total) + " centres in " + std::to_string(d) + " dimensions");
   Matrix centers(total, d);
   for (Index i = 0; i < total; ++i) {
     Index rest = i;

@@ -320,3 +320,35 @@ TEST(Agents, OutOfMemoryInThePolicyImprovementIsAFailedSolve) {
   }
   EXPECT_TRUE(saw_failed_solve);
 }
+
+// Issue 15, absurd sizes: a reservation or a basis that cannot fit in memory is an InvalidArgument
+// naming the argument and the bytes, never std::bad_alloc; the agent is unchanged.
+TEST(Agents, SizesThatCannotFitAreNamedWithTheirBytes) {
+  LearningParameters p;
+  Aolspi agent(2, std::make_unique<ChebyshevActions>(-1.0, 1.0, 2), vec2(0.1, 0.1), p, DictionaryParameters{});
+  const auto message = [](auto&& call) {
+    try {
+      call();
+    } catch (const InvalidArgument& e) {
+      return std::string(e.what());
+    } catch (const std::bad_alloc&) {
+      return std::string("bad_alloc");
+    }
+    return std::string("(accepted)");
+  };
+  for (Index entries : {Index{100000000}, Index{1} << 40, std::numeric_limits<Index>::max()}) {
+    const std::string m = message([&] { agent.reserve(entries); });
+    EXPECT_NE(m.find("entries"), std::string::npos) << m;
+    EXPECT_TRUE(m.find("GB") != std::string::npos || m.find("counted") != std::string::npos) << m;
+  }
+  EXPECT_EQ(agent.dictionary_size(), 0);
+  agent.reserve(100);  // a size that fits is still fine
+  const std::string grid = message([] { rbf_grid(vec2(0, 0), vec2(1, 1), {1 << 30, 2}); });
+  EXPECT_NE(grid.find("counts"), std::string::npos) << grid;
+  EXPECT_NE(grid.find("GB"), std::string::npos) << grid;
+  const std::string basis = message([&] {
+    Olspi olspi(RbfFeatures(rbf_grid(vec2(0, 0), vec2(1, 1), {400, 400}), vec2(0.1, 0.1)),
+                std::make_unique<ChebyshevActions>(-1.0, 1.0, 2), p);
+  });
+  EXPECT_NE(basis.find("basis"), std::string::npos) << basis;  // 160000 x 3 features: A is 1.8 TB
+}

@@ -361,3 +361,17 @@ def test_update_and_reserve_refuse_loose_types():
     with pytest.raises(ValueError, match="entries"):
         agent.reserve(2.5)
     assert agent.steps == 0
+
+
+def test_absurd_sizes_are_value_errors_naming_the_bytes():
+    """Issue 15: reserve(100000) and a grid that cannot fit are ValueErrors naming the argument and
+    the bytes they would need, not MemoryError "std::bad_alloc"; the agent is unchanged."""
+    agent = lspi.Aolspi([0.2, 50.0], action_range=(-3, 3))
+    for entries in (100_000, 10**12):
+        with pytest.raises(ValueError, match=r"entries: .* GB"):
+            agent.reserve(entries)
+    assert agent.dictionary_size == 0
+    agent.reserve(50)
+    box = ([-1.0, -1.0], [1.0, 1.0])
+    with pytest.raises(ValueError, match="basis|counts"):
+        lspi.Olspi(state_box=box, width=0.1, grid=(*box, [400, 400]), action_range=(-1, 1))

@@ -182,9 +182,14 @@ class KernelAgent : public OnlineAgent {
   void restore_dictionary(ConstMatrixRef points);
 
   // Makes room for `entries` dictionary entries, so that no growth up to that size reallocates
-  // (a control loop can then grow the dictionary without a reallocation spike). A bad_alloc
-  // leaves the agent consistent (only capacities may have grown).
+  // (a control loop can then grow the dictionary without a reallocation spike). A size that cannot
+  // fit in the machine's memory, or an allocation that fails, throws InvalidArgument naming
+  // `entries` and the bytes (memory_budget.hpp); the agent stays consistent (only capacities may
+  // have grown).
   void reserve(Index entries);
+
+ private:
+  void reserve_unchecked(Index entries);
 
  protected:
   KernelAgent(Index state_dim, Index point_dim, std::unique_ptr<ActionSpace> actions,

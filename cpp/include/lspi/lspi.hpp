@@ -16,6 +16,7 @@
 #include "lspi/fmi_host.hpp"
 #include "lspi/kernel.hpp"
 #include "lspi/learning.hpp"
+#include "lspi/memory_budget.hpp"
 #include "lspi/model_description.hpp"
 #include "lspi/population.hpp"
 #include "lspi/residual.hpp"
