@@ -19,6 +19,6 @@ fi
 export PIP_ROOT_USER_ACTION=ignore PIP_DISABLE_PIP_VERSION_CHECK=1
 python3 -m pip install -q \
   "scikit-build-core>=0.10" "pybind11>=3.0" "cmake>=3.20" ninja \
-  "numpy>=1.23" "fmpy>=0.3.20" scipy pytest mypy "gymnasium>=1.0" "matplotlib>=3.7" pyarrow tqdm "dask[distributed]"
+  "numpy>=1.23" "fmpy>=0.3.20" scipy pytest hypothesis mypy "gymnasium>=1.0" "matplotlib>=3.7" pyarrow tqdm "dask[distributed]"
 python3 -m pip install -q --no-build-isolation -Cbuild-dir=build/python .
 python3 -c "import lspi; print('lspi', lspi.__version__, 'installed')"
