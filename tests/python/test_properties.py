@@ -15,7 +15,10 @@ from hypothesis import strategies as st
 import lspi
 from oracle import lspi_oracle as oracle
 
-SETTINGS = settings(max_examples=30, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# Deterministic examples (derandomize) and no example database: a CI run is reproducible and
+# leaves no files behind; a local run with --hypothesis-seed explores further.
+SETTINGS = settings(max_examples=30, deadline=None, derandomize=True, database=None,
+                    suppress_health_check=[HealthCheck.too_slow])
 
 
 @st.composite
