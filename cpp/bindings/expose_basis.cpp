@@ -4,6 +4,7 @@
 #include "lspi/chebyshev.hpp"
 #include "lspi/features.hpp"
 #include "lspi/kernel.hpp"
+#include "lspi/memory_budget.hpp"
 #include "lspi/sparsification.hpp"
 #include "lspi/td_system.hpp"
 
@@ -76,6 +77,10 @@ void expose_basis(py::module_& m) {
       .def_property_readonly("values", &DiscreteActions::values);
 
   m.def("rbf_grid", &rbf_grid, py::arg("low"), py::arg("high"), py::arg("counts"));
+  // The memory budget (memory_budget.hpp), for the Python layer's checks before it builds anything.
+  m.def("require_fits_in_memory", [](double bytes, const std::string& argument, const std::string& what) {
+          require_fits_in_memory(bytes, argument.c_str(), what);
+        }, py::arg("bytes"), py::arg("argument"), py::arg("what"));
 
   py::class_<SparsificationRule>(m, "SparsificationRule")
       .def_property_readonly("name", &SparsificationRule::name)

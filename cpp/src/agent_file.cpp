@@ -71,6 +71,7 @@ class Reader {
   void values(T* out, std::size_t n) {
     static_assert(sizeof(T) == 8, "8-byte values");
     need(static_cast<std::uint64_t>(n) * 8);
+    if (n == 0) return;  // `out` may be null then (an empty vector's data())
     if (little_endian()) {
       std::memcpy(out, bytes_ + pos_, n * 8);
       pos_ += n * 8;
@@ -357,12 +358,22 @@ RecordFile RecordFile::read(const std::string& path) {
   require_plain_path(path);
   std::error_code error;
   if (std::filesystem::is_directory(path, error)) throw InvalidArgument("path: '" + path + "' is a directory");
+  // Only a regular file: opening a FIFO would block until a writer comes, a device never ends.
+  struct stat before {};
+  if (stat(path.c_str(), &before) == 0 && !S_ISREG(before.st_mode))
+    throw InvalidArgument("path: '" + path + "' is not a regular file");
   std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"), &std::fclose);
   if (!file) throw InvalidArgument("path: '" + path + "' cannot be opened (" + std::strerror(errno) + ")");
   struct stat info {};
   if (fstat(fileno(file.get()), &info) != 0 || info.st_size < 0)
     throw InvalidArgument("path: '" + path + "' cannot be read (" + std::strerror(errno) + ")");
   const auto length = static_cast<std::size_t>(info.st_size);
+  // The header first: a large file of something else is refused before it is read whole.
+  char magic[sizeof kMagic];
+  if (length < sizeof kMagic + 4 + 4 + 8 + 4 || std::fread(magic, 1, sizeof magic, file.get()) != sizeof magic ||
+      std::memcmp(magic, kMagic, sizeof kMagic) != 0)
+    bad_file(path, "no LSPIFILE header");
+  std::rewind(file.get());
   std::shared_ptr<unsigned char> buffer;
   try {
     buffer = file_buffer(length);
@@ -511,6 +522,9 @@ bool RecordFile::Record::operator==(const Record& other) const {
   if (type != other.type || dims != other.dims || integers != other.integers || words != other.words ||
       text != other.text)
     return false;
+  if (payload == nullptr && other.payload == nullptr)  // in memory, both: no copies
+    return reals.size() == other.reals.size() &&
+           (reals.empty() || std::memcmp(reals.data(), other.reals.data(), reals.size() * sizeof(double)) == 0);
   const std::vector<double> mine = real_values(*this), theirs = real_values(other);
   return mine.size() == theirs.size() &&
          (mine.empty() || std::memcmp(mine.data(), theirs.data(), mine.size() * sizeof(double)) == 0);

@@ -279,6 +279,9 @@ struct FmuSimulator::Impl {
       problem = "'" + name + "' is of type " + to_string(v->type);
     else if (v->variability == "constant")
       problem = "'" + name + "' is a constant";
+    else if (v->causality == "input")
+      problem = "'" + name + "' is an input: it does not set the initial state (give a parameter, or a variable "
+                "with initial=\"exact\" or \"approx\" whose start value the FMU takes as the state)";
     else if (v->causality != "parameter" && v->initial != "exact" && v->initial != "approx")
       problem = "'" + name + "' has causality " + v->causality + " and initial=\"" +
                 (v->initial.empty() ? std::string("(absent)") : v->initial) +

@@ -26,8 +26,11 @@ std::uint64_t physical_memory_bytes() noexcept {
 
 double td_system_bytes(Index n) noexcept {
   if (n <= 0) return 0.0;
-  const double features = static_cast<double>(n);  // in double: no overflow for any Index
-  return 8.0 * (features * features + 8.0 * features);  // the matrix, and b, theta and the workspaces
+  // The capacity a growth to n reserves (grown by halves from 16); in double, past what an Index
+  // can count, as 1.5 n.
+  const double capacity = n < (Index{1} << 40) ? static_cast<double>(grown_capacity(0, n, 16))
+                                                : 1.5 * static_cast<double>(n);
+  return 8.0 * (capacity * capacity + 8.0 * capacity);  // the matrix, and b, theta and the workspaces
 }
 
 void require_fits_in_memory(double bytes, const char* argument, const std::string& what) {

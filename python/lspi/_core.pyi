@@ -9,7 +9,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['ActionNoise', 'ActionSpace', 'AgentPopulation', 'Aolspi', 'CarOnHill', 'ChebyshevActions', 'DeclaredTask', 'DeployedController', 'DictionaryParameters', 'DiscreteActions', 'Environment', 'ExplorationClock', 'ExplorationSchedule', 'FmuError', 'FmuSimulator', 'GaussianKernel', 'KernelAgent', 'LearningParameters', 'MAX_CHEBYSHEV_DEGREE', 'Oklspi', 'Olspi', 'OnlineAgent', 'PendulumSwingup', 'PopulationParameters', 'ResidualEnvironment', 'RunningLearner', 'SafetyLayer', 'SegmentRecord', 'Simulator', 'SparsificationRule', 'StateEnvelope', 'Task', 'TaskEnvironment', 'TrialRecord', 'chebyshev_argmax', 'chebyshev_values', 'deployed_return', 'evaluate', 'extrapolate_new_entry', 'greedy_return', 'learn', 'learn_trial', 'load_agent', 'make_sparsification_rule', 'rbf_grid', 'relative_sigma', 'same_configuration', 'save_agent', 'score']
+__all__: list[str] = ['ActionNoise', 'ActionSpace', 'AgentPopulation', 'Aolspi', 'CarOnHill', 'ChebyshevActions', 'DeclaredTask', 'DeployedController', 'DictionaryParameters', 'DiscreteActions', 'Environment', 'ExplorationClock', 'ExplorationSchedule', 'FmuError', 'FmuSimulator', 'GaussianKernel', 'KernelAgent', 'LearningParameters', 'MAX_CHEBYSHEV_DEGREE', 'Oklspi', 'Olspi', 'OnlineAgent', 'PendulumSwingup', 'PopulationParameters', 'ResidualEnvironment', 'RunningLearner', 'SafetyLayer', 'SegmentRecord', 'Simulator', 'SparsificationRule', 'StateEnvelope', 'Task', 'TaskEnvironment', 'TrialRecord', 'chebyshev_argmax', 'chebyshev_values', 'deployed_return', 'evaluate', 'extrapolate_new_entry', 'greedy_return', 'learn', 'learn_trial', 'load_agent', 'make_sparsification_rule', 'rbf_grid', 'relative_sigma', 'require_fits_in_memory', 'same_configuration', 'save_agent', 'score']
 class GaussianKernel:
     def __call__(self, x: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], y: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> float:
         ...
@@ -606,6 +606,8 @@ def make_sparsification_rule(rule: str, threshold: typing.SupportsFloat | typing
 def rbf_grid(low: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], high: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], counts: collections.abc.Sequence[typing.SupportsInt | typing.SupportsIndex]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
     ...
 def relative_sigma(low: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], high: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], width: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+    ...
+def require_fits_in_memory(bytes: typing.SupportsFloat | typing.SupportsIndex, argument: str, what: str) -> None:
     ...
 def same_configuration(a: OnlineAgent, b: OnlineAgent) -> bool:
     ...

@@ -100,6 +100,16 @@ def load_agent(path: PathLike) -> Any:
 
 
 def is_agent_file(path: PathLike) -> bool:
-    """Whether ``path`` starts with the shared format's magic bytes."""
-    with open(os.fspath(path), "rb") as handle:
+    """Whether ``path`` starts with the shared format's magic bytes. A path that is not a regular
+    file (missing, a directory, a FIFO that would block) is a ValueError naming it."""
+    import stat
+
+    name = os.fspath(path)
+    try:
+        mode = os.stat(name).st_mode
+    except OSError as error:
+        raise ValueError(f"path: {name!r} cannot be read ({error.strerror})") from None
+    if not stat.S_ISREG(mode):
+        raise ValueError(f"path: {name!r} is not a regular file")
+    with open(name, "rb") as handle:
         return handle.read(len(MAGIC)) == MAGIC

@@ -599,17 +599,21 @@ class Olspi(_Agent):
         sigma_v = _sigma(sigma, state_box, width)
         if (centers is None) == (grid is None):
             raise ValueError("centers: give exactly one of `centers` or `grid`")
+        space = _action_space(action_range, M, actions)
         if grid is not None:
             low, high, counts = grid
+            # A (N P)^2 doubles: refused before the N centres are built, not after
+            centres = math.prod(int(n) for n in counts)
+            if centres <= 2**31:  # past that, rbf_grid refuses the counts themselves
+                _core.require_fits_in_memory(8.0 * float(centres * space.basis_size) ** 2, "grid",
+                                             f"a grid of {centres} centres x {space.basis_size} action terms (A "
+                                             "alone is their product squared, in doubles)")
             centers_v = _core.rbf_grid(_vector(low, "grid low"), _vector(high, "grid high"), [int(n) for n in counts])
         else:
             centers_v = np.asarray(centers, dtype=np.float64)
             if centers_v.ndim != 2 or centers_v.shape[1] != sigma_v.size:
                 raise ValueError(f"centers: expected shape (N, {sigma_v.size}), got {centers_v.shape}")
-        self._agent = _core.Olspi(
-            centers_v, sigma_v, _action_space(action_range, M, actions),
-            _learning(c),
-        )
+        self._agent = _core.Olspi(centers_v, sigma_v, space, _learning(c))
         self._config = {"sigma": sigma_v.tolist(), "centers": centers_v.tolist(),
                         **_action_config(action_range, M, actions), **c}
 

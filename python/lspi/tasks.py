@@ -70,6 +70,19 @@ class FmuPlantSimulator(_core.Simulator):
         starts = tuple(start_parameters) or tuple(plant.outputs)
         if len(starts) != len(plant.outputs):
             raise ValueError("start_parameters: expected one start variable per state output")
+        if len(set(starts)) != len(starts):
+            raise ValueError(f"start_parameters: expected distinct names, got {starts}")
+        variables = {v.name: v for v in plant.model_description.modelVariables}
+        for name in starts:  # the native host's rule (fmi_host.cpp), checked here, not at the first reset
+            var = variables.get(name)
+            if var is None:
+                raise ValueError(f"start_parameters: {plant.path.name} has no variable {name!r}")
+            settable = var.causality == "parameter" or (var.causality != "input" and var.initial in ("exact", "approx"))
+            if var.type != "Real" or var.variability == "constant" or not settable:
+                raise ValueError(
+                    f"start_parameters: {name!r} of {plant.path.name} cannot set the initial state (it must be a "
+                    f"Real, not constant, a parameter or initial='exact'/'approx'; it is {var.type}, "
+                    f"{var.causality}, {var.variability}, initial={var.initial!r})")
         self.plant = plant
         self._start = starts
 
@@ -178,9 +191,38 @@ def declare_task(initial_box: Tuple[Sequence[float], Sequence[float]], score_sta
         task = declare_task(([-pi, -15 * pi], [pi, 15 * pi]), S0, 50, state_weights=[5, 0.1], action_weight=1)
     """
     def box(value: Any, what: str) -> Tuple[np.ndarray, np.ndarray]:
+        if isinstance(value, np.ndarray) and value.ndim == 2 and value.shape[0] == 2:
+            value = (value[0], value[1])
         if not isinstance(value, (tuple, list)) or len(value) != 2:
             raise ValueError(f"{what}: expected (low, high), got {value!r}")
-        return np.asarray(value[0], dtype=np.float64), np.asarray(value[1], dtype=np.float64)
+        low, high = np.asarray(value[0], dtype=np.float64), np.asarray(value[1], dtype=np.float64)
+        if low.ndim != 1 or high.ndim != 1:
+            raise ValueError(f"{what}: expected 1-D low and high bounds, got shapes {low.shape} and {high.shape}")
+        return low, high
+
+    def vector(value: Any, what: str) -> Optional[np.ndarray]:
+        if value is None:
+            return None
+        out = np.asarray(value, dtype=np.float64)
+        if out.ndim != 1:
+            raise ValueError(f"{what}: expected a 1-D sequence of numbers, got shape {out.shape}")
+        return out
+
+    def number(value: Any, what: str) -> float:
+        if isinstance(value, (bool, np.bool_, str)) or not isinstance(value, (int, float, np.integer, np.floating)):
+            raise TypeError(f"{what}: expected a number, got {type(value).__name__} {value!r}")
+        return float(value)
+
+    def flag(value: Any, what: str) -> bool:
+        if not isinstance(value, (bool, np.bool_)):
+            raise TypeError(f"{what}: expected a bool, got {type(value).__name__} {value!r}")
+        return bool(value)
+
+    if not isinstance(name, str):
+        raise TypeError(f"name: expected a str, got {type(name).__name__}")
+    starts = np.asarray(score_states, dtype=np.float64)
+    if starts.ndim != 2:
+        raise ValueError(f"score_states: expected one start state per row (2-D), got shape {starts.shape}")
 
     low, high = box(initial_box, "initial_box")
     allowed = box(allowed_box, "allowed_box") if allowed_box is not None else (None, None)
@@ -188,13 +230,13 @@ def declare_task(initial_box: Tuple[Sequence[float], Sequence[float]], score_sta
     if not isinstance(score_steps, (int, np.integer)) or isinstance(score_steps, bool):
         raise TypeError(f"score_steps: expected an integer, got {score_steps!r}")
     return _core.DeclaredTask(
-        low, high, np.asarray(score_states, dtype=np.float64), int(score_steps), name=name,
-        setpoint=None if setpoint is None else np.asarray(setpoint, dtype=np.float64),
-        state_weights=None if state_weights is None else np.asarray(state_weights, dtype=np.float64),
-        action_weight=float(action_weight), action_setpoint=float(action_setpoint),
-        reward_on_next_state=bool(reward_on_next_state), allowed_low=allowed[0], allowed_high=allowed[1],
-        exit_reward=float(exit_reward), goal_low=goal[0], goal_high=goal[1], goal_reward=float(goal_reward),
-        score_discount=float(score_discount), score_discounts_first_reward=bool(score_discounts_first_reward))
+        low, high, starts, int(score_steps), name=name, setpoint=vector(setpoint, "setpoint"),
+        state_weights=vector(state_weights, "state_weights"), action_weight=number(action_weight, "action_weight"),
+        action_setpoint=number(action_setpoint, "action_setpoint"),
+        reward_on_next_state=flag(reward_on_next_state, "reward_on_next_state"), allowed_low=allowed[0],
+        allowed_high=allowed[1], exit_reward=number(exit_reward, "exit_reward"), goal_low=goal[0], goal_high=goal[1],
+        goal_reward=number(goal_reward, "goal_reward"), score_discount=number(score_discount, "score_discount"),
+        score_discounts_first_reward=flag(score_discounts_first_reward, "score_discounts_first_reward"))
 
 
 def fmu_environment(fmu: Union[str, "os.PathLike[str]"], spec: PlantSpec, task: _core.Task, backend: str = "native",
@@ -203,6 +245,8 @@ def fmu_environment(fmu: Union[str, "os.PathLike[str]"], spec: PlantSpec, task: 
     ``task`` (for example from :func:`declare_task`) on ``fmu`` with the names of ``spec``."""
     if not isinstance(task, _core.Task):
         raise TypeError(f"task: expected an lspi task (declare_task, make_task), got {type(task).__name__}")
+    if not isinstance(spec, PlantSpec):
+        raise TypeError(f"spec: expected an lspi.tasks.PlantSpec, got {type(spec).__name__}")
     if task.state_dim != len(spec.outputs):
         raise ValueError(f"spec.outputs: expected {task.state_dim} state outputs for the task, got {len(spec.outputs)}")
     simulator = fmu_simulator(fmu, spec, backend, step_size)

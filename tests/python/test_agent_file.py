@@ -208,3 +208,26 @@ def test_a_refused_population_learn_changes_nothing():
     with pytest.raises(ValueError, match="members"):
         pop.learn(env, 1, 10)
     assert list(pop._population.rng_state) == rng_before and pop.steps == 1
+
+
+def test_paths_that_are_not_regular_files_are_value_errors_naming_them(tmp_path):
+    """The review: a FIFO blocked the loader forever; a directory or a missing file raised OSError."""
+    import os
+
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    for path in (fifo, tmp_path, tmp_path / "missing.lspi"):
+        with pytest.raises(ValueError, match="path"):
+            lspi.load(path)
+    with pytest.raises(ValueError, match="regular file"):
+        lspi._core.load_agent(str(fifo))
+    with pytest.raises(ValueError, match="regular file"):
+        lspi._core.load_agent("/dev/zero")
+
+
+def test_a_large_file_of_something_else_is_refused_by_its_header(tmp_path):
+    path = tmp_path / "zeros.lspi"
+    with open(path, "wb") as handle:
+        handle.truncate(64 << 20)  # 64 MiB of zeros, sparse
+    with pytest.raises(ValueError, match="no LSPIFILE header"):
+        lspi._core.load_agent(str(path))

@@ -373,5 +373,13 @@ def test_absurd_sizes_are_value_errors_naming_the_bytes():
     assert agent.dictionary_size == 0
     agent.reserve(50)
     box = ([-1.0, -1.0], [1.0, 1.0])
-    with pytest.raises(ValueError, match="basis|counts"):
+    with pytest.raises(ValueError, match="grid: .* GB"):
         lspi.Olspi(state_box=box, width=0.1, grid=(*box, [400, 400]), action_range=(-1, 1))
+
+
+def test_an_olspi_grid_that_cannot_fit_is_refused_before_it_is_built():
+    """The review: rbf_grid built every centre (tens of GB) before the basis check refused it. The
+    refusal now names `grid` (the check before the centres are built), not `counts` or `basis`."""
+    box = ([-1.0, -1.0], [1.0, 1.0])
+    with pytest.raises(ValueError, match="grid: .* GB"):
+        lspi.Olspi(state_box=box, width=0.1, grid=(*box, [32768, 32768]), action_range=(-1, 1))

@@ -101,3 +101,25 @@ def test_a_task_and_a_plant_that_do_not_fit_are_refused():
                         declared_pendulum())
     with pytest.raises(TypeError, match="task"):
         fmu_environment(lspi.plants.path("dc_motor_pendulum"), PLANTS["dc_motor_pendulum"], "swing up")
+
+
+@pytest.mark.parametrize("kwargs,error,message", [
+    ({"reward_on_next_state": "no"}, TypeError, "reward_on_next_state"),
+    ({"score_discounts_first_reward": "False"}, TypeError, "score_discounts_first_reward"),
+    ({"action_weight": "1"}, TypeError, "action_weight"),
+    ({"initial_box": ([[-1.0, -1.0]], [[1.0, 1.0]])}, ValueError, "initial_box"),
+    ({"name": None}, TypeError, "name"),
+    ({"score_states": None}, ValueError, "score_states"),
+])
+def test_declare_task_takes_its_arguments_as_given(kwargs, error, message):
+    arguments = {"initial_box": ([-1.0, -1.0], [1.0, 1.0]), "score_states": np.zeros((1, 2)), "score_steps": 10,
+                 **kwargs}
+    with pytest.raises(error, match=message):
+        declare_task(**arguments)
+    box = np.array([[-1.0, -1.0], [1.0, 1.0]])  # a (2, n) array as the box is fine
+    assert declare_task(box, np.zeros((1, 2)), 10).state_dim == 2
+
+
+def test_fmu_environment_names_a_spec_of_the_wrong_type():
+    with pytest.raises(TypeError, match="spec"):
+        fmu_environment(lspi.plants.path("dc_motor_pendulum"), ("u", ("alpha", "alpha_dot")), declared_pendulum())

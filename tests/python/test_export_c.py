@@ -95,7 +95,7 @@ def test_the_inline_exp_is_within_four_units_in_the_last_place(tmp_path, flags):
     from lspi.export.c_source import _INLINE_EXP
 
     source = tmp_path / "inline_exp.c"
-    source.write_text("#include <math.h>\n#include <stdint.h>\n#include <string.h>\n" + _INLINE_EXP +
+    source.write_text("#include <float.h>\n#include <math.h>\n#include <stdint.h>\n#include <string.h>\n" + _INLINE_EXP +
                       "void values(const double *x, double *y, long n) { long i; for (i = 0; i < n; ++i) "
                       "y[i] = lspi_exp_nonpositive(x[i]); }\n")
     library = tmp_path / "libinline_exp.so"
@@ -112,9 +112,10 @@ def test_the_inline_exp_is_within_four_units_in_the_last_place(tmp_path, flags):
     assert np.all(y[~normal] == 0.0) and y[-3] == 1.0
 
 
-def test_an_untrained_agent_and_a_population_export(tmp_path):
+@pytest.mark.parametrize("exp", ["libm", "inline"])
+def test_an_untrained_agent_and_a_population_export(tmp_path, exp):
     agent = lspi.Aolspi([0.2, 50.0], action_range=(-3, 3))
-    greedy, q = compiled(agent, tmp_path, "empty")
+    greedy, q = compiled(agent, tmp_path, "empty", exp=exp)
     assert greedy(np.zeros(2)) == agent.greedy(np.zeros(2)) == 0.0 and q(np.zeros(2), 1.0) == 0.0
     assert np.isnan(q(np.zeros(2), 4.0))  # outside the action interval
     env = make_environment("pendulum_swingup")
@@ -140,6 +141,7 @@ def test_the_cli_exports_a_saved_agent(tmp_path, capsys):
     from lspi.studies.cli import main
 
     agent = lspi.Aolspi([0.2, 50.0], action_range=(-3, 3))
+    agent.update([0.1, 0.2], 1.0, -1.0, [0.2, 0.1])  # one entry: a kernel to evaluate
     agent.save(tmp_path / "a.lspi")
     assert main(["export-c", str(tmp_path / "a.lspi"), str(tmp_path / "out"), "--name", "ctrl"]) == 0
     assert (tmp_path / "out" / "ctrl.c").is_file() and (tmp_path / "out" / "ctrl.h").is_file()

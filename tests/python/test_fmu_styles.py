@@ -78,3 +78,15 @@ def test_names_that_do_not_fit_are_refused(styled_fmu):
         make_environment("pendulum_swingup", spec=STYLE)  # names without the FMU they describe
     with pytest.raises(TypeError, match="spec"):
         make_environment("pendulum_swingup", fmu=styled_fmu, spec=("u", ("alpha", "alpha_dot")))
+
+
+@pytest.mark.parametrize("starts,message", [
+    (("alpha", "alpha"), "distinct"), (("u", "alpha_dot"), "cannot set the initial state"),
+    (("nope", "alpha_dot"), "no variable"), (("alpha", "n_substeps"), "cannot set the initial state"),
+])
+def test_the_fmpy_host_checks_start_variables_as_the_native_host_does(styled_fmu, starts, message):
+    """The review: fmpy built a wrong initial state where the native host refused."""
+    for backend in ("fmpy", "native"):
+        with pytest.raises(ValueError, match=message if backend == "fmpy" else "state_start_parameters"):
+            make_environment("pendulum_swingup", backend=backend, fmu=styled_fmu,
+                             spec=PlantSpec("", "u", ("alpha", "alpha_dot"), starts))

@@ -73,8 +73,18 @@ def test_dictionary_sizes_and_greedy_actions_keep_their_invariants(case):
         terms = 1 if kind == "oklspi" else agent.config["M"] + 1
         assert n == len(D) * terms
         sigma = np.asarray(agent._agent.sigma)
-        for i in range(1, len(D)):  # coherence (19): every entry below mu0 against the ones before it
+        for i in range(1, len(D)):  # coherence (18): every entry below mu0 against the ones before it
             assert oracle.gaussian_kernel(D[:i], D[i], sigma).max() <= mu0 + 1e-12
+        # ... and exactly the points the rule admits: the stream replayed through the oracle's (18),
+        # so that a rule too strict (refusing points below mu0) fails as well as one too loose
+        states, actions = stream[0], stream[1]
+        expected: list = []
+        for i in range(len(actions)):
+            x = np.r_[states[i], actions[i]] if kind == "oklspi" else states[i]
+            w = oracle.gaussian_kernel(np.array(expected).reshape(-1, x.size), x, sigma)
+            if oracle.coherence_accepts(w, mu0):
+                expected.append(x)
+        assert np.array_equal(D, np.array(expected).reshape(-1, D.shape[1]))
     for s in np.random.default_rng(1).uniform(-3, 3, (20, stream[0].shape[1])):
         a = agent.greedy(s)
         if kind == "oklspi":

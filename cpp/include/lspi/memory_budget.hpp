@@ -13,8 +13,8 @@ namespace lspi {
 // The machine's physical memory in bytes (0 where it cannot be asked).
 std::uint64_t physical_memory_bytes() noexcept;
 
-// The bytes of the dense TD system of n features, at least: A (or A^{-1}) n x n doubles plus its
-// vectors (a growth reserves up to half as much again).
+// The bytes of the dense TD system grown to n features: A (or A^{-1}) at the capacity a growth
+// reserves (up to 1.5 n), squared, in doubles, plus its vectors.
 double td_system_bytes(Index n) noexcept;
 
 // Throws InvalidArgument naming `argument` ("entries: ... would need 74.0 GB (A alone is n x n

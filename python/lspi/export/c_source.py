@@ -187,7 +187,9 @@ def _check_name(name: Any, limit: int = 63) -> None:
 # |r| <= ln(2) / 2 (truncation below 1e-17 relative). n is read from the bits of x / ln 2 + 1.5 2^52
 # and 2^n built in the exponent field, without an int conversion or a branch; x < -708 gives 0, as
 # the library flushes kernel values below exp(-708). All of it vectorises; the Horner steps are fused
-# multiply-adds where the target has them (one rounding fewer each).
+# multiply-adds where the target has them (one rounding fewer each). The constants are written in
+# hexadecimal (exact), and where C evaluates in a wider format (FLT_EVAL_METHOD != 0, x87) the
+# rounding tricks do not hold: the C library's exp is used there instead.
 _INLINE_EXP = r"""
 /* p * r + c, fused where the target has a fast fma (C99's FP_FAST_FMA), else two operations. */
 #ifdef FP_FAST_FMA
@@ -196,10 +198,15 @@ _INLINE_EXP = r"""
 #define LSPI_MADD(p, r, c) ((p) * (r) + (c))
 #endif
 static double lspi_exp_nonpositive(double x) {
-  const double shifter = 6755399441055744.0; /* 1.5 * 2^52 */
-  const double t = x * 1.4426950408889634 + shifter;
+#if defined(FLT_EVAL_METHOD) && FLT_EVAL_METHOD != 0
+  /* Wider intermediates (x87): the rounding tricks below need double arithmetic; the C library's
+     exp instead, flushed below exp(-708) as the library does. */
+  return x < -708.0 ? 0.0 : exp(x);
+#else
+  const double shifter = 0x1.8p52; /* 1.5 * 2^52: adding it rounds to an integer */
+  const double t = x * 0x1.71547652b82fep0 + shifter; /* x / ln 2 + shifter */
   const double n = t - shifter;
-  const double r = (x - n * 0.6931471803691238) - n * 1.9082149292705877e-10;
+  const double r = (x - n * 0x1.62e42feep-1) - n * 0x1.a39ef35793c76p-33; /* ln 2 in two parts */
   uint64_t bits, scale_bits;
   double scale, p;
   memcpy(&bits, &t, sizeof bits);
@@ -220,6 +227,7 @@ static double lspi_exp_nonpositive(double x) {
   p = LSPI_MADD(p, r, 1.0);
   p = LSPI_MADD(p, r, 1.0);
   return x < -708.0 ? 0.0 : p * scale;
+#endif
 }
 """
 EXP_KINDS = ("libm", "inline")
@@ -263,7 +271,9 @@ def export_c(agent: Any, directory: PathLike, name: str = "lspi_policy", exp: st
     n, upper = points.shape[0], name.upper()
     body: List[str] = [f"/* Greedy policy exported by lspi {_core.__version__} ({kind}); generated, do not edit. */",
                        f'#include "{name}.h"', "", "#include <math.h>"]
-    body += ["#include <stdint.h>", "#include <string.h>", _INLINE_EXP] if exp == "inline" else [""]
+    # the inline exp only where there is a kernel to evaluate (an unused static function is a warning)
+    body += ["#include <float.h>", "#include <stdint.h>", "#include <string.h>", _INLINE_EXP] if exp == "inline" and n \
+        else [""]
     if n:  # an empty dictionary needs no kernel: Q is 0 everywhere
         body += [f"static const double {name}_half_inverse_sigma[{sigma.size}] = {_array(0.5 / sigma)};",
                  # one row per coordinate (the points as columns): the kernel loop runs over the

@@ -334,6 +334,8 @@ class FmuPlant:
             # Before initialization (a reset) FMI 2.0 also lets an importer set any non-constant
             # variable with initial="exact" or "approx": states exported as outputs with start values.
             start_value = allow_inputs and var.variability != "constant" and var.initial in ("exact", "approx")
+            if var.variability == "constant":
+                raise PlantValueError(f"{self._path}: {what}: variable {name!r} is a constant and cannot be set")
             if var.causality not in allowed and not start_value:
                 raise PlantValueError(
                     f"{self._path}: {what}: variable {name!r} has causality {var.causality!r}"
