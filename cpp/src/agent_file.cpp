@@ -358,15 +358,21 @@ RecordFile RecordFile::read(const std::string& path) {
   require_plain_path(path);
   std::error_code error;
   if (std::filesystem::is_directory(path, error)) throw InvalidArgument("path: '" + path + "' is a directory");
-  // Only a regular file: opening a FIFO would block until a writer comes, a device never ends.
-  struct stat before {};
-  if (stat(path.c_str(), &before) == 0 && !S_ISREG(before.st_mode))
-    throw InvalidArgument("path: '" + path + "' is not a regular file");
-  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(std::fopen(path.c_str(), "rb"), &std::fclose);
-  if (!file) throw InvalidArgument("path: '" + path + "' cannot be opened (" + std::strerror(errno) + ")");
+  // Only a regular file: a FIFO would block until a writer comes, a device never ends. Opened
+  // without blocking, checked on the descriptor (no window for the path to change in between),
+  // then read in blocking mode.
+  const int fd = open(path.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+  if (fd < 0) throw InvalidArgument("path: '" + path + "' cannot be opened (" + std::strerror(errno) + ")");
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> file(fdopen(fd, "rb"), &std::fclose);
+  if (!file) {
+    close(fd);
+    throw InvalidArgument("path: '" + path + "' cannot be opened (" + std::strerror(errno) + ")");
+  }
   struct stat info {};
-  if (fstat(fileno(file.get()), &info) != 0 || info.st_size < 0)
+  if (fstat(fd, &info) != 0 || info.st_size < 0)
     throw InvalidArgument("path: '" + path + "' cannot be read (" + std::strerror(errno) + ")");
+  if (!S_ISREG(info.st_mode)) throw InvalidArgument("path: '" + path + "' is not a regular file");
+  fcntl(fd, F_SETFL, fcntl(fd, F_GETFL) & ~O_NONBLOCK);
   const auto length = static_cast<std::size_t>(info.st_size);
   // The header first: a large file of something else is refused before it is read whole.
   char magic[sizeof kMagic];

@@ -105,11 +105,12 @@ def is_agent_file(path: PathLike) -> bool:
     import stat
 
     name = os.fspath(path)
-    try:
-        mode = os.stat(name).st_mode
+    try:  # opened without blocking and checked on the descriptor: a FIFO cannot hold it up
+        fd = os.open(name, os.O_RDONLY | os.O_NONBLOCK)
     except OSError as error:
         raise ValueError(f"path: {name!r} cannot be read ({error.strerror})") from None
-    if not stat.S_ISREG(mode):
+    if not stat.S_ISREG(os.fstat(fd).st_mode):
+        os.close(fd)
         raise ValueError(f"path: {name!r} is not a regular file")
-    with open(name, "rb") as handle:
+    with os.fdopen(fd, "rb") as handle:
         return handle.read(len(MAGIC)) == MAGIC
