@@ -14,6 +14,7 @@ add_library(lspi STATIC
   src/td_system.cpp
   src/exploration.cpp
   src/agents.cpp
+  src/interrupt.cpp
   src/learning.cpp
   src/population.cpp
   src/widths.cpp

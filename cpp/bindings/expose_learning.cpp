@@ -99,6 +99,7 @@ void expose_learning(py::module_& m) {
   m.def("evaluate", [](const OnlineAgent& agent, Environment& env, ConstMatrixRef initial_states, long long steps,
                        double discount, bool discount_first_reward) {
           InUse use({key(agent), key(env), simulator_key(env)}, "evaluate");
+          InterruptScope interrupts(python_interrupt_check());  // Ctrl-C reaches a long evaluation
           py::gil_scoped_release release;
           return evaluate(agent, env, initial_states, steps, discount, discount_first_reward);
         }, py::arg("agent"), py::arg("env"), py::arg("initial_states"), py::arg("steps"),
@@ -106,6 +107,7 @@ void expose_learning(py::module_& m) {
   m.def("greedy_return", [](const OnlineAgent& agent, Environment& env, std::uint64_t seed, long long steps,
                             double discount) {
           InUse use({key(agent), key(env), simulator_key(env)}, "evaluate");
+          InterruptScope interrupts(python_interrupt_check());
           py::gil_scoped_release release;
           return greedy_return(agent, env, seed, steps, discount);
         }, py::arg("agent"), py::arg("env"), py::arg("seed"), py::arg("steps"), py::arg("discount"));

@@ -88,6 +88,7 @@ void expose_running(py::module_& m) {
   m.def("deployed_return", [](DeployedController& controller, Environment& env, ConstMatrixRef initial_states,
                               long long steps, double discount, bool discount_first_reward) {
           InUse use({key(controller), key(controller.agent()), key(env), simulator_key(env)}, "deployed_return");
+          InterruptScope interrupts(python_interrupt_check());
           py::gil_scoped_release release;  // Python controllers take the GIL back for each call
           return deployed_return(controller, env, initial_states, steps, discount, discount_first_reward);
         }, py::arg("controller"), py::arg("env"), py::arg("initial_states"), py::arg("steps"),

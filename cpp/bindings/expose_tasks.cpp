@@ -155,6 +155,7 @@ void expose_tasks(py::module_& m) {
 
   m.def("score", [](const OnlineAgent& agent, Environment& env, const Task& task) {
           InUse use({key(agent), key(env), simulator_key(env)}, "score");
+          InterruptScope interrupts(python_interrupt_check());
           py::gil_scoped_release release;
           return score(agent, env, task);
         }, py::arg("agent"), py::arg("env"), py::arg("task"));

@@ -3,6 +3,7 @@
 // controller inside its safety layer, deployed.cpp). Internal to the library.
 #pragma once
 
+#include "lspi/interrupt.hpp"
 #include "lspi/learning.hpp"
 
 #include <string>
@@ -16,6 +17,7 @@ template <class Policy>
 void run_episode(Policy&& policy, Environment& env, Vector& state, Vector& next_state, long long steps,
                  double weight, double discount, double& total) {
   for (long long j = 0; j < steps; ++j) {
+    poll_interrupt();
     const StepOutcome outcome = env.step(policy(state), next_state);
     total += weight * outcome.reward;
     weight *= discount;

@@ -1,3 +1,4 @@
+#include "lspi/interrupt.hpp"
 #include "lspi/learning.hpp"
 
 #include "test_support.hpp"
@@ -55,4 +56,29 @@ TEST(Learning, RejectsMismatchedEnvironment) {
   lspi_test::PointMass env;
   EXPECT_THROW(learn(agent, env, 1, 10, ExplorationSchedule(0.5, 0.1, 10)), std::invalid_argument);
   EXPECT_EQ(env.steps, 0);
+}
+
+// interrupt.hpp: a check installed on this thread stops evaluate() within kInterruptInterval steps
+// of asking; outside its scope, and with an empty check, nothing is called.
+TEST(Interrupt, AScopeStopsALongEvaluationAndEndsWithIt) {
+  struct Stop {};
+  LearningParameters p;
+  Aolspi agent(2, std::make_unique<ChebyshevActions>(-1.0, 1.0, 2), Vector::Constant(2, 0.1), p, {});
+  lspi_test::PointMass env;
+  int checks = 0;
+  {
+    InterruptScope scope([&] {
+      if (++checks == 3) throw Stop{};  // the third check stops the loop
+    });
+    EXPECT_THROW(evaluate(agent, env, start_states(), 1000000), Stop);
+  }
+  EXPECT_EQ(checks, 3);
+  EXPECT_LE(env.steps, 3 * kInterruptInterval);  // stopped, not run to its 4 x 10^6 steps
+  env.steps = 0;
+  evaluate(agent, env, start_states(), 5000);  // no scope any more: runs to the end
+  EXPECT_EQ(env.steps, 4 * 5000);
+  EXPECT_EQ(checks, 3);
+  InterruptScope none{std::function<void()>()};
+  evaluate(agent, env, start_states(), 5000);
+  EXPECT_EQ(checks, 3);
 }

@@ -383,3 +383,35 @@ def test_an_olspi_grid_that_cannot_fit_is_refused_before_it_is_built():
     box = ([-1.0, -1.0], [1.0, 1.0])
     with pytest.raises(ValueError, match="grid: .* GB"):
         lspi.Olspi(state_box=box, width=0.1, grid=(*box, [32768, 32768]), action_range=(-1, 1))
+
+
+@pytest.mark.parametrize("call", ["evaluate", "score"])
+def test_ctrl_c_reaches_a_long_evaluation(call):
+    """The reviews: a long evaluation in C++ (GIL released) ignored Ctrl-C until it ended. It now
+    stops within 1024 steps of the signal: the plant's clock shows how far it got."""
+    import signal
+
+    from lspi.tasks import make_environment, score
+
+    env = make_environment("pendulum_swingup")
+    agent = lspi.Aolspi([0.2, 50.0], action_range=(-3, 3), seed=1)
+    steps = 10**8  # 35 x 10^8 steps for evaluate: minutes if it were not interrupted
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGALRM, interrupt)
+    signal.setitimer(signal.ITIMER_REAL, 0.3)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            if call == "evaluate":
+                agent.evaluate(env, np.zeros((35, 2)), steps)
+            else:
+                task = lspi.tasks.declare_task(([-1.0, -1.0], [1.0, 1.0]), np.zeros((3, 2)), steps)
+                score(agent, lspi.tasks.fmu_environment(lspi.plants.path("dc_motor_pendulum"),
+                                                        lspi.tasks.PLANTS["dc_motor_pendulum"], task))
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+    if call == "evaluate":
+        assert env.simulator.time < 0.005 * steps / 10  # far from the end of even the first start

@@ -14,6 +14,7 @@
 #include "lspi/exploration.hpp"
 #include "lspi/features.hpp"
 #include "lspi/fmi_host.hpp"
+#include "lspi/interrupt.hpp"
 #include "lspi/kernel.hpp"
 #include "lspi/learning.hpp"
 #include "lspi/memory_budget.hpp"
