@@ -349,7 +349,7 @@ FmuSimulator::FmuSimulator(const std::string& extracted_dir, const std::string& 
     throw_invalid("state_start_parameters", "one start variable per state output (" +
                                                 std::to_string(state_outputs.size()) + "), got " +
                                                 std::to_string(state_start_parameters.size()));
-  d.input_vr = d.variable(input, "input", "input").value_reference;
+  if (!input.empty()) d.input_vr = d.variable(input, "input", "input").value_reference;  // "": no input
   d.output_vrs = d.references(state_outputs, "output", "state_outputs");
   for (std::size_t i = 0; i < state_start_parameters.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j)
@@ -451,8 +451,11 @@ void FmuSimulator::step(double action, VectorRef next_state) {
   if (next_state.size() != state_dim()) require_size(next_state, state_dim(), "next_state");
   if (!std::isfinite(action)) require_finite(action, "action");
   d.log.text[0] = '\0';
-  fmi2::Status status = d.set_real(d.component, &d.input_vr, 1, &action);
-  if (failed(status)) d.fail("fmi2SetReal", status, "setting " + d.input + " = " + std::to_string(action));
+  fmi2::Status status = fmi2::Status{};
+  if (!d.input.empty()) {  // an autonomous plant has no input: the action is ignored
+    status = d.set_real(d.component, &d.input_vr, 1, &action);
+    if (failed(status)) d.fail("fmi2SetReal", status, "setting " + d.input + " = " + std::to_string(action));
+  }
   status = d.do_step(d.component, d.time, d.h, fmi2::kTrue);
   if (failed(status)) {
     std::ostringstream os;

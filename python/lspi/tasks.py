@@ -25,7 +25,7 @@ class PlantSpec:
     """How the learner talks to a plant FMU: the input, the state outputs and their start parameters."""
 
     fmu: str                                # name of the shipped FMU (lspi.plants.path)
-    input: str                              # the actuator command
+    input: str                              # the actuator command ("": none, an autonomous plant)
     outputs: Tuple[str, ...]                # the measured state, in the agent's order
     # the variables whose start values set the initial state, same order: start parameters, or
     # () for the outputs' own start values (states exported with initial="exact", as most tools do)
@@ -95,7 +95,8 @@ class FmuPlantSimulator(_core.Simulator):
         self.plant.reset({name: float(x) for name, x in zip(self._start, state)})
 
     def step(self, action: Any) -> np.ndarray:
-        return self.plant.step(float(action))
+        # a plant without input (autonomous) ignores the action, as the native host does
+        return self.plant.step(float(action) if self.plant.inputs else ())
 
 
 def make_task(name: str, **kwargs: Any) -> _core.Task:
@@ -154,7 +155,8 @@ def fmu_simulator(fmu: Union[str, "os.PathLike[str]"], spec: PlantSpec, backend:
     if backend == "fmpy":
         from . import plants as _plants
 
-        plant_obj = _plants.FmuPlant(path, inputs=[spec.input], outputs=list(spec.outputs), step_size=step_size)
+        inputs = [spec.input] if spec.input else []  # "": an autonomous plant
+        plant_obj = _plants.FmuPlant(path, inputs=inputs, outputs=list(spec.outputs), step_size=step_size)
         return FmuPlantSimulator(plant_obj, spec.start_parameters)
     raise ValueError(f"backend: expected 'native' or 'fmpy', got {backend!r}")
 

@@ -328,6 +328,24 @@ TEST(FmuHost, StatesSetThroughTheirStartValuesGiveTheSameTrajectories) {
   }
 }
 
+// An autonomous plant (tests/fmus/pendulum_free: no input) with input "": the action is ignored and
+// the trajectories are the shipped pendulum's under u = 0, bit for bit.
+TEST(FmuHost, APlantWithoutInputRunsOnItsOwn) {
+  REQUIRE_FMU(dir, "dc_motor_pendulum");
+  REQUIRE_FMU(free_dir, "pendulum_free");
+  auto shipped = pendulum(dir);
+  FmuSimulator free_running(free_dir, "", {"alpha", "alpha_dot"}, {});
+  EXPECT_EQ(free_running.input(), "");
+  shipped->set_state(vec2(-kPi + 0.3, 2.0));
+  free_running.set_state(vec2(-kPi + 0.3, 2.0));
+  Vector a(2), b(2);
+  for (int i = 0; i < 300; ++i) {
+    shipped->step(0.0, a);
+    free_running.step(3.0 * i, b);  // whatever the action: there is no input to carry it
+    ASSERT_EQ(a, b) << "step " << i;
+  }
+}
+
 TEST(FmuHost, BadNamesAreInvalidArguments) {
   REQUIRE_FMU(dir, "dc_motor_pendulum");
   using Names = std::vector<std::string>;

@@ -90,3 +90,22 @@ def test_the_fmpy_host_checks_start_variables_as_the_native_host_does(styled_fmu
         with pytest.raises(ValueError, match=message if backend == "fmpy" else "state_start_parameters"):
             make_environment("pendulum_swingup", backend=backend, fmu=styled_fmu,
                              spec=PlantSpec("", "u", ("alpha", "alpha_dot"), starts))
+
+
+@pytest.mark.parametrize("backend", ["native", "fmpy"])
+def test_a_plant_without_input_runs_on_its_own(tmp_path, backend):
+    """An autonomous plant (tests/fmus/pendulum_free, no input), PlantSpec input "": the action is
+    ignored, and the trajectory is the shipped pendulum's under u = 0, bit for bit."""
+    free = build_fmu("pendulum_free", tmp_path)
+    task = lspi.tasks.declare_task(([-math.pi, -15 * math.pi], [math.pi, 15 * math.pi]), np.zeros((1, 2)), 50,
+                                   state_weights=[5.0, 0.1])
+    env = lspi.tasks.fmu_environment(free, PlantSpec("", "", ("alpha", "alpha_dot")), task, backend=backend)
+    shipped = make_environment("pendulum_swingup", backend=backend)
+    state, reference = env.reset_to(np.array([-math.pi + 0.3, 2.0])), shipped.reset_to(np.array([-math.pi + 0.3, 2.0]))
+    for i in range(200):
+        state, *_ = env.step(3.0 * i)  # no input carries it
+        reference, *_ = shipped.step(0.0)
+        assert np.array_equal(state, reference), i
+    from fmpy.validation import validate_fmu
+
+    assert validate_fmu(str(free)) == []

@@ -33,7 +33,8 @@ class FmuError : public std::runtime_error {
 class FmuSimulator final : public Simulator {
  public:
   // extracted_dir: the folder of an extracted .fmu (modelDescription.xml, binaries/linux64/...).
-  // input: the Real input that carries the action. state_outputs: the Real outputs that make
+  // input: the Real input that carries the action; "" for an autonomous plant (no input: step()
+  // ignores the action, e.g. to evaluate a closed loop exported as one FMU). state_outputs: the Real outputs that make
   // up the state, in order. state_start_parameters: the Real variables whose start values set the
   // initial state, one per output, same order: parameters, or any non-constant variable with
   // initial="exact" or "approx"; empty: the state outputs' own start values. step_size: the
