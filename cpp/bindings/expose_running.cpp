@@ -1,4 +1,5 @@
 #include "expose.hpp"
+#include "environment_calls.hpp"
 #include "in_use.hpp"
 
 #include "lspi/residual.hpp"
@@ -96,32 +97,15 @@ void expose_running(py::module_& m) {
 
   // keep_alive: the decorator refers to its plant. The loops mark the plant in use through it
   // (in_use.hpp, simulator_key).
-  py::class_<ResidualEnvironment, Environment>(m, "ResidualEnvironment")
+  py::class_<ResidualEnvironment, Environment> residual(m, "ResidualEnvironment");
+  residual
       .def(py::init([](Environment& plant, Controller baseline, double low, double high) {
              return std::make_unique<ResidualEnvironment>(plant, named(std::move(baseline), "baseline"), low, high);
            }), py::arg("plant"), py::arg("baseline"), py::arg("input_low"), py::arg("input_high"), py::keep_alive<1, 2>())
-      // The gymnasium-like calls of every lspi environment, refused while a loop drives it or its plant.
-      .def("reset", [](ResidualEnvironment& e, std::uint64_t seed) {
-             InUse use({key(e), simulator_key(e)}, "reset");
-             Vector s(e.state_dim());
-             e.reset(seed, s);
-             return s;
-           }, py::arg("seed"))
-      .def("reset_to", [](ResidualEnvironment& e, ConstVectorRef x) {
-             InUse use({key(e), simulator_key(e)}, "reset_to");
-             Vector s(e.state_dim());
-             e.reset_to(x, s);
-             return s;
-           }, py::arg("initial_state"))
-      .def("step", [](ResidualEnvironment& e, double action) {
-             InUse use({key(e), simulator_key(e)}, "step");
-             Vector s(e.state_dim());
-             const StepOutcome o = e.step(action, s);
-             return py::make_tuple(s, o.reward, o.terminal, o.truncated);
-           }, py::arg("action"))
       .def_property_readonly("last_input", when_idle(&ResidualEnvironment::last_input))
       .def_property_readonly("input_low", &ResidualEnvironment::input_low)
       .def_property_readonly("input_high", &ResidualEnvironment::input_high);
+  def_environment_calls(residual);
 
   py::class_<SegmentRecord>(m, "SegmentRecord")
       .def_readonly("steps", &SegmentRecord::steps)

@@ -1,4 +1,5 @@
 #include "expose.hpp"
+#include "environment_calls.hpp"
 #include "in_use.hpp"
 
 #include "lspi/declared_task.hpp"
@@ -128,30 +129,12 @@ void expose_tasks(py::module_& m) {
            py::arg("score_discounts_first_reward") = false);
 
   // keep_alive: the environment refers to its task and simulator, which must outlive it.
-  py::class_<TaskEnvironment, Environment>(m, "TaskEnvironment", py::dynamic_attr())
-      .def(py::init<const Task&, Simulator&>(), py::arg("task"), py::arg("simulator"),
-           py::keep_alive<1, 2>(), py::keep_alive<1, 3>())
-      // The simulator is marked too: a loop through a decorator of this environment (a
-      // ResidualEnvironment) marks the simulator, not this object.
-      .def("reset", [](TaskEnvironment& e, std::uint64_t seed) {
-             InUse use({key(e), simulator_key(e)}, "reset");
-             Vector s(e.state_dim());
-             e.reset(seed, s);
-             return s;
-           }, py::arg("seed"))
-      .def("reset_to", [](TaskEnvironment& e, ConstVectorRef x) {
-             InUse use({key(e), simulator_key(e)}, "reset_to");
-             Vector s(e.state_dim());
-             e.reset_to(x, s);
-             return s;
-           }, py::arg("initial_state"))
-      .def("step", [](TaskEnvironment& e, double action) {
-             require_finite(action, "action");
-             InUse use({key(e), simulator_key(e)}, "step");
-             Vector s(e.state_dim());
-             const StepOutcome o = e.step(action, s);
-             return py::make_tuple(s, o.reward, o.terminal, o.truncated);
-           }, py::arg("action"));
+  py::class_<TaskEnvironment, Environment> task_environment(m, "TaskEnvironment", py::dynamic_attr());
+  task_environment.def(py::init<const Task&, Simulator&>(), py::arg("task"), py::arg("simulator"),
+                       py::keep_alive<1, 2>(), py::keep_alive<1, 3>());
+  // The simulator is marked too: a loop through a decorator of this environment (a
+  // ResidualEnvironment) marks the simulator, not this object.
+  def_environment_calls(task_environment);
 
   m.def("score", [](const OnlineAgent& agent, Environment& env, const Task& task) {
           InUse use({key(agent), key(env), simulator_key(env)}, "score");

@@ -341,8 +341,13 @@ class RunningPlantLearner:
         if not isinstance(discount_first_reward, (bool, np.bool_)):
             raise TypeError(f"discount_first_reward: expected a bool, got {type(discount_first_reward).__name__}")
         with self.agent._exclusive("deployed_score"):
-            return float(_core.deployed_return(self._learner.controller(), as_environment(env), starts, steps_value,
-                                               discount_value, bool(discount_first_reward)))
+            return self._deployed_return(env, starts, steps_value, discount_value, bool(discount_first_reward))
+
+    def _deployed_return(self, env: Any, starts: np.ndarray, steps: int, discount: float,
+                         discount_first_reward: bool) -> float:
+        """deployed_return of this learner's controller (arguments checked; the caller holds the agent)."""
+        return float(_core.deployed_return(self._learner.controller(), as_environment(env), starts, steps, discount,
+                                           discount_first_reward))
 
     def learn(self, steps: int, segment: int = 150,
               callback: Optional[Callable[["RunningPlantLearner", Dict[str, Any]], Optional[bool]]] = None
@@ -438,8 +443,7 @@ class RunningPlantLearner:
         v = self.validation
         assert v is not None
         if v.safety_layer:  # the controller as deployed (the caller holds the agent)
-            return float(_core.deployed_return(self._learner.controller(), as_environment(v.env), v.states, v.steps,
-                                               float(v.discount), False))
+            return self._deployed_return(v.env, v.states, v.steps, float(v.discount), False)
         low, high = self._plant_range
         actions = core.actions
         if self._baseline is None and low <= actions.low and actions.high <= high:  # nothing to clip: in C++
