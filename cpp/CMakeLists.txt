@@ -83,24 +83,25 @@ if(LSPI_NATIVE)
 endif()
 set_target_properties(lspi PROPERTIES EXPORT_NAME lspi)
 
-# The CMake package for C++ users (find_package(lspi) -> lspi::lspi). Not part of the Python wheel.
-if(NOT LSPI_IS_PYTHON_BUILD)
-  include(GNUInstallDirs)
-  include(CMakePackageConfigHelpers)
-  install(TARGETS lspi EXPORT lspiTargets
-    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development
-    INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-  install(DIRECTORY include/lspi DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
-    COMPONENT development FILES_MATCHING PATTERN "*.hpp")
-  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/lspi/version.hpp
-    DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lspi COMPONENT development)
-  install(EXPORT lspiTargets NAMESPACE lspi:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lspi
-    COMPONENT development)
-  configure_package_config_file(cmake/lspiConfig.cmake.in
-    ${CMAKE_CURRENT_BINARY_DIR}/lspiConfig.cmake
-    INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lspi)
-  write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/lspiConfigVersion.cmake
-    VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
-  install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lspiConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/lspiConfigVersion.cmake
-    DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lspi COMPONENT development)
-endif()
+# The CMake package for C++ users (find_package(lspi) -> lspi::lspi), in the "development"
+# component. The wheel takes only the "python" component (pyproject.toml), so the Python build's
+# tree can install this package too: scripts/test.sh does, so that the C++ examples link the very
+# objects the Python module was built from, and the library is compiled once for both.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS lspi EXPORT lspiTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} COMPONENT development
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY include/lspi DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  COMPONENT development FILES_MATCHING PATTERN "*.hpp")
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/generated/lspi/version.hpp
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/lspi COMPONENT development)
+install(EXPORT lspiTargets NAMESPACE lspi:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lspi
+  COMPONENT development)
+configure_package_config_file(cmake/lspiConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/lspiConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lspi)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/lspiConfigVersion.cmake
+  VERSION ${PROJECT_VERSION} COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lspiConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/lspiConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/lspi COMPONENT development)
