@@ -118,8 +118,12 @@ void expose_batch(py::module_& m) {
 
   py::class_<Klspi, BatchLearner>(m, "Klspi")
       .def(py::init([](Index state_dim, const DiscreteActions& actions, ConstVectorRef sigma, double delta0,
-                       const BatchParameters& p) { return std::make_unique<Klspi>(state_dim, actions, sigma, delta0, p); }),
-           py::arg("state_dim"), py::arg("actions"), py::arg("sigma"), py::arg("delta0"), py::arg("parameters"))
+                       const BatchParameters& p, Index max_dictionary) {
+             return std::make_unique<Klspi>(state_dim, actions, sigma, delta0, p, max_dictionary);
+           }),
+           py::arg("state_dim"), py::arg("actions"), py::arg("sigma"), py::arg("delta0"), py::arg("parameters"),
+           py::arg("max_dictionary") = 0)
+      .def_property_readonly("max_dictionary", &Klspi::max_dictionary)
       .def_property_readonly("dictionary", [](const Klspi& l) {
              InUse::require_idle(&l);
              return Matrix(l.dictionary().points());

@@ -1,6 +1,7 @@
 #include "lspi/batch_klspi.hpp"
 
 #include "lspi/interrupt.hpp"
+#include "lspi/memory_budget.hpp"
 #include "lspi/sparsification.hpp"
 
 #include <string>
@@ -17,14 +18,16 @@ Vector joint_sigma(ConstVectorRef sigma, Index state_dim) {
 }  // namespace
 
 Klspi::Klspi(Index state_dim, const DiscreteActions& actions, ConstVectorRef sigma, double delta0,
-             const BatchParameters& parameters)
+             const BatchParameters& parameters, Index max_dictionary)
     : BatchLearner(state_dim, actions.clone(), parameters),
       kernel_(joint_sigma(sigma, state_dim)),
       delta0_(delta0),
+      max_dictionary_(max_dictionary),
       dictionary_(state_dim + 1),
       joint_(state_dim + 1) {
   AldRule check(delta0);  // refuses a delta0 outside the rule's range, naming it
   (void)check;
+  if (max_dictionary < 0) throw_invalid("max_dictionary", "0 (no cap) or a positive count, got " + std::to_string(max_dictionary));
 }
 
 void Klspi::prepare(const TransitionDataset& data) {
@@ -40,6 +43,7 @@ void Klspi::prepare(const TransitionDataset& data) {
     auto similarities = w.head(dictionary.size());
     kernel_.similarities(dictionary.points(), joint_, similarities);
     if (rule.admits(similarities)) {
+      require_room(dictionary.size() + 1, i);
       rule.added(similarities);
       dictionary.append(joint_);
     }
@@ -47,6 +51,22 @@ void Klspi::prepare(const TransitionDataset& data) {
   dictionary_.swap(dictionary);
   k_.resize(dictionary_.size());
   phi_.resize(dictionary_.size());
+}
+
+void Klspi::require_room(Index entries, Index transition) const {
+  // Checked before each admission, from the new size: the dictionary that learn() builds is only
+  // swapped in once complete, so a refusal changes nothing. Messages are built only to throw.
+  const auto where = [&] { return " (at transition " + std::to_string(transition) + " of the data)"; };
+  if (max_dictionary_ > 0 && entries > max_dictionary_)
+    throw_invalid("delta0", "a threshold that keeps the ALD dictionary within max_dictionary = " +
+                                std::to_string(max_dictionary_) + " entries; delta0 = " + std::to_string(delta0_) +
+                                " admits more" + where());
+  // The ALD inverse factor, then LSTD-Q's systems (batch_system_bytes), all |D| x |D|.
+  const double k = static_cast<double>(entries);
+  const double bytes = 8.0 * k * k + batch_system_bytes(entries, parameters_.chunk);
+  const std::uint64_t available = physical_memory_bytes();
+  if (available != 0 && bytes > static_cast<double>(available))
+    require_fits_in_memory(bytes, "delta0", "an ALD dictionary of " + std::to_string(entries) + " entries" + where());
 }
 
 void Klspi::features(ConstVectorRef state, double action, VectorRef out) const {

@@ -1,6 +1,7 @@
 #include "lspi/batch_learner.hpp"
 
 #include "lspi/interrupt.hpp"
+#include "lspi/memory_budget.hpp"
 
 #include <Eigen/LU>
 
@@ -20,6 +21,11 @@ void validate(const BatchParameters& p) {
   require_positive_count(p.chunk, "chunk");
 }
 
+double batch_system_bytes(Index features, Index chunk) noexcept {
+  const double k = static_cast<double>(features);
+  return 8.0 * (3.0 * k * k + 2.0 * k * static_cast<double>(chunk) + 8.0 * k);
+}
+
 BatchLearner::BatchLearner(Index state_dim, std::unique_ptr<ActionSpace> actions, const BatchParameters& parameters)
     : state_dim_(state_dim), actions_(std::move(actions)), parameters_(parameters) {
   require_positive_count(state_dim, "state_dim");
@@ -35,8 +41,10 @@ void BatchLearner::validate_data(const TransitionDataset& data) const {
 }
 
 void BatchLearner::greedy_next_actions(const TransitionDataset& data, ConstVectorRef theta, VectorRef out) const {
+  validate_data(data);
   require_size(out, data.size(), "out");
   require_size(theta, feature_count(), "theta");
+  require_finite(theta, "theta");
   for (Index i = 0; i < data.size(); ++i) {
     poll_interrupt();
     out[i] = greedy_under(data.next_state(i), theta);
@@ -46,7 +54,9 @@ void BatchLearner::greedy_next_actions(const TransitionDataset& data, ConstVecto
 void BatchLearner::evaluate_policy(const TransitionDataset& data, ConstVectorRef next_actions, MatrixRef A,
                                    VectorRef b) const {
   const Index n = data.size(), k = feature_count();
+  validate_data(data);
   require_size(next_actions, n, "next_actions");
+  for (Index i = 0; i < n; ++i) actions_->validate(next_actions[i], "next_actions");
   if (A.rows() != k || A.cols() != k) throw_invalid("A", "a " + std::to_string(k) + " x " + std::to_string(k) + " matrix");
   require_size(b, k, "b");
   const Index chunk = std::min(parameters_.chunk, n);
@@ -88,6 +98,8 @@ void BatchLearner::learn(const TransitionDataset& data) {
   selected_ = -1;
   steps_ = 0;
   converged_ = false;
+  require_fits_in_memory(batch_system_bytes(feature_count(), std::min(parameters_.chunk, data.size())), "data",
+                         "LSTD-Q over " + std::to_string(feature_count()) + " features (A and its LU are K x K doubles)");
   const Index n = data.size(), k = feature_count();
   std::vector<Vector> iterates;
   std::vector<Index> changes;
@@ -129,6 +141,7 @@ void BatchLearner::learn(const TransitionDataset& data) {
   converged_ = converged;
   solved_ = solved;
   steps_ = n;
+  data_checksum_ = data.checksum();
   selected_ = -1;
   if (!iterates_.empty()) {
     // a and b still hold the system of the last solve, the last iterate's (a failed solve stops
@@ -150,6 +163,8 @@ void BatchLearner::select(Index iterate, const TransitionDataset& data) {
   validate_data(data);
   if (data.size() != steps_)
     throw_invalid("data", "the " + std::to_string(steps_) + " transitions learnt from, got " + std::to_string(data.size()));
+  if (data.checksum() != data_checksum_)
+    throw_invalid("data", "the transitions learnt from; these are as many but other values (their checksums differ)");
   const Index k = feature_count();
   // theta_{iterate+1} (0-based `iterate`) evaluates the greedy policy of the iterate before it.
   const Vector before = iterate == 0 ? Vector::Zero(k) : iterates_[static_cast<std::size_t>(iterate - 1)];

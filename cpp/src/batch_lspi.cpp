@@ -1,5 +1,9 @@
 #include "lspi/batch_lspi.hpp"
 
+#include "lspi/memory_budget.hpp"
+
+#include <string>
+
 namespace lspi {
 
 Lspi::Lspi(const RbfFeatures& basis, std::unique_ptr<ActionSpace> actions, const BatchParameters& parameters)
@@ -8,6 +12,10 @@ Lspi::Lspi(const RbfFeatures& basis, std::unique_ptr<ActionSpace> actions, const
       product_(*actions_),
       state_basis_(basis.size()),
       coefficients_(actions_->basis_size()) {
+  // Refused here rather than as a bad_alloc inside the first learn().
+  require_fits_in_memory(batch_system_bytes(feature_count(), parameters_.chunk), "basis",
+                         std::to_string(basis.size()) + " centres x " + std::to_string(actions_->basis_size()) +
+                             " action terms in LSTD-Q (A and its LU are their product squared, in doubles)");
   phi_.resize(feature_count());
 }
 

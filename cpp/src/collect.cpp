@@ -1,6 +1,7 @@
 #include "lspi/collect.hpp"
 
 #include "lspi/interrupt.hpp"
+#include "lspi/memory_budget.hpp"
 
 #include <memory>
 #include <string>
@@ -13,6 +14,9 @@ TransitionDataset collect_transitions(Environment& env, const BehaviourPolicy& p
   require_positive_count(steps_per_episode, "steps_per_episode");
   if (!policy) throw_invalid("policy", "a behaviour policy");
   const Index d = env.state_dim();
+  // The arrays below, then the dataset's own copy of them: twice (2 d + 2) doubles per transition.
+  require_fits_in_memory(16.0 * static_cast<double>(transitions) * static_cast<double>(2 * d + 2), "transitions",
+                         std::to_string(transitions) + " transitions of " + std::to_string(d) + " state variables");
   Matrix states(transitions, d), next_states(transitions, d);
   Vector actions(transitions), rewards(transitions);
   std::vector<bool> terminals(static_cast<std::size_t>(transitions), false);

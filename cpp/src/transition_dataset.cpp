@@ -1,6 +1,9 @@
 #include "lspi/transition_dataset.hpp"
 
+#include "lspi/crc32.hpp"
+
 #include <string>
+#include <vector>
 
 namespace lspi {
 
@@ -12,6 +15,21 @@ void require_rows(Index rows, Index expected, const char* argument) {
 }
 void require_finite_matrix(ConstMatrixRef value, const char* argument) {
   if (!value.allFinite()) throw_invalid(argument, "finite values (no NaN or Inf)");
+}
+
+template <class Values>
+std::uint32_t crc_of_values(const Values& values, std::uint32_t crc) noexcept {
+  return crc32(reinterpret_cast<const unsigned char*>(values.data()),
+               sizeof(double) * static_cast<std::size_t>(values.size()), crc);
+}
+
+std::uint32_t checksum_of(const TransitionDataset& d) {
+  std::uint32_t crc = crc_of_values(d.states_by_column(), 0);
+  crc = crc_of_values(d.next_states_by_column(), crc);
+  crc = crc_of_values(d.actions(), crc);
+  crc = crc_of_values(d.rewards(), crc);
+  const std::vector<unsigned char> flags(d.terminals().begin(), d.terminals().end());
+  return crc32(flags.data(), flags.size(), crc);
 }
 }  // namespace
 
@@ -36,6 +54,7 @@ TransitionDataset::TransitionDataset(ConstMatrixRef states, ConstVectorRef actio
   actions_ = actions;
   rewards_ = rewards;
   terminals_ = terminals;
+  checksum_ = checksum_of(*this);
 }
 
 }  // namespace lspi

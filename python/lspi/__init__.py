@@ -20,6 +20,7 @@ from .residual import ResidualEnvironment
 from .population import WidthPopulation
 from .agents import Aolspi, Oklspi, Olspi, load
 from .batch import Klspi, Lspi
+from .batch_selection import select_learner
 from .dataset import TransitionDataset
 from .environments import Environment, FunctionEnvironment, GymEnvironment, as_environment
 
@@ -31,6 +32,7 @@ __all__ = [
     "Aolspi",
     "Lspi",
     "Klspi",
+    "select_learner",
     "TransitionDataset",
     "load",
     "WidthPopulation",

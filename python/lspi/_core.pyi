@@ -849,13 +849,16 @@ class Lspi(BatchLearner):
     def sigma(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
 class Klspi(BatchLearner):
-    def __init__(self, state_dim: typing.SupportsInt | typing.SupportsIndex, actions: DiscreteActions, sigma: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], delta0: typing.SupportsFloat | typing.SupportsIndex, parameters: BatchParameters) -> None:
+    def __init__(self, state_dim: typing.SupportsInt | typing.SupportsIndex, actions: DiscreteActions, sigma: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], delta0: typing.SupportsFloat | typing.SupportsIndex, parameters: BatchParameters, max_dictionary: typing.SupportsInt | typing.SupportsIndex = 0) -> None:
         ...
     @property
     def delta0(self) -> float:
         ...
     @property
     def dictionary(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]"]:
+        ...
+    @property
+    def max_dictionary(self) -> int:
         ...
     @property
     def sigma(self) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:

@@ -48,6 +48,8 @@ def _batch_parameters(gamma: Any, beta: Any, max_iterations: Any, policy_toleran
     c = {"gamma": _number(gamma, "gamma"), "beta": _number(beta, "beta"),
          "max_iterations": _number(max_iterations, "max_iterations", integer=True),
          "policy_tolerance": _number(policy_tolerance, "policy_tolerance")}
+    if not 1 <= c["max_iterations"] <= 2**31 - 1:  # the C++ field is an int
+        raise ValueError(f"max_iterations: expected an integer in [1, 2**31 - 1], got {max_iterations!r}")
     _core.BatchParameters(c["gamma"], c["beta"], c["max_iterations"], c["policy_tolerance"])  # checks
     return c
 
@@ -66,6 +68,9 @@ class _BatchAgent:
         #: selected by one) and ``bellman_error`` (held-out, if selected by it).
         self.history: List[Dict[str, Any]] = []
         self.selected: Optional[int] = None  #: 1-based iterate the policy is, after learn()
+        #: Set by :func:`lspi.select_learner` on the learner it chose: one record per candidate
+        #: (its config, kept iterate and validation score); None after a plain :meth:`learn`.
+        self.basis_selection: Optional[List[Dict[str, Any]]] = None
         # learn() is several C++ calls (learn, select/agent per iterate, the final select): it holds
         # the learner throughout, so that no other learn (another thread, or a validation env's
         # callback on this one) can interleave another dataset's results (issue 16.2)
@@ -173,6 +178,7 @@ class _BatchAgent:
         self._policy = policy
         self.history = records
         self.selected = best + 1
+        self.basis_selection = None
         self._iterates = snapshot
 
     def _commit(self, learner: Any) -> None:
@@ -347,6 +353,10 @@ class Klspi(_BatchAgent):
     delta0 : float
         ALD threshold (10): a state-action pair of the data joins the dictionary when its
         approximation error exceeds it.
+    max_dictionary : int, optional
+        A :meth:`learn` whose dictionary would pass this many entries is refused (ValueError
+        naming ``delta0``; the learner unchanged). None: no cap but the machine's memory (the ALD
+        factor and LSTD-Q's systems are |D| x |D| doubles each).
     gamma, beta, max_iterations, policy_tolerance
         As for :class:`Lspi`.
     """
@@ -354,16 +364,23 @@ class Klspi(_BatchAgent):
     def __init__(self, sigma: Optional[ArrayLike] = None, *, actions: ArrayLike, state_box: Any = None,
                  width: Optional[Union[float, Sequence[float]]] = None, delta0: float = 0.1,
                  gamma: float = 0.99, beta: float = 1e-3, max_iterations: int = 20,
-                 policy_tolerance: float = 0.0) -> None:
+                 policy_tolerance: float = 0.0, max_dictionary: Optional[int] = None) -> None:
         super().__init__()
         self._dictionary = np.zeros((0, 0))
         c = _batch_parameters(gamma, beta, max_iterations, policy_tolerance)
         values = _vector(actions, "actions")
         sigma_v = _sigma(sigma, state_box, width, values)
         space = _core.DiscreteActions([float(a) for a in values])
+        cap = 0
+        if max_dictionary is not None:
+            cap = _number(max_dictionary, "max_dictionary", integer=True)
+            if not 1 <= cap <= 2**62:
+                raise ValueError(f"max_dictionary: expected None or a positive integer, got {max_dictionary!r}")
         self._learner = _core.Klspi(sigma_v.size - 1, space, sigma_v, _number(delta0, "delta0"),
-                                    _core.BatchParameters(**c))
+                                    _core.BatchParameters(**c), cap)
         self._config = {"sigma": sigma_v.tolist(), "actions": values.tolist(), "delta0": float(delta0), **c}
+        if max_dictionary is not None:  # only when given: files written before it load unchanged
+            self._config["max_dictionary"] = cap
 
     @property
     def dictionary(self) -> np.ndarray:

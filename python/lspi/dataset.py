@@ -15,12 +15,21 @@ import numpy as np
 
 from . import _core
 from ._arrays import real_array
+from .agents import _number
 
 __all__ = ["TransitionDataset"]
 
 PathLike = Union[str, "os.PathLike[str]"]
 #: The format marker of a saved dataset (Parquet metadata key ``lspi.format``, ``.npz`` entry ``format``).
 FORMAT = "lspi-transitions-1"
+
+
+def _count(value: Any, name: str) -> int:
+    """A positive integer count (the C++ side's 64-bit Index), or a ValueError naming ``name``."""
+    count = _number(value, name, integer=True)
+    if not 1 <= count <= 2**62:
+        raise ValueError(f"{name}: expected a positive integer, got {value!r}")
+    return int(count)
 
 
 def _terminals(value: Any, n: int) -> np.ndarray:
@@ -187,18 +196,24 @@ class TransitionDataset:
         from .environments import as_environment
 
         environment = as_environment(env)
-        n = int(transitions)
-        steps = int(steps_per_episode)
+        n = _count(transitions, "transitions")
+        steps = _count(steps_per_episode, "steps_per_episode")
+        seed_v = _number(seed, "seed", integer=True)
+        if not 0 <= seed_v <= 2**64 - 1:
+            raise ValueError(f"seed: expected an integer in [0, 2**64 - 1], got {seed!r}")
+        eps = _number(epsilon, "epsilon")
+        if not 0.0 <= eps <= 1.0:
+            raise ValueError(f"epsilon: expected a number in [0, 1], got {epsilon!r}")
         if isinstance(policy, str):
             if policy != "uniform":
                 raise ValueError(f"policy: expected 'uniform', an lspi agent or a callable, got {policy!r}")
             space = _action_space(env, actions, action_range)
-            data = _core.collect_uniform(environment, space, n, steps, int(seed))
+            data = _core.collect_uniform(environment, space, n, steps, seed_v)
         elif hasattr(policy, "_exclusive"):
             with policy._exclusive("collect") as core:
-                data = _core.collect_epsilon_greedy(environment, core, float(epsilon), n, steps, int(seed))
+                data = _core.collect_epsilon_greedy(environment, core, eps, n, steps, seed_v)
         elif callable(policy):
-            data = _core.collect_with(environment, lambda s: float(policy(s)), n, steps, int(seed))
+            data = _core.collect_with(environment, lambda s: float(policy(s)), n, steps, seed_v)
         else:
             raise ValueError(f"policy: expected 'uniform', an lspi agent or a callable, got {type(policy).__name__}")
         return cls(data.states, data.actions, data.rewards, data.next_states, np.asarray(data.terminals, dtype=bool))

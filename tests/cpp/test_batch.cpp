@@ -58,6 +58,16 @@ void expect_invalid(F&& f, const std::string& argument) {
   }
 }
 
+// The trained policy as an online agent acts and values as the learner does, on random 2-D states.
+void expect_same_policy(const OnlineAgent& agent, const BatchLearner& learner, std::uint64_t seed) {
+  Rng rng(seed);
+  for (int i = 0; i < 50; ++i) {
+    const Vector s = Vector::NullaryExpr(2, [&] { return rng.uniform(-1.0, 1.0); });
+    EXPECT_EQ(agent.greedy(s), learner.greedy(s));
+    EXPECT_DOUBLE_EQ(agent.q(s, 1.0), learner.q(s, 1.0));
+  }
+}
+
 }  // namespace
 
 TEST(TransitionDataset, RefusesEmptyMismatchedAndNonFiniteData) {
@@ -133,12 +143,7 @@ TEST(Lspi, TheTrainedPolicyIsAnOlspiAgentThatActsTheSame) {
   lspi.learn(point_mass(300, 5));
   const auto agent = lspi.agent();
   EXPECT_EQ(agent->name(), "olspi");
-  Rng rng(11);
-  for (int i = 0; i < 50; ++i) {
-    const Vector s = Vector::NullaryExpr(2, [&] { return rng.uniform(-1.0, 1.0); });
-    EXPECT_EQ(agent->greedy(s), lspi.greedy(s));
-    EXPECT_DOUBLE_EQ(agent->q(s, 1.0), lspi.q(s, 1.0));
-  }
+  expect_same_policy(*agent, lspi, 11);
 }
 
 TEST(Lspi, RefusesDataItCannotUse) {
@@ -182,11 +187,7 @@ TEST(Klspi, AldDictionaryFromTheDataAndAnOklspiPolicy) {
   EXPECT_LT((klspi.A() * klspi.theta() - klspi.b()).norm(), 1e-9 * klspi.b().norm());
   const auto agent = klspi.agent();
   EXPECT_EQ(agent->name(), "oklspi");
-  Rng rng(2);
-  for (int i = 0; i < 50; ++i) {
-    const Vector s = Vector::NullaryExpr(2, [&] { return rng.uniform(-1.0, 1.0); });
-    EXPECT_EQ(agent->greedy(s), klspi.greedy(s));
-  }
+  expect_same_policy(*agent, klspi, 2);
 }
 
 TEST(Collect, LogsChainedEpisodesWithTheBehaviourPolicy) {
@@ -248,4 +249,75 @@ TEST(Lspi, ANonFiniteFirstSolveIsAClearError) {
   const TransitionDataset huge(s, data.actions(), Vector::Constant(400, 1.7e308), s2, data.terminals());
   expect_invalid([&] { lspi.learn(huge); }, "data.rewards");
   expect_invalid([&] { (void)lspi.theta(); }, "theta");
+}
+
+// Review B of issue 16: the calls beside learn() check their data as learn() does, select() takes
+// only the dataset learnt from, and sizes that cannot fit are refused before they are allocated.
+TEST(Lspi, EvaluatePolicyAndGreedyNextActionsCheckTheirArguments) {
+  auto lspi = point_mass_lspi(BatchParameters{});
+  const auto data = point_mass(20, 5);
+  const Index k = lspi.feature_count();
+  Matrix a(k, k);
+  Vector b(k), out(20);
+  const auto one_d = repeated(20, 0.0, 1.0, 0.0, 0.0, false);
+  expect_invalid([&] { lspi.evaluate_policy(one_d, Vector::Ones(20), a, b); }, "data");
+  Vector actions = Vector::Ones(20);
+  actions[7] = 0.25;  // not in {-1, 1}
+  expect_invalid([&] { lspi.evaluate_policy(data, actions, a, b); }, "next_actions");
+  actions[7] = std::numeric_limits<double>::quiet_NaN();
+  expect_invalid([&] { lspi.evaluate_policy(data, actions, a, b); }, "next_actions");
+  expect_invalid([&] { lspi.greedy_next_actions(one_d, Vector::Zero(k), out); }, "data");
+  Vector theta = Vector::Zero(k);
+  theta[2] = std::numeric_limits<double>::infinity();
+  expect_invalid([&] { lspi.greedy_next_actions(data, theta, out); }, "theta");
+  // And with valid arguments, evaluate_policy is the system learn() solves: theta_1 = A^{-1} b
+  // for the greedy actions of theta_0 = 0 (all the first action).
+  lspi.learn(data);
+  lspi.greedy_next_actions(data, Vector::Zero(k), out);
+  EXPECT_TRUE((out.array() == -1.0).all());
+  lspi.evaluate_policy(data, out, a, b);
+  EXPECT_LT((a.partialPivLu().solve(b) - lspi.iterates().front()).norm(), 1e-12 * lspi.iterates().front().norm());
+}
+
+TEST(Lspi, SelectTakesOnlyTheDatasetLearntFrom) {
+  BatchParameters p;
+  p.max_iterations = 3;
+  auto lspi = point_mass_lspi(p);
+  const auto data = point_mass(200, 8), other = point_mass(200, 9);
+  lspi.learn(data);
+  ASSERT_GE(lspi.iterations(), 2);
+  const Matrix a = lspi.A();
+  const Index selected = lspi.selected();
+  expect_invalid([&] { lspi.select(0, other); }, "data");  // as many transitions, other values
+  EXPECT_EQ(lspi.selected(), selected);  // nothing changed
+  EXPECT_EQ(lspi.A(), a);
+  // A copy of the same values is the same dataset.
+  const TransitionDataset copy(data.states_by_column().transpose(), data.actions(), data.rewards(),
+                               data.next_states_by_column().transpose(), data.terminals());
+  EXPECT_EQ(copy.checksum(), data.checksum());
+  EXPECT_NE(other.checksum(), data.checksum());
+  lspi.select(0, copy);
+  EXPECT_EQ(lspi.selected(), 0);
+}
+
+TEST(Lspi, ABasisWhoseSystemCannotFitIsRefusedUpFront) {
+  // 2 x 10^5 centres x 2 actions: A alone would be 3.2 TB.
+  const Matrix centers = Matrix::Zero(200000, 1);
+  expect_invalid([&] {
+    Lspi(RbfFeatures(centers, Vector::Ones(1)), std::make_unique<DiscreteActions>(std::vector<double>{-1.0, 1.0}),
+         BatchParameters{});
+  }, "basis");
+}
+
+TEST(Klspi, ADictionaryPastItsCapIsRefusedAndTheLearnerKeepsItsResult) {
+  Klspi klspi(2, DiscreteActions({-1.0, 1.0}), Vector::Constant(3, 0.05), 0.3, BatchParameters{}, 40);
+  EXPECT_EQ(klspi.max_dictionary(), 40);
+  klspi.learn(point_mass(30, 1));  // at most 30 entries
+  const Vector theta = klspi.theta();
+  const Index entries = klspi.feature_count();
+  expect_invalid([&] { klspi.learn(point_mass(3000, 2)); }, "delta0");
+  EXPECT_EQ(klspi.feature_count(), entries);
+  EXPECT_EQ(klspi.theta(), theta);
+  expect_invalid([&] { Klspi(2, DiscreteActions({-1.0, 1.0}), Vector::Constant(3, 0.05), 0.3, BatchParameters{}, -1); },
+                 "max_dictionary");
 }

@@ -219,8 +219,9 @@ def test_batch_study_runs_every_learner_on_the_same_data(tmp_path):
     result = run_batch(sizes=(300,), runs=1, out=str(tmp_path / "batch"), plants=("car",), max_iterations=3,
                        progress=False)
     rows = result["rows"]
-    assert [r["agent"] for r in rows] == ["LSPI", "LSPI + selection", "KLSPI", "KLSPI + selection", "OKLSPI online"]
-    for r in rows[:4]:
+    assert [r["agent"] for r in rows] == ["LSPI", "LSPI + selection", "KLSPI", "KLSPI + selection",
+                                          "LSPI + basis selection", "OKLSPI online"]
+    for r in rows[:5]:
         assert 1 <= r["iterations"] <= 3 and 1 <= r["selected"] <= r["iterations"]
         assert -1.0 <= r["score"] <= 1.0  # (35): a discounted return of one terminal reward at most
     assert rows[0]["selected"] == rows[0]["iterations"]  # without selection: the last iterate
@@ -243,20 +244,21 @@ def test_batch_study_stores_each_run_and_resumes(tmp_path, monkeypatch):
             raise KeyboardInterrupt  # the study is stopped during its third run
         return [{"plant": plant, "n": n, "run": run, "agent": a, "score": 0.5, "seconds": 1.0, "iterations": 1,
                  "selected": 1, "converged": True, "features": 3}
-                for a in ("LSPI", "LSPI + selection", "KLSPI", "KLSPI + selection", "OKLSPI online")]
+                for a in ("LSPI", "LSPI + selection", "KLSPI", "KLSPI + selection", "LSPI + basis selection",
+                          "OKLSPI online")]
 
     monkeypatch.setattr(study, "_one", fake)
     out = str(tmp_path / "b")
     with pytest.raises(KeyboardInterrupt):
         study.run_batch(sizes=(10, 20), runs=2, out=out, plants=("car",), progress=False)
     stored = json.loads((tmp_path / "b" / "results.json").read_text())
-    assert {(r["n"], r["run"]) for r in stored["rows"]} == {(10, 0), (10, 1)} and len(stored["rows"]) == 10
+    assert {(r["n"], r["run"]) for r in stored["rows"]} == {(10, 0), (10, 1)} and len(stored["rows"]) == 12
     assert not [p for p in os.listdir(out) if p.endswith(".tmp")]
     calls.clear()
     interrupt_at[0] = 0  # no interruption from here on
     result = study.run_batch(sizes=(10, 20), runs=2, out=out, plants=("car",), progress=False)
     assert calls == [("car", 20, 0), ("car", 20, 1)]  # the two stored runs are not run again
-    assert len(result["rows"]) == 20
+    assert len(result["rows"]) == 24
     # another seed is another configuration: nothing is kept
     calls.clear()
     study.run_batch(sizes=(10,), runs=1, seed=7, out=out, plants=("car",), progress=False)
@@ -333,3 +335,80 @@ def test_a_non_finite_first_solve_is_refused_naming_the_rewards():
         agent.learn(huge)
     with pytest.raises(ValueError, match="not trained"):
         agent.theta
+
+
+def test_counts_and_caps_are_checked_at_the_python_entry_points():
+    """Review B of issue 16: integers out of the C++ range and non-integer counts are ValueErrors
+    naming the argument (not pybind11's TypeError, not a silent truncation)."""
+    env = tasks.make_environment("car_on_hill")
+    with pytest.raises(ValueError, match="max_iterations"):
+        lspi.Lspi([0.2, 0.2], grid=([-1, -1], [1, 1], [2, 2]), actions=[-1.0, 1.0], max_iterations=2**40)
+    for bad in (2.7, 0, -3):
+        with pytest.raises(ValueError, match="transitions"):
+            lspi.TransitionDataset.collect(env, bad)
+    with pytest.raises(ValueError, match="steps_per_episode"):
+        lspi.TransitionDataset.collect(env, 10, steps_per_episode=1.5)
+    with pytest.raises(ValueError, match="seed"):
+        lspi.TransitionDataset.collect(env, 10, seed=-1)
+    with pytest.raises(ValueError, match="max_dictionary"):
+        lspi.Klspi([0.2, 0.2, 0.2], actions=[-1.0, 1.0], max_dictionary=0)
+    # The cap: a learn whose ALD dictionary would pass it is refused, and the learner keeps its policy.
+    klspi = lspi.Klspi([0.05, 0.05, 0.05], actions=[-1.0, 1.0], delta0=0.3, max_dictionary=40)
+    klspi.learn(point_mass(30, seed=1))
+    theta = klspi.theta
+    with pytest.raises(ValueError, match="delta0"):
+        klspi.learn(point_mass(3000, seed=2))
+    np.testing.assert_array_equal(klspi.theta, theta)
+    assert klspi.config["max_dictionary"] == 40
+
+
+def test_core_learner_calls_check_their_data():
+    """The _core learner's evaluate_policy, greedy_next_actions and select check what they are given."""
+    agent = lspi.Lspi([0.2, 0.2], grid=([-1, -1], [1, 1], [3, 3]), actions=[-1.0, 1.0], max_iterations=3)
+    data, other = point_mass(100, seed=3), point_mass(100, seed=4)
+    agent.learn(data)
+    core = agent._learner
+    one_d = lspi.TransitionDataset(np.zeros((100, 1)), np.ones(100), np.zeros(100), np.zeros((100, 1)))
+    with pytest.raises(ValueError, match="data"):
+        core.evaluate_policy(one_d._core, np.ones(100))
+    with pytest.raises(ValueError, match="next_actions"):
+        core.evaluate_policy(data._core, np.full(100, 0.5))
+    with pytest.raises(ValueError, match="next_actions"):
+        core.evaluate_policy(data._core, np.ones(7))
+    with pytest.raises(ValueError, match="data"):
+        core.greedy_next_actions(one_d._core, np.zeros(core.feature_count))
+    with pytest.raises(ValueError, match="theta"):
+        core.greedy_next_actions(data._core, np.full(core.feature_count, np.nan))
+    with pytest.raises(ValueError, match="checksums differ"):
+        core.select(0, other._core)
+    # evaluate_policy is the system of the first solve: theta_1 = A^{-1} b for theta_0 = 0's actions
+    a, b = core.evaluate_policy(data._core, core.greedy_next_actions(data._core, np.zeros(core.feature_count)))
+    np.testing.assert_allclose(np.linalg.solve(a, b), agent.iterates[0], rtol=1e-10, atol=1e-12)
+
+
+def test_select_learner_keeps_the_candidate_whose_kept_iterate_validates_best():
+    env = tasks.make_environment("car_on_hill")
+    data = lspi.TransitionDataset.collect(env, 3000, steps_per_episode=1, seed=3)
+    starts = np.array([[-0.5, 0.0], [0.0, 0.0], [0.3, 1.0]])
+    validation = lspi.Validation(env, starts, 50, discount=0.97)
+    # the second candidate validates best here (0.46 against 0.29 and 0.29: not the first of equals)
+    candidates = [lspi.Lspi(sigma, grid=([-1, -3], [1, 3], [5, 5]), actions=[-4.0, 4.0], gamma=0.97, beta=1.0,
+                            max_iterations=4) for sigma in ([0.02, 0.2], [0.1, 0.5], [0.3, 2.0])]
+    chosen = lspi.select_learner(candidates, data, validation)
+    # Independently: each candidate's greedy return from the starts, its policy as handed over.
+    returns = [c.evaluate(env, starts, 50, 0.97) for c in candidates]
+    assert len(set(returns)) > 1 and chosen is candidates[int(np.argmax(returns))] is candidates[1]
+    records = chosen.basis_selection
+    assert [r["candidate"] for r in records] == [0, 1, 2]
+    np.testing.assert_allclose([r["validation"] for r in records], returns, rtol=0, atol=1e-12)
+    assert [r["config"]["sigma"] for r in records] == [[0.02, 0.2], [0.1, 0.5], [0.3, 2.0]]
+    chosen.learn(data)  # a plain learn afterwards: no longer a basis selection's result
+    assert chosen.basis_selection is None
+    with pytest.raises(ValueError, match="candidates"):
+        lspi.select_learner([], data, validation)
+    with pytest.raises(ValueError, match="candidates"):
+        lspi.select_learner([candidates[0], candidates[0]], data, validation)
+    with pytest.raises(ValueError, match=r"candidates\[1\]"):
+        lspi.select_learner([candidates[0], "lspi"], data, validation)
+    with pytest.raises(ValueError, match="validation"):
+        lspi.select_learner(candidates, data, None)

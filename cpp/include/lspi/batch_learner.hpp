@@ -20,6 +20,7 @@
 #include "lspi/agents.hpp"
 #include "lspi/transition_dataset.hpp"
 
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -64,7 +65,8 @@ class BatchLearner {
   bool solved() const noexcept { return solved_; }
 
   // The iterate that greedy(), q() and agent() use (0-based into iterates()); learn() selects the
-  // last. select() re-evaluates that iterate's A and b on `data` (the data it was learnt from).
+  // last. select() re-evaluates that iterate's A and b on `data`, which must be the data learnt
+  // from (its checksum is compared: another dataset is refused, naming `data`).
   Index selected() const noexcept { return selected_; }
   void select(Index iterate, const TransitionDataset& data);
   const Vector& theta() const;
@@ -78,9 +80,11 @@ class BatchLearner {
   double bellman_error(const TransitionDataset& data, Index iterate) const;
 
   // One LSTD-Q evaluation with next-state actions given: A and b as above (A: K x K, b: K).
+  // `data` as for learn(); `next_actions`: one action of the learner's action space per
+  // transition (that of a terminal one is not used, but checked all the same).
   void evaluate_policy(const TransitionDataset& data, ConstVectorRef next_actions, MatrixRef A,
                        VectorRef b) const;
-  // out[i] = argmax_a phi(s'_i, a)^T theta for every next state of `data`.
+  // out[i] = argmax_a phi(s'_i, a)^T theta for every next state of `data` (theta: K finite values).
   void greedy_next_actions(const TransitionDataset& data, ConstVectorRef theta, VectorRef out) const;
 
   // The selected policy as an online agent of the same features (Olspi for Lspi, Oklspi for Klspi)
@@ -114,6 +118,7 @@ class BatchLearner {
   bool converged_ = false, solved_ = true;
   Index selected_ = -1;
   Index steps_ = 0;
+  std::uint32_t data_checksum_ = 0;  // of the dataset learnt from (select() compares)
   Matrix a_;
   Vector b_;
 };
@@ -121,5 +126,10 @@ class BatchLearner {
 // Throws InvalidArgument naming the field unless gamma in [0, 1), beta > 0, max_iterations >= 1,
 // policy_tolerance >= 0 and chunk >= 1.
 void validate(const BatchParameters& parameters);
+
+// The bytes one learn() holds for K features: the system A and its LU factors (K x K each), the
+// selected iterate's A, and the chunk's two K x chunk blocks, in doubles. Learners check it
+// against the machine's memory (memory_budget.hpp) before they allocate.
+double batch_system_bytes(Index features, Index chunk) noexcept;
 
 }  // namespace lspi

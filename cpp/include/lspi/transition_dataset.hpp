@@ -5,6 +5,7 @@
 
 #include "lspi/types.hpp"
 
+#include <cstdint>
 #include <vector>
 
 namespace lspi {
@@ -33,11 +34,15 @@ class TransitionDataset {
   const Vector& actions() const noexcept { return actions_; }
   const Vector& rewards() const noexcept { return rewards_; }
   const std::vector<bool>& terminals() const noexcept { return terminals_; }
+  // CRC-32 of every value of the dataset (crc32.hpp), computed on construction: tells a learner
+  // whether a dataset is the one it learnt from (BatchLearner::select).
+  std::uint32_t checksum() const noexcept { return checksum_; }
 
  private:
   Matrix states_, next_states_;  // d x n
   Vector actions_, rewards_;
   std::vector<bool> terminals_;
+  std::uint32_t checksum_ = 0;
 };
 
 }  // namespace lspi

@@ -8,6 +8,9 @@ uniformly random actions ({-4, 4} for the car, {-3, 0, 3} V for the pendulum), t
   [-3, 3], as OLSPI in the paper) and KLSPI (ALD dictionary over [s; a]), each keeping the last
   iterate and, with policy selection, the iterate of best greedy return from validation starts
   that are not the score's S_0 (:class:`lspi.Validation`);
+- on the car also "LSPI + basis selection": nine LSPI bases (7/8/9-point grids x three width
+  pairs), each with policy selection, and the one whose kept iterate validates best
+  (:func:`lspi.select_learner`);
 - beside them the online agent of the paper for the plant (car: OKLSPI with Table 4's settings;
   pendulum: AOLSPI with Table 5's), learning online for the same number of transitions (n / 20
   trials of 20 steps on the car, n / 150 trials of 150 steps on the pendulum).
@@ -51,6 +54,11 @@ PLANTS: Dict[str, Dict[str, Any]] = {
         "lspi": {"sigma": [(0.12 * 2) ** 2, (0.16 * 6) ** 2], "grid": ([-1.0, -3.0], [1.0, 3.0], [7, 7]),
                  "actions": [-4.0, 4.0], "beta": 1.0},
         "klspi": {"sigma": [0.05, 0.5, 0.1], "actions": [-4.0, 4.0], "delta0": 0.5},
+        # "LSPI + basis selection" (lspi.select_learner): 7/8/9-point grids x three width pairs
+        # around the one above, each with policy selection; the best on the validation starts
+        "lspi_pool": [{"sigma": [(wx * 2) ** 2, (wv * 6) ** 2], "grid": ([-1.0, -3.0], [1.0, 3.0], [k, k]),
+                       "actions": [-4.0, 4.0], "beta": 1.0}
+                      for k in (7, 8, 9) for wx, wv in ((0.10, 0.14), (0.12, 0.16), (0.14, 0.14))],
         "online": ("Oklspi", {"sigma": [0.1, 0.2, 0.1], "actions": [-4.0, 4.0], "mu0": 0.9, "gamma": 0.97,
                               "solver": "sherman-morrison"}, 20),
     },
@@ -88,6 +96,16 @@ def _one(plant: str, n: int, run: int, seed: int, max_iterations: int) -> List[D
                          "score": float(tasks.score(agent, env)), "seconds": time.perf_counter() - started,
                          "iterations": agent.iterations, "selected": agent.selected,
                          "converged": agent.converged, "features": agent.feature_count})
+    if "lspi_pool" in spec:
+        started = time.perf_counter()
+        candidates = [lspi.Lspi(**settings, gamma=spec["gamma"], max_iterations=max_iterations)
+                      for settings in spec["lspi_pool"]]
+        chosen = lspi.select_learner(candidates, data, validation)
+        rows.append({"plant": plant, "n": n, "run": run, "agent": "LSPI + basis selection",
+                     "score": float(tasks.score(chosen, env)), "seconds": time.perf_counter() - started,
+                     "iterations": chosen.iterations, "selected": chosen.selected, "converged": chosen.converged,
+                     "features": chosen.feature_count,
+                     "basis": next(i for i, c in enumerate(candidates) if c is chosen)})
     online_class, online_args, steps = spec["online"]
     started = time.perf_counter()
     online = getattr(lspi, online_class)(**online_args, seed=data_seed)
@@ -101,7 +119,7 @@ def _one(plant: str, n: int, run: int, seed: int, max_iterations: int) -> List[D
 def _summary(rows: List[Dict[str, Any]]) -> str:
     lines = ["| plant | n | agent | score mean | score min / max | runs | mean s |", "|---|---|---|---|---|---|---|"]
     keys = sorted({(r["plant"], r["n"], r["agent"]) for r in rows}, key=lambda k: (k[0], k[1]))
-    order = ["LSPI", "LSPI + selection", "KLSPI", "KLSPI + selection"]
+    order = ["LSPI", "LSPI + selection", "LSPI + basis selection", "KLSPI", "KLSPI + selection"]
     keys.sort(key=lambda k: (k[0], k[1], order.index(k[2]) if k[2] in order else len(order)))
     for plant, n, agent in keys:
         group = [r for r in rows if (r["plant"], r["n"], r["agent"]) == (plant, n, agent)]
@@ -123,8 +141,13 @@ def _finished(path: Path, seed: int, max_iterations: int) -> Dict[Tuple[str, int
             runs.setdefault((str(row["plant"]), int(row["n"]), int(row["run"])), []).append(dict(row))
     except (OSError, ValueError, KeyError, TypeError, AttributeError):
         return {}
-    # a run is stored with all its rows at once (LSPI, KLSPI with and without selection, online)
-    return {key: group for key, group in runs.items() if len(group) == 5}
+    # a run is stored with all its rows at once (LSPI, KLSPI with and without selection, the
+    # basis selection where the plant has a pool, online)
+    return {key: group for key, group in runs.items() if len(group) == _rows_per_run(key[0])}
+
+
+def _rows_per_run(plant: str) -> int:
+    return 6 if "lspi_pool" in PLANTS.get(plant, {}) else 5
 
 
 def run_batch(sizes: Sequence[int] = SMALL_SIZES, runs: int = 1, seed: int = 1, out: str = "results/batch",
@@ -156,7 +179,7 @@ def run_batch(sizes: Sequence[int] = SMALL_SIZES, runs: int = 1, seed: int = 1, 
                 keep(stored if stored is not None else _one(plant, int(n), run, seed, max_iterations))
                 if progress:
                     print(f"{plant} n={n} run {run + 1}/{runs}{' (stored)' if stored else ''}: " + ", ".join(
-                        f"{r['agent']} {r['score']:.3f}" for r in rows[-5:]), flush=True)
+                        f"{r['agent']} {r['score']:.3f}" for r in rows[-_rows_per_run(plant):]), flush=True)
     return {"rows": rows, "summary_text": _summary(rows), "path": os.fspath(folder)}
 
 
