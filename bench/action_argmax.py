@@ -27,6 +27,7 @@ import numpy as np  # noqa: E402
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
+from report import write_report  # noqa: E402  (bench/report.py)
 from run import build  # noqa: E402
 
 
@@ -78,9 +79,7 @@ def main() -> int:
         print(f"{row['dims']:>3} {row['degree']:>2} {row['basis']:<13} {row['terms']:>5} {method:<16} {row['mean_us']:>9.3f} "
               f"{row['p99_us']:>9.3f} {row['max_us']:>9.1f} {row['largest_gap']:>8.1e} {row['numpy_grid_us']:>13.1f} "
               f"{row['numpy_grid_us'] / row['mean_us']:>9.1f}")
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps({"cpp": cpp, "numpy_sets": args.numpy_sets}, indent=1))
-    print(f"wrote {args.out}")
+    write_report(args.out, {"benchmark": "action_argmax", "cpp": cpp, "numpy_sets": args.numpy_sets})
     return 0
 
 

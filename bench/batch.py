@@ -23,12 +23,14 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse  # noqa: E402
-import json  # noqa: E402
-import platform  # noqa: E402
+import sys  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from report import write_report  # noqa: E402  (bench/report.py)
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -119,16 +121,12 @@ def main(argv=None) -> int:
     if agreement > 1e-8:
         print("ERROR: C++ and NumPy disagree")
         return 1
-    out = Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps({
-        "n": n, "features": K, "repeats": args.repeats,
+    write_report(args.out, {
+        "benchmark": "batch", "n": n, "features": K, "repeats": args.repeats,
         "rows": {k: {kk: vv for kk, vv in v.items() if kk != "theta"} for k, v in rows.items()},
         "speedup": speedup, "agreement": agreement, "learn_seconds": learn_seconds,
-        "learn_iterations": len(learner.iterates), "machine": platform.platform(), "cpu_count": os.cpu_count(),
-        "load_average": os.getloadavg(), "openblas_threads": os.environ.get("OPENBLAS_NUM_THREADS"),
-    }, indent=2))
-    print(f"wrote {out}")
+        "learn_iterations": len(learner.iterates), "openblas_threads": os.environ.get("OPENBLAS_NUM_THREADS"),
+    })
     return 0
 
 

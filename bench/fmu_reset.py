@@ -25,14 +25,11 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import pathlib
-import platform
 import statistics
 import sys
 import tempfile
-import time
 from typing import Callable, Dict, List
 
 import numpy as np
@@ -41,6 +38,9 @@ import lspi
 from lspi.plants import FmuPlant
 from lspi.plants.native import native_simulator
 from lspi.tasks import make_environment, score
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from report import time_per_unit, write_report  # noqa: E402  (bench/report.py)
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 OUTPUTS = ("alpha", "alpha_dot")
@@ -57,14 +57,8 @@ def _fmu(folder: str) -> pathlib.Path:
 
 
 def _per_call(run: Callable[[], int], repeats: int) -> List[float]:
-    run()  # warm-up: every start gets its snapshot (second use), caches
-    run()
-    out = []
-    for _ in range(repeats):
-        t0 = time.perf_counter_ns()
-        calls = run()
-        out.append((time.perf_counter_ns() - t0) / 1e3 / calls)
-    return out
+    # two warm-ups: every start gets its snapshot on its second use
+    return time_per_unit(run, repeats, warmups=2)
 
 
 def bench_native(fmu: pathlib.Path, starts: np.ndarray, cycles: int, repeats: int, snapshots: bool) -> List[float]:
@@ -149,14 +143,9 @@ def main(argv: List[str] | None = None) -> int:
               for name in ("native", "native_eval", "FmuPlant")}
     for name, ratio in ratios.items():
         print(f"{name}: reset path / snapshot path = {ratio:.2f}")
-    report = {"benchmark": "fmu_reset", "plant": "pendulum_fmu_state", "unit": "microseconds per start (median)",
-              "python": sys.version.split()[0], "platform": platform.platform(), "machine": platform.machine(),
-              "lspi": lspi.__version__, "load_average": os.getloadavg(), "results": results,
-              "ratio_reset_over_snapshot": ratios}
-    out = pathlib.Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(report, indent=2) + "\n")
-    print(f"written {out}")
+    write_report(args.out, {"benchmark": "fmu_reset", "plant": "pendulum_fmu_state",
+                            "unit": "microseconds per start (median)", "results": results,
+                            "ratio_reset_over_snapshot": ratios})
     return 0
 
 
