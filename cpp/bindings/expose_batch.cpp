@@ -7,6 +7,9 @@
 #include "lspi/batch_lspi.hpp"
 #include "lspi/collect.hpp"
 
+#include <limits>
+#include <string>
+
 #include <pybind11/eigen.h>
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
@@ -39,8 +42,10 @@ void expose_batch(py::module_& m) {
       .def_property_readonly("terminals", &TransitionDataset::terminals);
 
   py::class_<BatchParameters>(m, "BatchParameters")
-      .def(py::init([](double gamma, double beta, int max_iterations, double policy_tolerance, Index chunk) {
-             BatchParameters p{gamma, beta, max_iterations, policy_tolerance, chunk};
+      .def(py::init([](double gamma, double beta, long long max_iterations, double policy_tolerance, Index chunk) {
+             if (max_iterations < 1 || max_iterations > std::numeric_limits<int>::max())
+               throw_invalid("max_iterations", "an integer in [1, 2^31 - 1], got " + std::to_string(max_iterations));
+             BatchParameters p{gamma, beta, static_cast<int>(max_iterations), policy_tolerance, chunk};
              validate(p);
              return p;
            }), py::arg("gamma") = 0.99, py::arg("beta") = 1e-3, py::arg("max_iterations") = 20,

@@ -4,6 +4,7 @@
 #include "lspi/memory_budget.hpp"
 #include "lspi/sparsification.hpp"
 
+#include <algorithm>
 #include <string>
 
 namespace lspi {
@@ -43,7 +44,7 @@ void Klspi::prepare(const TransitionDataset& data) {
     auto similarities = w.head(dictionary.size());
     kernel_.similarities(dictionary.points(), joint_, similarities);
     if (rule.admits(similarities)) {
-      require_room(dictionary.size() + 1, i);
+      require_room(dictionary.size() + 1, i, data.size());
       rule.added(similarities);
       dictionary.append(joint_);
     }
@@ -53,7 +54,7 @@ void Klspi::prepare(const TransitionDataset& data) {
   phi_.resize(dictionary_.size());
 }
 
-void Klspi::require_room(Index entries, Index transition) const {
+void Klspi::require_room(Index entries, Index transition, Index transitions) const {
   // Checked before each admission, from the new size: the dictionary that learn() builds is only
   // swapped in once complete, so a refusal changes nothing. Messages are built only to throw.
   const auto where = [&] { return " (at transition " + std::to_string(transition) + " of the data)"; };
@@ -63,7 +64,7 @@ void Klspi::require_room(Index entries, Index transition) const {
                                 " admits more" + where());
   // The ALD inverse factor, then LSTD-Q's systems (batch_system_bytes), all |D| x |D|.
   const double k = static_cast<double>(entries);
-  const double bytes = 8.0 * k * k + batch_system_bytes(entries, parameters_.chunk);
+  const double bytes = 8.0 * k * k + batch_system_bytes(entries, std::min(parameters_.chunk, transitions));
   const std::uint64_t available = physical_memory_bytes();
   if (available != 0 && bytes > static_cast<double>(available))
     require_fits_in_memory(bytes, "delta0", "an ALD dictionary of " + std::to_string(entries) + " entries" + where());

@@ -12,8 +12,9 @@ Lspi::Lspi(const RbfFeatures& basis, std::unique_ptr<ActionSpace> actions, const
       product_(*actions_),
       state_basis_(basis.size()),
       coefficients_(actions_->basis_size()) {
-  // Refused here rather than as a bad_alloc inside the first learn().
-  require_fits_in_memory(batch_system_bytes(feature_count(), parameters_.chunk), "basis",
+  // Refused here rather than as a bad_alloc inside the first learn() (the chunk's blocks, which
+  // depend on the data's size, are checked by learn()).
+  require_fits_in_memory(batch_system_bytes(feature_count(), 1), "basis",
                          std::to_string(basis.size()) + " centres x " + std::to_string(actions_->basis_size()) +
                              " action terms in LSTD-Q (A and its LU are their product squared, in doubles)");
   phi_.resize(feature_count());

@@ -14,8 +14,9 @@ TransitionDataset collect_transitions(Environment& env, const BehaviourPolicy& p
   require_positive_count(steps_per_episode, "steps_per_episode");
   if (!policy) throw_invalid("policy", "a behaviour policy");
   const Index d = env.state_dim();
-  // The arrays below, then the dataset's own copy of them: twice (2 d + 2) doubles per transition.
-  require_fits_in_memory(16.0 * static_cast<double>(transitions) * static_cast<double>(2 * d + 2), "transitions",
+  // The arrays below and the dataset's copy of them, then (from Python) the arrays handed back and
+  // the Python dataset's own: four times (2 d + 2) doubles per transition.
+  require_fits_in_memory(32.0 * static_cast<double>(transitions) * static_cast<double>(2 * d + 2), "transitions",
                          std::to_string(transitions) + " transitions of " + std::to_string(d) + " state variables");
   Matrix states(transitions, d), next_states(transitions, d);
   Vector actions(transitions), rewards(transitions);

@@ -104,7 +104,11 @@ class _BatchAgent:
         if isinstance(discount, bool) or not isinstance(discount, (int, float, np.floating, np.integer)) \
                 or not math.isfinite(float(discount)) or not 0.0 <= float(discount) <= 1.0:
             raise ValueError(f"validation.discount: expected a number in [0, 1], got {discount!r}")
-        return as_environment(validation.env), starts, int(steps), float(discount)
+        env = as_environment(validation.env)
+        if int(env.state_dim()) != self.state_dim:
+            raise ValueError(f"validation.env: expected an environment of {self.state_dim} state variables, got "
+                             f"{int(env.state_dim())}")
+        return env, starts, int(steps), float(discount)
 
     def _new_policy(self) -> Any:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -136,6 +140,9 @@ class _BatchAgent:
             raise ValueError("validation: give `validation` or `held_out`, not both")
         if held_out is not None and not isinstance(held_out, TransitionDataset):
             raise ValueError(f"held_out: expected an lspi.TransitionDataset, got {type(held_out).__name__}")
+        if held_out is not None and held_out.state_dim != self.state_dim:
+            raise ValueError(f"held_out: expected transitions of {self.state_dim} state variables, got "
+                             f"{held_out.state_dim}")
         checked = self._checked_validation(validation) if validation is not None else None
         if not self._learning.acquire(blocking=False):
             raise ValueError(f"{type(self).__name__}: learn() refused, another learn() is running on this learner "
@@ -265,10 +272,18 @@ class _BatchAgent:
         target = os.fspath(path)
         if os.path.isdir(target):
             raise ValueError(f"path: {target!r} is a directory; give a file name such as policy.lspi")
-        extra = {"python.class": type(self).__name__, "python.config": json.dumps(self._config),
-                 "python.batch": json.dumps({"history": self.history, "selected": self.selected})}
-        with self._exclusive("save") as core:
-            _core.save_agent(core, target, extra)
+        # Holds the learner as learn() does, so that the policy, its history and `selected` are of
+        # one learn, never a policy of one and the records of the next (another thread's learn).
+        if not self._learning.acquire(blocking=False):
+            raise ValueError(f"{type(self).__name__}: save() refused, a learn() is running on this learner; "
+                             "save after it returns")
+        try:
+            extra = {"python.class": type(self).__name__, "python.config": json.dumps(self._config),
+                     "python.batch": json.dumps({"history": self.history, "selected": self.selected})}
+            with self._exclusive("save") as core:
+                _core.save_agent(core, target, extra)
+        finally:
+            self._learning.release()
 
     @classmethod
     def load(cls, path: PathLike) -> "_BatchAgent":
@@ -366,10 +381,10 @@ class Klspi(_BatchAgent):
                  gamma: float = 0.99, beta: float = 1e-3, max_iterations: int = 20,
                  policy_tolerance: float = 0.0, max_dictionary: Optional[int] = None) -> None:
         super().__init__()
-        self._dictionary = np.zeros((0, 0))
         c = _batch_parameters(gamma, beta, max_iterations, policy_tolerance)
         values = _vector(actions, "actions")
         sigma_v = _sigma(sigma, state_box, width, values)
+        self._dictionary = np.zeros((0, sigma_v.size))
         space = _core.DiscreteActions([float(a) for a in values])
         cap = 0
         if max_dictionary is not None:
@@ -384,9 +399,8 @@ class Klspi(_BatchAgent):
 
     @property
     def dictionary(self) -> np.ndarray:
-        """The ALD dictionary of the last completed :meth:`learn`, one [s; a] per row."""
-        if self._policy is None:
-            return np.asarray(self._learner.dictionary)
+        """The ALD dictionary of the last completed :meth:`learn` (or of the loaded policy), one
+        [s; a] per row; empty before either."""
         return self._dictionary.copy()
 
     def _commit(self, learner: Any) -> None:
@@ -401,18 +415,51 @@ class Klspi(_BatchAgent):
 _BATCH_CLASSES = {"Lspi": Lspi, "Klspi": Klspi}
 
 
+def _checked_batch_records(batch: Any) -> Tuple[List[Dict[str, Any]], int]:
+    """``python.batch``'s iteration records and 1-based selected iterate, checked: a list of
+    records with 1 <= selected <= their number."""
+    history, selected = batch.get("history"), batch.get("selected")
+    if not isinstance(history, list) or not history or not all(isinstance(h, dict) for h in history):
+        raise ValueError("python.batch: expected `history`, a non-empty list of iteration records")
+    if isinstance(selected, bool) or not isinstance(selected, int) or not 1 <= selected <= len(history):
+        raise ValueError(f"python.batch: expected `selected`, an iterate in 1..{len(history)}, got {selected!r}")
+    return history, selected
+
+
 def load_batch(core: Any, texts: Dict[str, str], name: str) -> _BatchAgent:
-    """The batch policy of a policy file (:func:`lspi.load`): ``python.class`` is Lspi or Klspi."""
+    """The batch policy of a policy file (:func:`lspi.load`): ``python.class`` is Lspi or Klspi.
+    ``python.config`` is checked against the stored agent before anything of its size is built (a
+    crafted grid or cap cannot make the loader allocate), and ``python.batch`` is checked."""
     config = json.loads(texts["python.config"])
     batch = json.loads(texts.get("python.batch", "{}"))
     if not isinstance(config, dict) or not isinstance(batch, dict):
         raise ValueError("python.config / python.batch: expected mappings")
-    agent = _BATCH_CLASSES[texts["python.class"]](**config)
+    cls = _BATCH_CLASSES[texts["python.class"]]
+    allowed = {"Lspi": {"sigma", "centers", "action_range", "M", "actions", "gamma", "beta", "max_iterations",
+                        "policy_tolerance"},
+               "Klspi": {"sigma", "actions", "delta0", "gamma", "beta", "max_iterations", "policy_tolerance",
+                         "max_dictionary"}}[cls.__name__]
+    if not set(config) <= allowed:
+        raise ValueError(f"python.config: keys {sorted(set(config) - allowed)} are not {cls.__name__}'s")
+    if cls is Lspi:
+        # a saved Lspi has its centres (never a grid to expand): they must be the stored agent's
+        centers = config.get("centers")
+        if not isinstance(centers, list) or not np.array_equal(np.asarray(centers, dtype=float),
+                                                               np.asarray(core.centers)):
+            raise ValueError("python.config does not describe the agent stored in the file (centers)")
+    elif config.get("max_dictionary") is not None and not (
+            isinstance(config["max_dictionary"], int) and config["max_dictionary"] >= int(core.dictionary_size)):
+        raise ValueError(f"python.config: max_dictionary {config['max_dictionary']!r} is below the stored "
+                         f"dictionary's {int(core.dictionary_size)} entries")
+    history, selected = _checked_batch_records(batch)
+    agent = cls(**config)
     policy = agent._new_policy()
     if not _core.same_configuration(policy._core_agent, core):
         raise ValueError("python.config does not describe the agent stored in the file")
     policy._agent = core
     agent._policy = policy
-    agent.history = list(batch.get("history", []))
-    agent.selected = batch.get("selected")
+    agent.history = list(history)
+    agent.selected = selected
+    if isinstance(agent, Klspi):
+        agent._dictionary = np.array(core.dictionary)
     return agent

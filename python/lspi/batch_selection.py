@@ -21,13 +21,17 @@ __all__ = ["select_learner"]
 
 
 def select_learner(candidates: Sequence[_BatchAgent], data: TransitionDataset, validation: Any) -> _BatchAgent:
-    """Learn every candidate on ``data`` with policy selection by ``validation`` and return the one
-    whose selected iterate has the best validation score (the first of equals).
+    """Learn a copy of every candidate on ``data`` with policy selection by ``validation`` and
+    return the copy whose selected iterate has the best validation score (the first of equals).
+
+    The candidates are templates: each is copied from its configuration (``type(c)(**c.config)``)
+    and the copies learn, so a candidate is never changed, whether the selection succeeds or
+    fails part-way (an error, an interrupt); an error names the candidate.
 
     Parameters
     ----------
     candidates : sequence of lspi.Lspi or lspi.Klspi
-        Untrained or trained learners (each is trained again on ``data``), at least one.
+        The learners to choose among (trained or not), at least one.
     data : lspi.TransitionDataset
         The logged transitions, the same for every candidate.
     validation : lspi.Validation
@@ -36,28 +40,31 @@ def select_learner(candidates: Sequence[_BatchAgent], data: TransitionDataset, v
     Returns
     -------
     lspi.Lspi or lspi.Klspi
-        The chosen candidate, trained. Its ``basis_selection`` attribute lists, per candidate in
-        order, ``{"candidate": i, "config": ..., "selected": k, "validation": score}``; every
-        candidate keeps its own trained policy.
+        A new learner, trained: the chosen candidate's copy. Its ``basis_selection`` attribute
+        lists, per candidate in order, ``{"candidate": i, "config": ..., "selected": k,
+        "validation": score, "chosen": bool}``.
     """
-    learners = list(candidates)
-    if not learners:
+    templates = list(candidates)
+    if not templates:
         raise ValueError("candidates: expected at least one lspi.Lspi or lspi.Klspi")
-    for i, learner in enumerate(learners):
+    for i, learner in enumerate(templates):
         if not isinstance(learner, _BatchAgent):
             raise ValueError(f"candidates[{i}]: expected an lspi.Lspi or lspi.Klspi, got {type(learner).__name__}")
-    if len({id(learner) for learner in learners}) != len(learners):
-        raise ValueError("candidates: the same learner is given twice; give distinct learners")
     if validation is None:
         raise ValueError("validation: expected an lspi.Validation (basis selection scores on its starts)")
+    copies = [type(learner)(**learner.config) for learner in templates]
     records: List[Dict[str, Any]] = []
-    for i, learner in enumerate(learners):
-        learner.learn(data, validation=validation)
+    for i, learner in enumerate(copies):
+        try:
+            learner.learn(data, validation=validation)
+        except ValueError as error:
+            raise ValueError(f"candidates[{i}]: {error}") from error
         assert learner.selected is not None  # learn() succeeded
         kept = learner.history[learner.selected - 1]
         records.append({"candidate": i, "config": learner.config, "selected": learner.selected,
-                        "validation": float(kept["validation"])})
-    best = max(range(len(learners)), key=lambda i: (records[i]["validation"], -i))  # first of equals
-    chosen = learners[best]
+                        "validation": float(kept["validation"]), "chosen": False})
+    best = max(range(len(copies)), key=lambda i: (records[i]["validation"], -i))  # first of equals
+    records[best]["chosen"] = True
+    chosen = copies[best]
     chosen.basis_selection = records
     return chosen

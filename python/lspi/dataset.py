@@ -15,6 +15,7 @@ import numpy as np
 
 from . import _core
 from ._arrays import real_array
+from ._atomic import replaced
 from .agents import _number
 
 __all__ = ["TransitionDataset"]
@@ -30,6 +31,15 @@ def _count(value: Any, name: str) -> int:
     if not 1 <= count <= 2**62:
         raise ValueError(f"{name}: expected a positive integer, got {value!r}")
     return int(count)
+
+
+def _column(array: np.ndarray, name: str) -> np.ndarray:
+    """One value per transition: shape (n,) or (n, 1), not any shape that happens to hold n values."""
+    if array.ndim == 2 and array.shape[1] == 1:
+        return array[:, 0]
+    if array.ndim != 1:
+        raise ValueError(f"{name}: expected shape (n,) or (n, 1), got {array.shape}")
+    return array
 
 
 def _terminals(value: Any, n: int) -> np.ndarray:
@@ -71,8 +81,8 @@ class TransitionDataset:
             raise ValueError(f"states: expected shape (n, state_dim), got {s.shape}")
         if s2.ndim != 2:
             raise ValueError(f"next_states: expected shape (n, state_dim), got {s2.shape}")
-        a = real_array(actions, "actions").reshape(-1)
-        r = real_array(rewards, "rewards").reshape(-1)
+        a = _column(real_array(actions, "actions"), "actions")
+        r = _column(real_array(rewards, "rewards"), "rewards")
         t = _terminals(terminals, s.shape[0])
         self._core = _core.TransitionDataset(s, a, r, s2, t.tolist())  # checks sizes and values
         self._arrays = {"states": np.array(s), "actions": np.array(a), "rewards": np.array(r),
@@ -81,30 +91,37 @@ class TransitionDataset:
             array.setflags(write=False)  # the C++ copy is what the learners read: keep them one
 
     # ------------------------------------------------------------------------------- access
+    def _view(self, name: str) -> np.ndarray:
+        # A view of a read-only array that owns nothing cannot be made writable again
+        # (setflags(write=True) raises), so the arrays cannot drift from the C++ copy.
+        view = self._arrays[name].view()
+        view.setflags(write=False)
+        return view
+
     @property
     def states(self) -> np.ndarray:
         """States ``s_i``, shape (n, state_dim) (read-only)."""
-        return self._arrays["states"]
+        return self._view("states")
 
     @property
     def actions(self) -> np.ndarray:
         """Actions ``a_i``, shape (n,) (read-only)."""
-        return self._arrays["actions"]
+        return self._view("actions")
 
     @property
     def rewards(self) -> np.ndarray:
         """Rewards ``r_i``, shape (n,) (read-only)."""
-        return self._arrays["rewards"]
+        return self._view("rewards")
 
     @property
     def next_states(self) -> np.ndarray:
         """Next states ``s'_i``, shape (n, state_dim) (read-only)."""
-        return self._arrays["next_states"]
+        return self._view("next_states")
 
     @property
     def terminals(self) -> np.ndarray:
         """Terminal flags, shape (n,) (read-only)."""
-        return self._arrays["terminals"]
+        return self._view("terminals")
 
     @property
     def state_dim(self) -> int:
@@ -119,9 +136,21 @@ class TransitionDataset:
                 f"{int(self.terminals.sum())} terminal)")
 
     def __getitem__(self, index: Any) -> "TransitionDataset":
-        """The transitions selected by ``index`` (a slice, an index array or a boolean mask)."""
+        """The transitions selected by ``index``: an integer (one transition), a slice, an index
+        array or a boolean mask; always a dataset."""
+        if isinstance(index, tuple):
+            raise ValueError(f"index: expected one index over the transitions (an integer, a slice, an index "
+                             f"array or a mask), got a tuple {index!r}")
+        if isinstance(index, (int, np.integer)) and not isinstance(index, (bool, np.bool_)):
+            if not -len(self) <= int(index) < len(self):
+                raise IndexError(f"index: {int(index)} is outside the {len(self)} transitions")
+            index = slice(int(index), int(index) + 1 if int(index) != -1 else None)
         return TransitionDataset(*(self._arrays[k][index] for k in
                                    ("states", "actions", "rewards", "next_states", "terminals")))
+
+    def __iter__(self) -> Any:
+        raise TypeError("TransitionDataset: not iterable transition by transition; index it (data[i], "
+                        "data[a:b]) or read its arrays (data.states, ...)")
 
     def split(self, fraction: float, seed: int = 0) -> Tuple["TransitionDataset", "TransitionDataset"]:
         """A random split into ``(first, rest)`` with ``round(fraction n)`` transitions in ``first``
@@ -137,6 +166,8 @@ class TransitionDataset:
     @staticmethod
     def concatenate(datasets: Sequence["TransitionDataset"]) -> "TransitionDataset":
         """One dataset of all transitions of ``datasets``, in order (same state dimension)."""
+        if isinstance(datasets, TransitionDataset):
+            raise ValueError("datasets: expected a sequence of TransitionDataset, got one dataset")
         parts = list(datasets)
         if not parts or not all(isinstance(d, TransitionDataset) for d in parts):
             raise ValueError("datasets: expected a non-empty sequence of TransitionDataset")
@@ -204,6 +235,9 @@ class TransitionDataset:
         eps = _number(epsilon, "epsilon")
         if not 0.0 <= eps <= 1.0:
             raise ValueError(f"epsilon: expected a number in [0, 1], got {epsilon!r}")
+        if not isinstance(policy, str) and (actions is not None or action_range is not None):
+            raise ValueError("actions: only the 'uniform' policy draws from `actions` / `action_range`; an agent "
+                             "or a callable chooses its own actions")
         if isinstance(policy, str):
             if policy != "uniform":
                 raise ValueError(f"policy: expected 'uniform', an lspi agent or a callable, got {policy!r}")
@@ -231,9 +265,11 @@ class TransitionDataset:
             columns.update({f"next_state_{j}": self.next_states[:, j] for j in range(self.state_dim)})
             columns["terminal"] = self.terminals
             table = pa.table(columns).replace_schema_metadata({"lspi.format": FORMAT})
-            pq.write_table(table, target)
+            with replaced(target) as handle:  # an interrupted save leaves the old file whole
+                pq.write_table(table, handle)
         elif target.endswith(".npz"):
-            np.savez(target, format=np.asarray(FORMAT), **self._arrays)  # type: ignore[arg-type]
+            with replaced(target) as handle:
+                np.savez(handle, format=np.asarray(FORMAT), **self._arrays)  # type: ignore[arg-type]
         else:
             raise ValueError(f"path: expected a .parquet or .npz file name, got {target!r}")
 
@@ -248,13 +284,23 @@ class TransitionDataset:
                 table = pq.read_table(source)
             except Exception as error:
                 raise ValueError(f"path: {source!r} is not a readable Parquet file ({error})") from None
+            metadata = table.schema.metadata or {}
+            if metadata.get(b"lspi.format", b"").decode(errors="replace") != FORMAT:
+                raise ValueError(f"path: {source!r} is not an lspi transition dataset (Parquet metadata "
+                                 f"lspi.format = {FORMAT} expected)")
             d = sum(1 for name in table.column_names if name.startswith("state_"))
             needed = ([f"state_{j}" for j in range(d)] + ["action", "reward"]
                       + [f"next_state_{j}" for j in range(d)] + ["terminal"])
             missing = [name for name in needed if name not in table.column_names]
             if d == 0 or missing:
                 raise ValueError(f"path: {source!r} lacks the columns {missing or ['state_0']}")
-            col = {name: table.column(name).to_numpy() for name in needed}
+            extra = [name for name in table.column_names if name not in needed]
+            if extra:
+                raise ValueError(f"path: {source!r} has columns a dataset of {d} state variables does not: {extra}")
+            try:
+                col = {name: table.column(name).to_numpy() for name in needed}
+            except Exception as error:  # list or struct columns
+                raise ValueError(f"path: {source!r} has a column that is not one number per row ({error})") from None
             return cls(np.column_stack([col[f"state_{j}"] for j in range(d)]), col["action"], col["reward"],
                        np.column_stack([col[f"next_state_{j}"] for j in range(d)]), col["terminal"])
         if source.endswith(".npz"):

@@ -321,3 +321,15 @@ TEST(Klspi, ADictionaryPastItsCapIsRefusedAndTheLearnerKeepsItsResult) {
   expect_invalid([&] { Klspi(2, DiscreteActions({-1.0, 1.0}), Vector::Constant(3, 0.05), 0.3, BatchParameters{}, -1); },
                  "max_dictionary");
 }
+
+// A valid chunk larger than the data costs only the data's size (learn() uses min(chunk, n)).
+TEST(Lspi, AChunkLargerThanTheDataIsBudgetedAtTheDataSize) {
+  BatchParameters p;
+  p.chunk = Index{10000000000000};
+  auto lspi = point_mass_lspi(p);
+  lspi.learn(point_mass(50, 4));
+  EXPECT_GE(lspi.iterations(), 1);
+  Klspi klspi(2, DiscreteActions({-1.0, 1.0}), Vector::Constant(3, 0.1), 0.3, p);
+  klspi.learn(point_mass(50, 4));
+  EXPECT_GE(klspi.iterations(), 1);
+}

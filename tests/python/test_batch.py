@@ -4,6 +4,7 @@ selection, files and bad input."""
 
 from __future__ import annotations
 
+import json
 import os
 
 import numpy as np
@@ -211,6 +212,33 @@ def test_trained_policy_saves_and_loads(tmp_path, kind):
     # the file is the online agent of the same features: C++ reads it as that
     core, texts = lspi._core.load_agent(str(path))
     assert core.name == ("olspi" if kind == "Lspi" else "oklspi") and texts["python.class"] == kind
+    if kind == "Klspi":  # the dictionary comes back with the policy
+        np.testing.assert_array_equal(back.dictionary, agent.dictionary)
+        assert back.dictionary.shape[0] == back.feature_count > 0
+
+    def tampered(config=None, batch=None):
+        extra = {k: v for k, v in texts.items() if k.startswith("python.")}
+        if config is not None:
+            extra["python.config"] = json.dumps({**json.loads(texts["python.config"]), **config})
+        if batch is not None:
+            extra["python.batch"] = json.dumps(batch)
+        target = tmp_path / "tampered.lspi"
+        lspi._core.save_agent(core, str(target), extra)
+        return target
+
+    # python.batch and python.config are checked before anything of their size is built
+    for batch in ({"history": "abc", "selected": 1}, {"history": [], "selected": 1},
+                  {"history": agent.history, "selected": 99}, {"history": agent.history, "selected": -3}):
+        with pytest.raises(ValueError, match="python.batch"):
+            lspi.load(tampered(batch=batch))
+    if kind == "Lspi":
+        with pytest.raises(ValueError, match="grid"):  # a grid instead of the stored centres
+            lspi.load(tampered(config={"grid": [[-1, -1], [1, 1], [20000, 20000]]}))
+        with pytest.raises(ValueError, match="centers"):
+            lspi.load(tampered(config={"centers": [[0.0, 0.0]]}))
+    else:
+        with pytest.raises(ValueError, match="max_dictionary"):
+            lspi.load(tampered(config={"max_dictionary": 1}))
 
 
 def test_batch_study_runs_every_learner_on_the_same_data(tmp_path):
@@ -395,10 +423,14 @@ def test_select_learner_keeps_the_candidate_whose_kept_iterate_validates_best():
     candidates = [lspi.Lspi(sigma, grid=([-1, -3], [1, 3], [5, 5]), actions=[-4.0, 4.0], gamma=0.97, beta=1.0,
                             max_iterations=4) for sigma in ([0.02, 0.2], [0.1, 0.5], [0.3, 2.0])]
     chosen = lspi.select_learner(candidates, data, validation)
-    # Independently: each candidate's greedy return from the starts, its policy as handed over.
-    returns = [c.evaluate(env, starts, 50, 0.97) for c in candidates]
-    assert len(set(returns)) > 1 and chosen is candidates[int(np.argmax(returns))] is candidates[1]
+    assert all(c.selected is None for c in candidates)  # templates: copies learn, the candidates do not
+    # Independently: each candidate learnt on its own, its greedy return from the starts.
+    returns = [c.learn(data, validation=validation).evaluate(env, starts, 50, 0.97) for c in candidates]
+    assert len(set(returns)) > 1 and int(np.argmax(returns)) == 1
+    assert chosen.config == candidates[1].config
+    np.testing.assert_array_equal(chosen.theta, candidates[1].theta)
     records = chosen.basis_selection
+    assert [r["chosen"] for r in records] == [False, True, False]
     assert [r["candidate"] for r in records] == [0, 1, 2]
     np.testing.assert_allclose([r["validation"] for r in records], returns, rtol=0, atol=1e-12)
     assert [r["config"]["sigma"] for r in records] == [[0.02, 0.2], [0.1, 0.5], [0.3, 2.0]]
@@ -406,9 +438,121 @@ def test_select_learner_keeps_the_candidate_whose_kept_iterate_validates_best():
     assert chosen.basis_selection is None
     with pytest.raises(ValueError, match="candidates"):
         lspi.select_learner([], data, validation)
-    with pytest.raises(ValueError, match="candidates"):
-        lspi.select_learner([candidates[0], candidates[0]], data, validation)
+    # A candidate that fails names itself, and changes no candidate.
+    thetas = [c.theta.copy() for c in candidates]
+    wrong_actions = lspi.Lspi([0.1, 0.5], grid=([-1, -3], [1, 3], [3, 3]), actions=[-1.0, 1.0], gamma=0.97)
+    with pytest.raises(ValueError, match=r"candidates\[3\].*data.actions"):
+        lspi.select_learner(candidates + [wrong_actions], data, validation)
+    for c, theta in zip(candidates, thetas):
+        np.testing.assert_array_equal(c.theta, theta)
+    assert wrong_actions.selected is None
     with pytest.raises(ValueError, match=r"candidates\[1\]"):
         lspi.select_learner([candidates[0], "lspi"], data, validation)
     with pytest.raises(ValueError, match="validation"):
         lspi.select_learner(candidates, data, None)
+
+
+def test_batch_study_rerun_keeps_every_stored_run(tmp_path, monkeypatch):
+    """Review of issue 16: a narrower or interrupted rerun keeps the runs it does not redo, and a
+    malformed stored row costs only its own run."""
+    import json
+
+    from lspi.studies import batch as study
+
+    def fake(plant, n, run, seed, max_iterations):
+        if n == 30:
+            raise KeyboardInterrupt
+        return [{"plant": plant, "n": n, "run": run, "agent": a, "score": 0.25, "seconds": 1.0}
+                for a in study._agents(plant)]
+
+    monkeypatch.setattr(study, "_one", fake)
+    out = str(tmp_path / "b")
+    path = tmp_path / "b" / "results.json"
+    study.run_batch(sizes=(10, 20), runs=2, out=out, progress=False)  # car and pendulum: 8 runs, 44 rows
+    assert len(json.loads(path.read_text())["rows"]) == 44
+    study.run_batch(sizes=(10,), runs=1, plants=("car",), out=out, progress=False)  # narrower
+    assert len(json.loads(path.read_text())["rows"]) == 44
+    with pytest.raises(KeyboardInterrupt):  # a new size, interrupted at its first run
+        study.run_batch(sizes=(10, 30), runs=1, out=out, progress=False)
+    assert len(json.loads(path.read_text())["rows"]) == 44
+    stored = json.loads(path.read_text())
+    stored["rows"][0]["run"] = None  # one malformed row: its run is redone, the others kept
+    path.write_text(json.dumps(stored))
+    calls = []
+    monkeypatch.setattr(study, "_one", lambda *a: calls.append(a[:3]) or fake(*a))
+    study.run_batch(sizes=(10, 20), runs=2, out=out, progress=False)
+    assert calls == [tuple(stored["rows"][1][k] for k in ("plant", "n", "run"))]
+    assert len(json.loads(path.read_text())["rows"]) == 44
+    with pytest.raises(ValueError, match="runs"):
+        study.run_batch(runs=0, out=out, progress=False)
+    with pytest.raises(ValueError, match="sizes"):
+        study.run_batch(sizes=(100.9,), out=out, progress=False)
+
+
+def test_dataset_files_and_arrays_resist_misuse(tmp_path, monkeypatch):
+    """Review of issue 16: atomic saves, strict shapes and files, read-only arrays, indexing."""
+    data = point_mass(40, seed=6)
+    for suffix in (".npz", ".parquet"):
+        path = tmp_path / f"keep{suffix}"
+        data[:10].save(path)
+
+        def broken(*args, **kwargs):
+            raise KeyboardInterrupt  # the save is stopped half-way
+
+        target = (np, "savez") if suffix == ".npz" else (__import__("pyarrow.parquet").parquet, "write_table")
+        with monkeypatch.context() as m:
+            m.setattr(*target, broken)
+            with pytest.raises(KeyboardInterrupt):
+                data.save(path)
+        assert len(lspi.TransitionDataset.load(path)) == 10  # the old file, whole
+        assert not [p for p in os.listdir(tmp_path) if p.endswith(".tmp")]
+    s, a = data.states, data.actions
+    with pytest.raises(ValueError, match="actions"):
+        lspi.TransitionDataset(s[:20], a.reshape(20, 2), data.rewards[:20], s[:20])
+    with pytest.raises(ValueError, match="rewards"):
+        lspi.TransitionDataset(s, a, data.rewards.reshape(20, 2), s)
+    view = data.actions
+    with pytest.raises(ValueError):
+        view.setflags(write=True)  # cannot be made writable: it stays the C++ copy's twin
+    one = data[3]
+    assert len(one) == 1 and np.array_equal(one.states[0], s[3]) and len(data[-1]) == 1
+    with pytest.raises(IndexError):
+        data[40]
+    with pytest.raises(ValueError, match="index"):
+        data[:, 0]
+    with pytest.raises(ValueError, match="datasets"):
+        lspi.TransitionDataset.concatenate(data)
+    # Parquet: the lspi marker and exactly the dataset's columns
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    pq.write_table(pa.table({"state_0": [0.0], "action": [1.0], "reward": [0.0], "next_state_0": [0.0],
+                             "terminal": [False]}), tmp_path / "foreign.parquet")
+    with pytest.raises(ValueError, match="lspi.format"):
+        lspi.TransitionDataset.load(tmp_path / "foreign.parquet")
+    table = pq.read_table(tmp_path / "keep.parquet")
+    pq.write_table(table.append_column("next_state_9", pa.array(np.zeros(10))), tmp_path / "extra.parquet")
+    with pytest.raises(ValueError, match="next_state_9"):
+        lspi.TransitionDataset.load(tmp_path / "extra.parquet")
+
+
+def test_held_out_validation_and_save_are_checked_before_learning():
+    env = tasks.make_environment("car_on_hill")
+    agent = lspi.Lspi([0.2, 0.2], grid=([-1, -1], [1, 1], [3, 3]), actions=[-1.0, 1.0])
+    one_d = lspi.TransitionDataset(np.zeros((5, 1)), np.ones(5), np.zeros(5), np.zeros((5, 1)))
+    with pytest.raises(ValueError, match="held_out"):
+        agent.learn(point_mass(50), held_out=one_d)
+    cart = tasks.make_environment("cart_pole_balance")  # 4 state variables
+    with pytest.raises(ValueError, match="validation.env"):
+        agent.learn(point_mass(50), validation=lspi.Validation(cart, np.zeros((1, 2)), 5))
+    assert agent.selected is None
+    with pytest.raises(ValueError, match="actions"):  # an agent chooses its own actions
+        lspi.TransitionDataset.collect(env, 10, agent.learn(point_mass(50)), actions=[1.0, 2.0])
+    # save while a learn holds the learner is refused (no policy of one learn with another's records)
+    assert agent._learning.acquire(blocking=False)
+    try:
+        with pytest.raises(ValueError, match="learn"):
+            agent.save("never.lspi")
+    finally:
+        agent._learning.release()
+    assert not os.path.exists("never.lspi")

@@ -15,7 +15,9 @@ class Klspi final : public BatchLearner {
   // sigma: state_dim + 1 variances (34), the last one for the action coordinate.
   // max_dictionary: a learn() whose ALD dictionary would pass this many entries is refused
   // (InvalidArgument naming delta0, the learner unchanged); 0: no cap but the machine's memory
-  // (the ALD factor and LSTD-Q's systems are |D| x |D| doubles each).
+  // (the ALD factor and LSTD-Q's systems are |D| x |D| doubles each). A learn() that fails after
+  // its dictionary is built (an interrupt, a failed first solve) leaves the learner not learnt,
+  // with that dictionary (batch_learner.hpp).
   Klspi(Index state_dim, const DiscreteActions& actions, ConstVectorRef sigma, double delta0,
         const BatchParameters& parameters, Index max_dictionary = 0);
   std::string name() const override { return "klspi"; }
@@ -28,7 +30,7 @@ class Klspi final : public BatchLearner {
  private:
   void prepare(const TransitionDataset& data) override;
   // Refuses a dictionary of `entries` past max_dictionary or the machine's memory (naming delta0).
-  void require_room(Index entries, Index transition) const;
+  void require_room(Index entries, Index transition, Index transitions) const;
   void features(ConstVectorRef state, double action, VectorRef out) const override;
   double greedy_under(ConstVectorRef state, ConstVectorRef theta) const override;
   std::unique_ptr<OnlineAgent> new_agent() const override;

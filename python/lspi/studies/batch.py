@@ -105,7 +105,7 @@ def _one(plant: str, n: int, run: int, seed: int, max_iterations: int) -> List[D
                      "score": float(tasks.score(chosen, env)), "seconds": time.perf_counter() - started,
                      "iterations": chosen.iterations, "selected": chosen.selected, "converged": chosen.converged,
                      "features": chosen.feature_count,
-                     "basis": next(i for i, c in enumerate(candidates) if c is chosen)})
+                     "basis": next(r["candidate"] for r in chosen.basis_selection or [] if r["chosen"])})
     online_class, online_args, steps = spec["online"]
     started = time.perf_counter()
     online = getattr(lspi, online_class)(**online_args, seed=data_seed)
@@ -129,57 +129,94 @@ def _summary(rows: List[Dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def _agents(plant: str) -> List[str]:
+    """The rows of one run, in order (as _one writes them)."""
+    spec = PLANTS[plant]
+    names = ["LSPI", "LSPI + selection", "KLSPI", "KLSPI + selection"]
+    if "lspi_pool" in spec:
+        names.append("LSPI + basis selection")
+    return names + [f"{spec['online'][0].upper()} online"]
+
+
+def _valid_row(row: Any) -> bool:
+    """A stored row the summary can use: its keys of the right types, a finite score."""
+    if not isinstance(row, dict):
+        return False
+    kinds: Dict[str, Any] = {"plant": str, "agent": str, "n": int, "run": int, "score": (int, float),
+                             "seconds": (int, float)}
+    if not all(isinstance(row.get(key), kind) and not isinstance(row.get(key), bool) for key, kind in kinds.items()):
+        return False
+    return row["plant"] in PLANTS and bool(np.isfinite(row["score"])) and bool(np.isfinite(row["seconds"]))
+
+
 def _finished(path: Path, seed: int, max_iterations: int) -> Dict[Tuple[str, int, int], List[Dict[str, Any]]]:
-    """Rows of an earlier study of the same seed and ``max_iterations``, by (plant, n, run), only
-    runs stored whole (all their rows); an unreadable or different file: none."""
+    """Runs of an earlier study of the same seed and ``max_iterations``, by (plant, n, run): only
+    runs stored whole (one valid row per agent of the plant, in order); others, and an unreadable
+    or different file, give none (they are computed again)."""
     try:
         stored = json.loads(path.read_text())
-        if stored.get("seed") != seed or stored.get("max_iterations") != max_iterations:
+        if not isinstance(stored, dict) or stored.get("seed") != seed or stored.get("max_iterations") != max_iterations:
             return {}
-        runs: Dict[Tuple[str, int, int], List[Dict[str, Any]]] = {}
-        for row in stored["rows"]:
-            runs.setdefault((str(row["plant"]), int(row["n"]), int(row["run"])), []).append(dict(row))
-    except (OSError, ValueError, KeyError, TypeError, AttributeError):
+        rows = stored.get("rows")
+        if not isinstance(rows, list):
+            return {}
+    except (OSError, ValueError):
         return {}
-    # a run is stored with all its rows at once (LSPI, KLSPI with and without selection, the
-    # basis selection where the plant has a pool, online)
-    return {key: group for key, group in runs.items() if len(group) == _rows_per_run(key[0])}
+    runs: Dict[Tuple[str, int, int], List[Dict[str, Any]]] = {}
+    for row in rows:
+        if _valid_row(row):
+            runs.setdefault((row["plant"], row["n"], row["run"]), []).append(dict(row))
+    return {key: group for key, group in runs.items() if [r["agent"] for r in group] == _agents(key[0])}
 
 
-def _rows_per_run(plant: str) -> int:
-    return 6 if "lspi_pool" in PLANTS.get(plant, {}) else 5
+def _count_list(values: Any, name: str) -> List[int]:
+    items = [values] if isinstance(values, (int, np.integer)) else list(values)
+    if not items or not all(isinstance(v, (int, np.integer)) and not isinstance(v, bool) and v >= 1 for v in items):
+        raise ValueError(f"{name}: expected positive integers, got {values!r}")
+    return [int(v) for v in items]
 
 
 def run_batch(sizes: Sequence[int] = SMALL_SIZES, runs: int = 1, seed: int = 1, out: str = "results/batch",
               plants: Sequence[str] = ("car", "pendulum"), max_iterations: int = 20,
               progress: bool = True) -> Dict[str, Any]:
-    """Run the study (see the module); returns ``{"rows", "summary_text", "path"}``."""
+    """Run the study (see the module); returns ``{"rows", "summary_text", "path"}`` for the runs of
+    this call. The results file keeps every whole run stored before under the same seed and
+    ``max_iterations`` (this call's and others: another size, plant or run count), so a narrower
+    or interrupted rerun loses nothing but the run in progress."""
+    sizes_v = _count_list(sizes, "sizes")
+    (runs_v,) = _count_list(runs, "runs")
+    (max_iterations_v,) = _count_list(max_iterations, "max_iterations")
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0:
+        raise ValueError(f"seed: expected a non-negative integer, got {seed!r}")
     for plant in plants:
         if plant not in PLANTS:
             raise ValueError(f"plants: expected names from {sorted(PLANTS)}, got {plant!r}")
     folder = Path(out)
     folder.mkdir(parents=True, exist_ok=True)
-    finished = _finished(folder / "results.json", seed, max_iterations)
+    table = _finished(folder / "results.json", int(seed), max_iterations_v)  # every stored whole run
+    reused = dict(table)
     rows: List[Dict[str, Any]] = []
 
-    def keep(run_rows: List[Dict[str, Any]]) -> None:
+    def keep(key: Tuple[str, int, int], run_rows: List[Dict[str, Any]]) -> None:
         rows.extend(run_rows)
-        # the whole table so far, each file replaced in one step: an interruption loses the
-        # current run only
+        table[key] = run_rows
+        everything = [row for k in sorted(table) for row in table[k]]
+        # the whole table, each file replaced in one step: an interruption loses the current run only
         with replaced(os.fspath(folder / "results.json"), "w") as handle:
-            handle.write(json.dumps({"sizes": list(sizes), "runs": runs, "seed": seed,
-                                     "max_iterations": max_iterations, "rows": rows}, indent=1))
+            handle.write(json.dumps({"seed": int(seed), "max_iterations": max_iterations_v, "rows": everything},
+                                    indent=1))
         with replaced(os.fspath(folder / "summary.md"), "w") as handle:
-            handle.write(_summary(rows) + "\n")
+            handle.write(_summary(everything) + "\n")
 
     for plant in plants:
-        for n in sizes:
-            for run in range(runs):
-                stored = finished.get((plant, int(n), run))
-                keep(stored if stored is not None else _one(plant, int(n), run, seed, max_iterations))
+        for n in sizes_v:
+            for run in range(runs_v):
+                key = (plant, n, run)
+                stored = reused.get(key)
+                keep(key, stored if stored is not None else _one(plant, n, run, int(seed), max_iterations_v))
                 if progress:
-                    print(f"{plant} n={n} run {run + 1}/{runs}{' (stored)' if stored else ''}: " + ", ".join(
-                        f"{r['agent']} {r['score']:.3f}" for r in rows[-_rows_per_run(plant):]), flush=True)
+                    print(f"{plant} n={n} run {run + 1}/{runs_v}{' (stored)' if stored else ''}: " + ", ".join(
+                        f"{r['agent']} {r['score']:.3f}" for r in rows[-len(_agents(plant)):]), flush=True)
     return {"rows": rows, "summary_text": _summary(rows), "path": os.fspath(folder)}
 
 
