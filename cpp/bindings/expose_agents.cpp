@@ -4,6 +4,7 @@
 #include "lspi/agent_file.hpp"
 #include "lspi/agents.hpp"
 #include "lspi/compact_kernel.hpp"
+#include "lspi/sparse_agents.hpp"
 
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
@@ -64,6 +65,7 @@ void expose_agents(py::module_& m) {
       .def_property_readonly("steps", when_idle(&OnlineAgent::steps))
       .def_property_readonly("failed_solves", when_idle(&OnlineAgent::failed_solves))
       .def_property_readonly("feature_count", when_idle(&OnlineAgent::feature_count))
+      .def_property_readonly("system_kind", when_idle([](const OnlineAgent& a) { return std::string(a.system_kind()); }))
       .def_property_readonly("basis_size", when_idle(&OnlineAgent::dictionary_size))
       .def_property_readonly("capacity", when_idle([](const OnlineAgent& a) { return a.td().capacity(); }))
       // Copies, so that a later growth cannot leave Python holding a dangling view.
@@ -126,6 +128,80 @@ void expose_agents(py::module_& m) {
              return std::make_unique<Aolspi>(state_dim, actions.clone(), sigma, p, d);
            }), py::arg("state_dim"), py::arg("actions"), py::arg("sigma"), py::arg("parameters"),
            py::arg("dictionary"));
+
+  py::class_<ThetaOptions>(m, "ThetaOptions")
+      .def(py::init([](const std::string& solver, double tolerance, int max_iterations, int updates) {
+             ThetaOptions t{theta_solver_from_name(solver), tolerance, max_iterations, updates};
+             require_theta_options(t);
+             return t;
+           }), py::arg("solver") = "exact", py::arg("tolerance") = 1e-6, py::arg("max_iterations") = 50,
+           py::arg("updates") = 2)
+      .def_property_readonly("solver", [](const ThetaOptions& t) { return theta_solver_name(t.solver); })
+      .def_readonly("tolerance", &ThetaOptions::tolerance)
+      .def_readonly("max_iterations", &ThetaOptions::max_iterations)
+      .def_readonly("updates", &ThetaOptions::updates);
+
+  // The sparse agents (sparse_agents.hpp): their system's properties shadow the dense ones of
+  // OnlineAgent (whose dense system is empty for them).
+  py::class_<SparseKernelAgent, OnlineAgent>(m, "SparseKernelAgent")
+      .def_property_readonly("dictionary", when_idle([](const SparseKernelAgent& a) { return Matrix(a.dictionary().points()); }))
+      .def_property_readonly("dictionary_size", when_idle([](const SparseKernelAgent& a) { return a.dictionary().size(); }))
+      .def_property_readonly("sigma", when_idle([](const SparseKernelAgent& a) { return a.sigma(); }))
+      .def_property_readonly("dictionary_parameters", when_idle(&SparseKernelAgent::dictionary_parameters))
+      .def_property_readonly("last_score", when_idle([](const SparseKernelAgent& a) { return a.rule().last_score(); }))
+      .def_property_readonly("capacity", when_idle([](const SparseKernelAgent& a) { return a.dictionary().capacity() * a.system().block_size(); }))
+      .def_property_readonly("A", when_idle([](const SparseKernelAgent& a) { return a.system().dense_A(); }))
+      .def_property_readonly("A_diagonal", when_idle([](const SparseKernelAgent& a) {
+        Vector d(a.system().size());
+        for (Index k = 0; k < d.size(); ++k) d[k] = a.system().diagonal(k);
+        return d;
+      }))
+      .def_property_readonly("A_inverse", when_idle([](const SparseKernelAgent&) -> Matrix {
+        throw_invalid("A_inverse", "an agent with the dense system (the sparse system keeps no A^{-1}; see A)");
+      }))
+      .def_property_readonly("raw_system", when_idle([](const SparseKernelAgent&) -> py::tuple {
+        throw_invalid("raw_system", "an agent with the dense system (the sparse system's state is block_arrays)");
+      }))
+      .def_property_readonly("b", when_idle([](const SparseKernelAgent& a) { return Vector(a.system().b()); }))
+      .def_property_readonly("theta", when_idle([](const SparseKernelAgent& a) { return Vector(a.system().theta()); }))
+      .def_property_readonly("blocks", when_idle([](const SparseKernelAgent& a) { return a.system().blocks(); }))
+      .def_property_readonly("system_bytes", when_idle([](const SparseKernelAgent& a) { return a.system().bytes(); }))
+      // A's blocks in storage order: (block rows, block cols, values (blocks, P*P)), what a restore takes.
+      .def_property_readonly("block_arrays", when_idle([](const SparseKernelAgent& a) {
+        const SparseTdSystem& s = a.system();
+        const Index p = s.block_size();
+        using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+        return py::make_tuple(s.block_rows(), s.block_cols(),
+                              Matrix(Eigen::Map<const RowMajor>(s.block_values(), s.blocks(), p * p)));
+      }))
+      .def_property_readonly("theta_options", when_idle(&SparseKernelAgent::theta_options))
+      .def_property_readonly("theta_report", when_idle([](const SparseKernelAgent& a) {
+        const ThetaReport r = a.theta_report();
+        py::dict d;
+        d["solves"] = r.solves;
+        d["failures"] = r.failures;
+        d["last_iterations"] = r.last_iterations;
+        d["last_residual"] = r.last_residual;
+        return d;
+      }))
+      .def("restore_dictionary", when_idle(&SparseKernelAgent::restore_dictionary), py::arg("points"))
+      .def("restore_sparse_system", when_idle(&SparseKernelAgent::restore_sparse_system), py::arg("rows"),
+           py::arg("cols"), py::arg("values"), py::arg("b"), py::arg("theta"), py::arg("steps"))
+      .def("reserve", when_idle(&SparseKernelAgent::reserve), py::arg("entries"), py::arg("blocks") = 0);
+
+  py::class_<SparseOklspi, SparseKernelAgent>(m, "SparseOklspi")
+      .def(py::init([](Index state_dim, const DiscreteActions& actions, ConstVectorRef sigma,
+                       const LearningParameters& p, const DictionaryParameters& d, const ThetaOptions& t) {
+             return std::make_unique<SparseOklspi>(state_dim, actions, sigma, p, d, t);
+           }), py::arg("state_dim"), py::arg("actions"), py::arg("sigma"), py::arg("parameters"),
+           py::arg("dictionary"), py::arg_v("theta", ThetaOptions{}, "ThetaOptions()"));
+
+  py::class_<SparseAolspi, SparseKernelAgent>(m, "SparseAolspi")
+      .def(py::init([](Index state_dim, const ActionSpace& actions, ConstVectorRef sigma,
+                       const LearningParameters& p, const DictionaryParameters& d, const ThetaOptions& t) {
+             return std::make_unique<SparseAolspi>(state_dim, actions.clone(), sigma, p, d, t);
+           }), py::arg("state_dim"), py::arg("actions"), py::arg("sigma"), py::arg("parameters"),
+           py::arg("dictionary"), py::arg_v("theta", ThetaOptions{}, "ThetaOptions()"));
 
   // The policy file (agent_file.hpp): the C++ format that Python's save/load use too. `extra`
   // holds text records of the caller (Python's own settings and history).

@@ -1,4 +1,5 @@
 #include "lspi/agent_file.hpp"
+#include "lspi/sparse_agents.hpp"
 
 #include "huge_pages.hpp"
 #include "lspi/compact_kernel.hpp"
@@ -471,9 +472,21 @@ RecordFile configuration_records(const OnlineAgent& agent) {
     f.put_matrix("basis.centers", ConstMatrixRef(olspi->basis().centers()));
     f.put_vector("basis.sigma", ConstVectorRef(olspi->basis().kernel().sigma()));
   } else {
-    const auto& kernel_agent = dynamic_cast<const KernelAgent&>(agent);
-    f.put_vector("kernel.sigma", ConstVectorRef(kernel_agent.sigma()));
-    const DictionaryParameters& d = kernel_agent.dictionary_parameters();
+    const auto* dense = dynamic_cast<const KernelAgent*>(&agent);
+    const auto* sparse = dense == nullptr ? &dynamic_cast<const SparseKernelAgent&>(agent) : nullptr;
+    f.put_vector("kernel.sigma", ConstVectorRef(dense != nullptr ? dense->sigma() : sparse->sigma()));
+    const DictionaryParameters& d = dense != nullptr ? dense->dictionary_parameters() : sparse->dictionary_parameters();
+    // Written only for the sparse system, so that the dense agents' files stay as they were.
+    if (sparse != nullptr) {
+      f.put_text("system.kind", "sparse");
+      const ThetaOptions& t = sparse->theta_options();
+      if (t.solver != ThetaSolver::Exact) {  // written only for the options beside the paper's solve
+        f.put_text("system.theta_solver", theta_solver_name(t.solver));
+        f.put("system.theta_tolerance", t.tolerance);
+        f.put_integer("system.theta_max_iterations", t.max_iterations);
+        f.put_integer("system.ilstd_updates", t.updates);
+      }
+    }
     // Written only for a compact kernel, so that the files of the paper's Gaussian stay as they were.
     if (d.kernel != "gaussian") {
       f.put_text("kernel.kind", d.kernel);
@@ -491,10 +504,24 @@ RecordFile agent_records(const OnlineAgent& agent) {
   const LearningParameters& p = agent.parameters();
   if (const auto* kernel_agent = dynamic_cast<const KernelAgent*>(&agent))
     f.put_matrix("dictionary.points", Matrix(kernel_agent->dictionary().points()));
-  const TdSystem& td = agent.td();
   f.put_integer("steps", agent.steps());
   const Rng::State rng = agent.rng().state();
   f.put_words("rng_state", {rng.s[0], rng.s[1], rng.s[2], rng.s[3]});
+  if (const auto* sparse = dynamic_cast<const SparseKernelAgent*>(&agent)) {
+    // The sparse system: A's blocks in storage order (so that a loaded agent continues bit for bit),
+    // each a row of P x P values, with their row and column entries.
+    const SparseTdSystem& system = sparse->system();
+    f.put_matrix("dictionary.points", Matrix(sparse->dictionary().points()));
+    const Index p = system.block_size(), blocks = system.blocks();
+    f.put_words("A.block_rows", std::vector<std::uint64_t>(system.block_rows().begin(), system.block_rows().end()));
+    f.put_words("A.block_cols", std::vector<std::uint64_t>(system.block_cols().begin(), system.block_cols().end()));
+    f.put_matrix("A.blocks", Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+                                 system.block_values(), blocks, p * p));
+    f.put_vector("b", Vector(system.b()));
+    f.put_vector("theta", Vector(system.theta()));
+    return f;
+  }
+  const TdSystem& td = agent.td();
   f.put_vector("b", Vector(td.b()));
   f.put_vector("theta", Vector(td.theta()));
   if (p.solver == Solver::ShermanMorrison) {
@@ -581,11 +608,19 @@ void require_consistent_sizes(const RecordFile& f, const std::string& kind) {
   if (found == records.end() || found->second.dims.size() != 2) throw_invalid(basis, "a matrix record of this name");
   const std::uint64_t entries = found->second.dims[0];
   const std::uint64_t n = entries * per_entry;  // both are bounded by the file's length
-  const std::string system = f.text("learning.solver") == "sherman-morrison" ? "A.stored" : "A";
-  const auto a = records.find(system);
-  if (a == records.end() || a->second.dims.size() != 2 || a->second.dims[0] != n || a->second.dims[1] != n)
-    throw_invalid(system, "a " + std::to_string(n) + " x " + std::to_string(n) + " matrix (" + std::to_string(entries) +
-                              " basis functions x " + std::to_string(per_entry) + " action terms)");
+  if (f.has("system.kind")) {  // the sparse system: blocks of P x P values, at least the diagonal ones
+    const auto a = records.find("A.blocks");
+    if (a == records.end() || a->second.dims.size() != 2 || a->second.dims[1] != per_entry * per_entry ||
+        a->second.dims[0] < entries)
+      throw_invalid("A.blocks", "a matrix of at least " + std::to_string(entries) + " blocks (rows) of " +
+                                    std::to_string(per_entry * per_entry) + " values");
+  } else {
+    const std::string system = f.text("learning.solver") == "sherman-morrison" ? "A.stored" : "A";
+    const auto a = records.find(system);
+    if (a == records.end() || a->second.dims.size() != 2 || a->second.dims[0] != n || a->second.dims[1] != n)
+      throw_invalid(system, "a " + std::to_string(n) + " x " + std::to_string(n) + " matrix (" + std::to_string(entries) +
+                                " basis functions x " + std::to_string(per_entry) + " action terms)");
+  }
   for (const char* name : {"b", "theta"}) {
     const auto v = records.find(name);
     if (v == records.end() || v->second.dims.size() != 1 || v->second.dims[0] != n)
@@ -631,6 +666,48 @@ std::unique_ptr<OnlineAgent> agent_from_records(const RecordFile& f) {
       // and loading it as the Gaussian would give another agent than the one saved.
       throw_invalid("kernel.radius", "no radius record without a kernel.kind record (a Gaussian agent's file has "
                                      "neither)");
+    }
+    if (f.has("system.kind")) {
+      const std::string system = f.text("system.kind");
+      if (system != "sparse") throw_invalid("system.kind", "'sparse' (the dense system writes no such record), got '" +
+                                                               system.substr(0, 60) + "'");
+      ThetaOptions theta;
+      if (f.has("system.theta_solver")) {
+        theta.solver = theta_solver_from_name(f.text("system.theta_solver"), "system.theta_solver");
+        theta.tolerance = f.number("system.theta_tolerance");
+        const auto count = [&f](const char* name) {
+          const std::int64_t value = f.integer(name);
+          if (value < 1 || value > std::numeric_limits<int>::max()) throw_invalid(name, "a count in [1, 2^31)");
+          return static_cast<int>(value);
+        };
+        theta.max_iterations = count("system.theta_max_iterations");
+        theta.updates = count("system.ilstd_updates");
+      }
+      std::unique_ptr<SparseKernelAgent> k;
+      if (kind == "aolspi") {
+        k = std::make_unique<SparseAolspi>(static_cast<Index>(state_dim), actions_from(f), f.vector("kernel.sigma"), p, d,
+                                           theta);
+      } else {
+        const auto actions = actions_from(f);
+        const auto* discrete = dynamic_cast<const DiscreteActions*>(actions.get());
+        if (discrete == nullptr) throw_invalid("actions.kind", "'discrete' for OKLSPI");
+        k = std::make_unique<SparseOklspi>(static_cast<Index>(state_dim), *discrete, f.vector("kernel.sigma"), p, d,
+                                           theta);
+      }
+      if (k->state_dim() != state_dim) throw_invalid("state_dim", "the dimension of the saved basis");
+      k->restore_dictionary(f.matrix("dictionary.points"));
+      const auto rows = f.words("A.block_rows"), cols = f.words("A.block_cols");
+      const auto entry = [](std::uint64_t w) {
+        return w > static_cast<std::uint64_t>(std::numeric_limits<Index>::max()) ? Index{-1} : static_cast<Index>(w);
+      };
+      std::vector<Index> r, c;
+      for (auto w : rows) r.push_back(entry(w));
+      for (auto w : cols) c.push_back(entry(w));
+      k->restore_sparse_system(r, c, f.matrix("A.blocks"), f.vector("b"), f.vector("theta"), f.integer("steps"));
+      const auto words = f.words("rng_state");
+      if (words.size() != 4) throw_invalid("rng_state", "four 64-bit words");
+      k->rng().set_state(Rng::State{{words[0], words[1], words[2], words[3]}});
+      return k;
     }
     std::unique_ptr<KernelAgent> k;
     if (kind == "aolspi") {

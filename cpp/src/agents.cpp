@@ -71,6 +71,10 @@ double OnlineAgent::greedy(ConstVectorRef state) const {
 double OnlineAgent::q(ConstVectorRef state, double action) const {
   validate_state(state, "state");
   actions_->validate(action, "action");
+  return q_unchecked(state, action);
+}
+
+double OnlineAgent::q_unchecked(ConstVectorRef state, double action) const {
   const Index n = td_.size();
   auto phi = u_.head(n);  // the workspace is always at least feature_count() long
   features(state, action, phi);
@@ -90,8 +94,8 @@ double OnlineAgent::td_error(ConstVectorRef state, double action, double reward,
                              bool terminal) const {
   validate_transition(state, action, reward, next_state);
   double target = reward;
-  if (!terminal) target += parameters_.gamma * q(next_state, greedy_unchecked(next_state));
-  return target - q(state, action);
+  if (!terminal) target += parameters_.gamma * q_unchecked(next_state, greedy_unchecked(next_state));
+  return target - q_unchecked(state, action);
 }
 
 void OnlineAgent::update(ConstVectorRef state, double action, double reward,
@@ -145,7 +149,14 @@ void require_step_count(long long steps) {
 }
 }  // namespace
 
+void OnlineAgent::require_dense_system() const {
+  if (std::string(system_kind()) != "dense")
+    throw_invalid("A", "an agent with the dense TD system (this agent's system is " + std::string(system_kind()) +
+                           ": restore it through its own restore, sparse_agents.hpp)");
+}
+
 void OnlineAgent::require_system_size(ConstMatrixRef matrix, long long steps) const {
+  require_dense_system();
   require_step_count(steps);
   // The system always has one feature per basis function and action term (|D| P, or N P for
   // OLSPI); a restore cannot change that, only the values.
@@ -174,6 +185,7 @@ void OnlineAgent::restore_raw_system(ConstMatrixRef stored, ConstVectorRef b, Co
 
 void OnlineAgent::restore_system_filled(const TdSystem::MatrixFill& fill, ConstVectorRef b, ConstVectorRef theta,
                                         long long steps) {
+  require_dense_system();
   require_step_count(steps);
   td_.assign_filled(fill, b, theta);
   steps_ = steps;
@@ -182,6 +194,7 @@ void OnlineAgent::restore_system_filled(const TdSystem::MatrixFill& fill, ConstV
 void OnlineAgent::restore_raw_system_filled(const TdSystem::MatrixFill& fill, ConstVectorRef b,
                                             ConstVectorRef theta, long long steps, ConstVectorRef diagonal,
                                             ConstVectorRef z, ConstVectorRef w, double d, bool pending) {
+  require_dense_system();
   require_step_count(steps);
   td_.assign_raw_filled(fill, b, theta, diagonal, z, w, d, pending);
   steps_ = steps;

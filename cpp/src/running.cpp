@@ -102,7 +102,7 @@ SegmentRecord RunningLearner::run(long long steps) {
       break;
     }
   }
-  record.dictionary_size = agent_.td().entries();
+  record.dictionary_size = agent_.dictionary_size();
   return record;
 }
 

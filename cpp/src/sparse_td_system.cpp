@@ -47,14 +47,14 @@ void sparse_action_coefficients(SparseBlockVector kernel, ConstVectorRef theta, 
 
 namespace {
 // Bytes per dictionary entry (b, theta and the two extrapolation workspaces, P values each; the
-// diagonal-block number and the ordering workspace) and per block of A (its P x P values, its row
-// and column, and two slots of the at-most-half-full table): what reserve() and the constructor
+// diagonal-block number, the column's head and the ordering workspace) and per block of A (its P x P
+// values, its row, column and column chain, and two slots of the at-most-half-full table): what reserve() and the constructor
 // check against the machine's memory before asking for it.
 double entry_bytes(Index block) noexcept {
-  return 4.0 * sizeof(double) * static_cast<double>(block) + 2.0 * sizeof(Index);
+  return 4.0 * sizeof(double) * static_cast<double>(block) + 3.0 * sizeof(Index);
 }
 double block_bytes(Index block) noexcept {
-  return sizeof(double) * static_cast<double>(block) * static_cast<double>(block) + 2.0 * sizeof(Index) +
+  return sizeof(double) * static_cast<double>(block) * static_cast<double>(block) + 3.0 * sizeof(Index) +
          2.0 * (sizeof(std::uint64_t) + sizeof(Index));
 }
 // key() packs an entry number in 32 bits.
@@ -78,7 +78,8 @@ double SparseTdSystem::bytes() const noexcept {
   return per_double * (static_cast<double>(values_.capacity()) + 2.0 * static_cast<double>(b_.size()) +
                        2.0 * static_cast<double>(near_diagonal_.size())) +
          per_index * (static_cast<double>(rows_.capacity() + cols_.capacity() + slot_block_.capacity() +
-                                          diagonal_block_.capacity() + order_.capacity())) +
+                                          diagonal_block_.capacity() + order_.capacity() +
+                                          column_head_.capacity() + next_in_column_.capacity())) +
          sizeof(std::uint64_t) * static_cast<double>(keys_.capacity());
 }
 
@@ -115,13 +116,15 @@ void SparseTdSystem::ensure_blocks(Index blocks) {
   const std::size_t n = static_cast<std::size_t>(grown_capacity(static_cast<Index>(rows_.capacity()), blocks));
   const std::size_t p2 = static_cast<std::size_t>(block_ * block_);
   std::vector<double> values(values_);
-  std::vector<Index> rows(rows_), cols(cols_);
+  std::vector<Index> rows(rows_), cols(cols_), next_in_column(next_in_column_);
   values.reserve(n * p2);
   rows.reserve(n);
   cols.reserve(n);
+  next_in_column.reserve(n);
   values_.swap(values);
   rows_.swap(rows);
   cols_.swap(cols);
+  next_in_column_.swap(next_in_column);
   std::size_t slots = keys_.size();
   while (slots < 2 * n) slots *= 2;  // at most half full
   if (slots != keys_.size()) rehash(slots);
@@ -132,8 +135,9 @@ void SparseTdSystem::ensure_entries(Index entries) {
   const Index capacity = grown_capacity(b_.size() / block_, entries);
   const Index n = capacity * block_;
   Vector b(n), theta(n), near_diagonal(capacity * block_), near_b(capacity * block_);
-  std::vector<Index> diagonal_block(diagonal_block_), order;
+  std::vector<Index> diagonal_block(diagonal_block_), order, column_head(column_head_);
   diagonal_block.reserve(static_cast<std::size_t>(capacity));
+  column_head.reserve(static_cast<std::size_t>(capacity));
   order.reserve(static_cast<std::size_t>(capacity));
   b.head(size()) = b_.head(size());
   theta.head(size()) = theta_.head(size());
@@ -142,6 +146,7 @@ void SparseTdSystem::ensure_entries(Index entries) {
   near_diagonal_.swap(near_diagonal);
   near_b_.swap(near_b);
   diagonal_block_.swap(diagonal_block);
+  column_head_.swap(column_head);
   order_.swap(order);
 }
 
@@ -168,6 +173,8 @@ double* SparseTdSystem::block(Index l, Index m) {
     found = blocks();
     rows_.push_back(l);
     cols_.push_back(m);
+    next_in_column_.push_back(column_head_[static_cast<std::size_t>(m)]);
+    column_head_[static_cast<std::size_t>(m)] = found;
     values_.resize(values_.size() + static_cast<std::size_t>(block_ * block_), 0.0);
     const std::size_t mask = keys_.size() - 1;
     std::uint64_t h = k * 0xBF58476D1CE4E5B9ULL;
@@ -203,6 +210,7 @@ void SparseTdSystem::grow(SparseBlockVector near, double trust_radius) {
   extrapolate_new_entry(Eigen::Map<const Vector>(near.values, near.count), entries_, near_diagonal_.head(near.count * p),
                         near_b_.head(near.count * p), trust_radius, beta_, grow_a_, grow_b_, order_);
   const Index l = entries_;
+  column_head_.push_back(-1);  // reserved by ensure_entries
   double* diag = block(l, l);
   for (Index j = 0; j < p; ++j) diag[j * p + j] = grow_a_[j];
   diagonal_block_.push_back(blocks() - 1);
@@ -252,6 +260,71 @@ void SparseTdSystem::update(SparseBlockVector u, SparseBlockVector v, double rew
     }
     for (Index r = 0; r < p; ++r) b_[l * p + r] += reward * ui[r];
   }
+}
+
+void SparseTdSystem::assign(const std::vector<Index>& rows, const std::vector<Index>& cols, ConstMatrixRef values,
+                            ConstVectorRef b, ConstVectorRef theta) {
+  const Index p = block_, count = static_cast<Index>(rows.size());
+  if (static_cast<Index>(cols.size()) != count)
+    throw_invalid("A.block_cols", "one column entry per block (" + std::to_string(count) + "), got " +
+                                      std::to_string(cols.size()));
+  if (values.rows() != count || values.cols() != p * p)
+    throw_invalid("A.blocks", "a " + std::to_string(count) + " x " + std::to_string(p * p) +
+                                  " matrix (one row of P x P values per block)");
+  if (!values.allFinite()) throw_invalid("A.blocks", "finite values");
+  require_size(b, size(), "b");
+  require_finite(b, "b");
+  require_size(theta, size(), "theta");
+  require_finite(theta, "theta");
+  // Built aside, committed by swaps: a refusal or a bad_alloc changes nothing.
+  SparseTdSystem fresh(block_, beta_);
+  fresh.ensure_entries(entries_);
+  fresh.ensure_blocks(std::max<Index>(count, 1));
+  fresh.entries_ = entries_;
+  fresh.diagonal_block_.assign(static_cast<std::size_t>(entries_), -1);
+  fresh.column_head_.assign(static_cast<std::size_t>(entries_), -1);
+  for (Index i = 0; i < count; ++i) {
+    const Index l = rows[static_cast<std::size_t>(i)], m = cols[static_cast<std::size_t>(i)];
+    if (l < 0 || l >= entries_ || m < 0 || m >= entries_)
+      throw_invalid("A.block_rows", "entry numbers in [0, " + std::to_string(entries_) + "), got (" +
+                                        std::to_string(l) + ", " + std::to_string(m) + ") at block " + std::to_string(i));
+    if (fresh.find(key(l, m)) >= 0)
+      throw_invalid("A.block_rows", "each pair of entries once, got (" + std::to_string(l) + ", " + std::to_string(m) +
+                                        ") twice");
+    double* a = fresh.block(l, m);
+    for (Index k = 0; k < p * p; ++k) a[k] = values(i, k);
+    if (l == m) fresh.diagonal_block_[static_cast<std::size_t>(l)] = i;
+  }
+  for (Index l = 0; l < entries_; ++l)
+    if (fresh.diagonal_block_[static_cast<std::size_t>(l)] < 0)
+      throw_invalid("A.block_rows", "a diagonal block for every entry, none for entry " + std::to_string(l));
+  fresh.b_.head(size()) = b;
+  fresh.theta_.head(size()) = theta;
+  fresh.failed_solves_ = failed_solves_;
+  swap(fresh);
+}
+
+void SparseTdSystem::swap(SparseTdSystem& other) noexcept {
+  std::swap(block_, other.block_);
+  std::swap(beta_, other.beta_);
+  std::swap(entries_, other.entries_);
+  values_.swap(other.values_);
+  rows_.swap(other.rows_);
+  cols_.swap(other.cols_);
+  keys_.swap(other.keys_);
+  slot_block_.swap(other.slot_block_);
+  diagonal_block_.swap(other.diagonal_block_);
+  column_head_.swap(other.column_head_);
+  next_in_column_.swap(other.next_in_column_);
+  b_.swap(other.b_);
+  theta_.swap(other.theta_);
+  order_.swap(other.order_);
+  near_diagonal_.swap(other.near_diagonal_);
+  near_b_.swap(other.near_b_);
+  grow_a_.swap(other.grow_a_);
+  grow_b_.swap(other.grow_b_);
+  std::swap(failed_solves_, other.failed_solves_);
+  analysed_blocks_ = analysed_size_ = other.analysed_blocks_ = other.analysed_size_ = -1;  // a new pattern
 }
 
 Eigen::SparseMatrix<double> SparseTdSystem::sparse_A() const {

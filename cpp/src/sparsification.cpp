@@ -38,6 +38,36 @@ void SparsificationRule::insert(ConstVectorRef similarities) {
   ++size_;
 }
 
+namespace {
+void require_local(const SparsificationRule& rule) {
+  if (!rule.local())
+    throw_invalid("sparsification", "a rule that decides from the active similarities ('coherence' or 'babel'), got '" +
+                                        rule.name() + "' (its test needs the whole kernel vector)");
+}
+}  // namespace
+
+bool SparsificationRule::admits_local(ConstVectorRef active_similarities) {
+  require_local(*this);
+  if (active_similarities.size() > size_)
+    throw_invalid("similarities", "at most one entry per dictionary point (" + std::to_string(size_) + "), got " +
+                                      std::to_string(active_similarities.size()));
+  admitted_ = test(active_similarities);  // the omitted similarities are 0: max and sum are unchanged
+  return admitted_;
+}
+
+void SparsificationRule::added_local() {
+  require_local(*this);
+  if (!admitted_) throw_invalid("added", "a call right after an admits_local() that returned true");
+  admitted_ = false;
+  ++size_;
+}
+
+void SparsificationRule::insert_local() {
+  require_local(*this);
+  admitted_ = false;
+  ++size_;
+}
+
 void SparsificationRule::clear() noexcept {
   size_ = 0;
   admitted_ = false;

@@ -55,6 +55,12 @@ def _config_of(core: Any) -> Dict[str, Any]:
         config.update(mu0=d.threshold, sparsification=d.rule, p_e=d.trust_radius)
         if d.kernel != "gaussian":  # as the Python agents write it: only for a compact kernel
             config.update(kernel=d.kernel, kernel_radius=d.kernel_radius)
+        if core.system_kind == "sparse":  # likewise only for the sparse system
+            config["system"] = "sparse"
+            t = core.theta_options
+            if t.solver != "exact":  # and for a theta option beside the paper's exact solve
+                config.update(theta_solver=t.solver, theta_tolerance=t.tolerance,
+                              theta_max_iterations=t.max_iterations, ilstd_updates=t.updates)
     return config
 
 

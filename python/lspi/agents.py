@@ -141,6 +141,50 @@ def _dictionary(sparsification: Any, mu0: Any, p_e: Any, kernel: Any = "gaussian
     return _core.DictionaryParameters(config["sparsification"], config["mu0"], config["p_e"], kind, radius), config
 
 
+SYSTEMS = ("dense", "sparse")
+"""The TD systems of the kernel agents: the paper's dense A, or the sparse one of issue 13."""
+
+
+THETA_SOLVERS = ("exact", "bicgstab", "ilstd")
+"""How the sparse agents get theta: the paper's exact A^{-1} b, or two iterative options beside it."""
+
+
+def _system(system: Any, dictionary_config: Dict[str, Any], theta_solver: Any = "exact",
+            theta_tolerance: Any = 1e-6, theta_max_iterations: Any = 50,
+            ilstd_updates: Any = 2) -> Tuple[Dict[str, Any], Any]:
+    """The ``system`` and theta arguments checked against the kernel, their config entries (written
+    only for ``"sparse"`` and a theta option other than ``"exact"``, so that configs and files of the
+    paper's dense system stay as they were) and the C++ theta options."""
+    kind = _text(system, "system")
+    if kind not in SYSTEMS:
+        raise ValueError(f"system: expected 'dense' (the paper's A) or 'sparse' (issue 13), got {system!r}")
+    solver = _text(theta_solver, "theta_solver")
+    if solver not in THETA_SOLVERS:
+        raise ValueError(f"theta_solver: expected one of {', '.join(map(repr, THETA_SOLVERS))}, got {theta_solver!r}")
+    theta_config: Dict[str, Any] = {}
+    if solver != "exact":
+        if kind != "sparse":
+            raise ValueError(f"theta_solver: {solver!r} needs system='sparse' (the dense system solves exactly)")
+        theta_config = {"theta_solver": solver, "theta_tolerance": _number(theta_tolerance, "theta_tolerance"),
+                        "theta_max_iterations": _number(theta_max_iterations, "theta_max_iterations", integer=True),
+                        "ilstd_updates": _number(ilstd_updates, "ilstd_updates", integer=True)}
+        for name in ("theta_max_iterations", "ilstd_updates"):
+            if not 1 <= theta_config[name] < 2**31:
+                raise ValueError(f"{name}: expected an integer in [1, 2**31), got {theta_config[name]}")
+    options = _core.ThetaOptions(solver, theta_config.get("theta_tolerance", 1e-6),
+                                 theta_config.get("theta_max_iterations", 50), theta_config.get("ilstd_updates", 2))
+    if kind == "dense":
+        return {}, None
+    if dictionary_config.get("kernel", "gaussian") == "gaussian":
+        raise ValueError("kernel: system='sparse' needs a kernel with compact support ('wendland' or 'tapered', "
+                         "with kernel_radius); the Gaussian (34) is non-zero everywhere, so its kernel vector is "
+                         "never sparse")
+    if dictionary_config["sparsification"] == "ald":
+        raise ValueError("sparsification: expected 'coherence' or 'babel' with system='sparse' (ALD's test needs the "
+                         "whole kernel vector, O(|D|^2) a step)")
+    return {"system": "sparse", **theta_config}, options
+
+
 def _action_config(action_range: Any, M: Any, actions: Any) -> Dict[str, Any]:
     return {"action_range": None if action_range is None else [float(action_range[0]), float(action_range[1])],
             "M": None if M is None else int(M),
@@ -575,6 +619,12 @@ class _Agent:
             "steps": np.asarray(self._agent.steps, dtype=np.int64),
             "rng_state": np.asarray(self._agent.rng_state, dtype=np.uint64),
         }
+        if self._agent.system_kind == "sparse":
+            # The sparse system: A's blocks in storage order (a restore continues bit for bit).
+            rows, cols, blocks = self._agent.block_arrays
+            arrays.update(A_rows=np.asarray(rows, dtype=np.int64), A_cols=np.asarray(cols, dtype=np.int64),
+                          A_blocks=np.asarray(blocks, dtype=np.float64), dictionary=self._agent.dictionary)
+            return arrays
         if self._agent.parameters.solver == "sherman-morrison":
             # The raw representation (stored matrix and pending rank-one term), so that a restored
             # agent goes on learning bit for bit as the saved one would have.
@@ -601,7 +651,9 @@ class _Agent:
             raise ValueError("history: expected a list of records (mappings)")
         self.__init__(**config)  # type: ignore[misc]
         # Every argument the agent saves must be there: a missing one would silently become a default.
-        missing = sorted(set(self._config) - set(config) - {"A_start", "kernel", "kernel_radius"})
+        missing = sorted(set(self._config) - set(config) - {"A_start", "kernel", "kernel_radius", "system",
+                                                            "theta_solver", "theta_tolerance", "theta_max_iterations",
+                                                            "ilstd_updates"})
         if missing:
             raise ValueError(f"config: missing {', '.join(missing)}")
         self._restore_arrays(_checked_arrays(state["arrays"], self))
@@ -613,7 +665,10 @@ class _Agent:
         agent = self._agent
         if "dictionary" in arrays:
             agent.restore_dictionary(real_array(arrays["dictionary"], "dictionary"))
-        if "A_stored" in arrays:
+        if "A_blocks" in arrays:
+            agent.restore_sparse_system([int(x) for x in arrays["A_rows"]], [int(x) for x in arrays["A_cols"]],
+                                        arrays["A_blocks"], arrays["b"], arrays["theta"], int(arrays["steps"]))
+        elif "A_stored" in arrays:
             agent.restore_raw_system(arrays["A_stored"], arrays["b"], arrays["theta"], int(arrays["steps"]),
                                      arrays["A_diagonal"], arrays["sm_z"], arrays["sm_w"],
                                      float(arrays["sm_d"]), bool(arrays["sm_pending"]))
@@ -764,6 +819,16 @@ class _KernelAgentMixin:
         """Number of dictionary entries |D|."""
         return self._agent.dictionary_size
 
+    @property
+    def theta_report(self) -> Dict[str, Any]:
+        """What the sparse system's theta option did (``system="sparse"``): ``solves`` (exact or
+        BiCGSTAB runs; iLSTD coordinate updates), ``failures`` (runs that did not converge, updates
+        skipped), ``last_iterations`` (BiCGSTAB) and ``last_residual`` (||b - A theta|| / ||b||).
+        ValueError for the dense system."""
+        if self._agent.system_kind != "sparse":
+            raise ValueError("theta_report: only for system='sparse' (the dense system solves theta = A^{-1} b exactly)")
+        return dict(self._agent.theta_report)
+
     def reserve(self, entries: int) -> None:
         """Make room for ``entries`` dictionary entries up front.
 
@@ -805,6 +870,24 @@ class Oklspi(_KernelAgentMixin, _Agent):
     kernel_radius : float
         Support radius of the compact kernels in units of ``sqrt(sigma)`` (the scaled distance
         ``sqrt(sum((x - y)**2 / sigma))``); positive. Ignored by the Gaussian.
+    system : {"dense", "sparse"}
+        The TD system: ``"dense"``, the paper's A (the default); ``"sparse"`` (issue 13), A kept as
+        blocks between entries active together and the kernel vector from a neighbour index, so that
+        a step costs what the entries active at s and s' cost, not |D|. Same equations, same theta
+        (to rounding) as the dense agent with the same kernel; theta = A^{-1} b exactly (SparseLU).
+        Needs a compact ``kernel`` ("wendland" or "tapered"), coherence or Babel, ``solver="direct"``
+        and ``A_start="beta"`` (docs/conventions.md, "The sparse agents").
+    theta_solver : {"exact", "bicgstab", "ilstd"}
+        ``system="sparse"`` only. ``"exact"``: the paper's theta = A^{-1} b (SparseLU) every
+        ``k_theta`` steps (the default). The two others DEVIATE from the paper (theta is then an
+        approximation of A^{-1} b): ``"bicgstab"``, BiCGSTAB with an incomplete-LU preconditioner
+        warm-started from the previous theta every ``k_theta`` steps (a run that does not reach
+        ``theta_tolerance`` within ``theta_max_iterations`` keeps the previous theta and counts as a
+        failure); ``"ilstd"``, iLSTD's incremental update (Geramifard et al. 2006): ``ilstd_updates``
+        greedy coordinate updates of theta on the residual b - A theta after every step. What they
+        did is in ``theta_report`` (docs/conventions.md).
+    theta_tolerance, theta_max_iterations, ilstd_updates
+        The iterative options' relative residual, iteration cap and updates per step.
     gamma, beta, k_theta, epsilon, epsilon_min, seed, solver, A_start
         As for :class:`Olspi`.
     """
@@ -821,6 +904,11 @@ class Oklspi(_KernelAgentMixin, _Agent):
         p_e: float = 1.0,
         kernel: str = "gaussian",
         kernel_radius: float = 3.0,
+        system: str = "dense",
+        theta_solver: str = "exact",
+        theta_tolerance: float = 1e-6,
+        theta_max_iterations: int = 50,
+        ilstd_updates: int = 2,
         gamma: float = 0.99,
         beta: float = 1e-3,
         k_theta: int = 5,
@@ -838,8 +926,14 @@ class Oklspi(_KernelAgentMixin, _Agent):
         space = _action_space(None, None, actions)
         assert isinstance(space, _core.DiscreteActions)
         dictionary, dictionary_config = _dictionary(sparsification, mu0, p_e, kernel, kernel_radius)
-        self._agent = _core.Oklspi(sigma_v.size - 1, space, sigma_v, _learning(c), dictionary)
-        self._config = {"sigma": sigma_v.tolist(), "actions": list(space.values), **dictionary_config, **c}
+        system_config, theta = _system(system, dictionary_config, theta_solver, theta_tolerance,
+                                       theta_max_iterations, ilstd_updates)
+        if theta is None:
+            self._agent = _core.Oklspi(sigma_v.size - 1, space, sigma_v, _learning(c), dictionary)
+        else:
+            self._agent = _core.SparseOklspi(sigma_v.size - 1, space, sigma_v, _learning(c), dictionary, theta)
+        self._config = {"sigma": sigma_v.tolist(), "actions": list(space.values), **dictionary_config,
+                        **system_config, **c}
 
 
 class Aolspi(_KernelAgentMixin, _Agent):
@@ -858,7 +952,7 @@ class Aolspi(_KernelAgentMixin, _Agent):
         Chebyshev degree.
     actions : array_like, optional
         A discrete action set instead (one-hot action basis).
-    mu0, sparsification, p_e, kernel, kernel_radius
+    mu0, sparsification, p_e, kernel, kernel_radius, system, theta_solver, theta_tolerance, theta_max_iterations, ilstd_updates
         As for :class:`Oklspi`.
     gamma, beta, k_theta, epsilon, epsilon_min, seed, solver, A_start
         As for :class:`Olspi`.
@@ -878,6 +972,11 @@ class Aolspi(_KernelAgentMixin, _Agent):
         p_e: float = 1.0,
         kernel: str = "gaussian",
         kernel_radius: float = 3.0,
+        system: str = "dense",
+        theta_solver: str = "exact",
+        theta_tolerance: float = 1e-6,
+        theta_max_iterations: int = 50,
+        ilstd_updates: int = 2,
         gamma: float = 0.99,
         beta: float = 1e-3,
         k_theta: int = 5,
@@ -891,10 +990,15 @@ class Aolspi(_KernelAgentMixin, _Agent):
         c = _common(gamma, beta, k_theta, epsilon, epsilon_min, seed, solver, A_start)
         sigma_v = _sigma(sigma, state_box, width)
         dictionary, dictionary_config = _dictionary(sparsification, mu0, p_e, kernel, kernel_radius)
-        self._agent = _core.Aolspi(sigma_v.size, _action_space(action_range, M, actions), sigma_v, _learning(c),
-                                   dictionary)
+        system_config, theta = _system(system, dictionary_config, theta_solver, theta_tolerance,
+                                       theta_max_iterations, ilstd_updates)
+        space = _action_space(action_range, M, actions)
+        if theta is None:
+            self._agent = _core.Aolspi(sigma_v.size, space, sigma_v, _learning(c), dictionary)
+        else:
+            self._agent = _core.SparseAolspi(sigma_v.size, space, sigma_v, _learning(c), dictionary, theta)
         self._config = {"sigma": sigma_v.tolist(), **_action_config(action_range, M, actions),
-                        **dictionary_config, **c}
+                        **dictionary_config, **system_config, **c}
 
 
 _CLASSES = {"Olspi": Olspi, "Oklspi": Oklspi, "Aolspi": Aolspi}
@@ -920,6 +1024,9 @@ def _checked_arrays(arrays: Any, agent: _Agent) -> Dict[str, np.ndarray]:
         elif name == "steps":
             if array.shape != () or array.dtype.kind not in "ui":
                 raise ValueError(f"steps: expected an integer, got {array.dtype} {array.shape}")
+        elif name in ("A_rows", "A_cols"):
+            if array.ndim != 1 or array.dtype.kind not in "ui":
+                raise ValueError(f"{name}: expected a 1-D integer array, got {array.dtype} {array.shape}")
         elif name == "sm_pending":
             if array.shape != () or array.dtype.kind != "b":
                 raise ValueError(f"sm_pending: expected a bool, got {array.dtype} {array.shape}")

@@ -3,6 +3,7 @@
 // files with InvalidArgument naming the file, and ignores records it does not know.
 #include "lspi/agent_file.hpp"
 #include "lspi/checkpoint.hpp"
+#include "lspi/sparse_agents.hpp"
 
 #include "test_support.hpp"
 
@@ -80,6 +81,41 @@ TEST_P(RoundTrip, TheLoadedAgentContinuesBitForBit) {
   EXPECT_EQ(loaded->greedy(s), agent->greedy(s));
   EXPECT_EQ(loaded->act(s, 0.5), agent->act(s, 0.5));  // the generator too
   std::remove(path.c_str());
+}
+
+// The sparse agents' file (system.kind = "sparse", A's blocks): loaded, they continue bit for bit.
+TEST(AgentFile, SparseAgentsContinueBitForBit) {
+  lspi::LearningParameters p;
+  p.seed = 4;
+  const lspi::DictionaryParameters d{"coherence", 0.5, 1.0, "wendland", 2.5};
+  std::vector<std::unique_ptr<lspi::OnlineAgent>> agents;
+  agents.push_back(std::make_unique<lspi::SparseAolspi>(2, std::make_unique<lspi::ChebyshevActions>(-1.0, 1.0, 2),
+                                                        Vector::Constant(2, 0.05), p, d));
+  agents.push_back(std::make_unique<lspi::SparseOklspi>(2, lspi::DiscreteActions({-1.0, 0.0, 1.0}),
+                                                        Vector::Constant(3, 0.1), p, d));
+  for (auto& agent : agents) {
+    feed(*agent, 123, 1);
+    const std::string path = temp_path("sparse-" + agent->name() + ".lspi");
+    lspi::save(*agent, path);
+    auto loaded = lspi::load(path);
+    EXPECT_STREQ(loaded->system_kind(), "sparse");
+    EXPECT_TRUE(lspi::same_configuration(*agent, *loaded));
+    const auto& a = dynamic_cast<const lspi::SparseKernelAgent&>(*agent);
+    const auto& b = dynamic_cast<const lspi::SparseKernelAgent&>(*loaded);
+    EXPECT_EQ(b.system().theta(), a.system().theta());
+    feed(*agent, 80, 2);
+    feed(*loaded, 80, 2);
+    EXPECT_EQ(b.system().theta(), a.system().theta());
+    EXPECT_EQ(b.system().dense_A(), a.system().dense_A());
+    EXPECT_EQ(loaded->dictionary_size(), agent->dictionary_size());
+    EXPECT_GT(agent->dictionary_size(), 5);
+    const Vector s = Vector::Constant(2, 0.3);
+    EXPECT_EQ(loaded->act(s, 0.5), agent->act(s, 0.5));
+    // A dense agent of the same kernel has another configuration (the system kind is recorded).
+    std::remove(path.c_str());
+  }
+  lspi::Aolspi dense(2, std::make_unique<lspi::ChebyshevActions>(-1.0, 1.0, 2), Vector::Constant(2, 0.05), p, d);
+  EXPECT_FALSE(lspi::same_configuration(dense, *agents[0]));
 }
 
 INSTANTIATE_TEST_SUITE_P(AgentFile, RoundTrip,

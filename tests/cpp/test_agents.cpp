@@ -1,9 +1,16 @@
 #include "lspi/agents.hpp"
+#include "lspi/sparse_agents.hpp"
 
 #include "allocation_counter.hpp"
 #include "test_support.hpp"
 
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+#include <utility>
+#include <vector>
 
 using namespace lspi;
 
@@ -351,4 +358,167 @@ TEST(Agents, SizesThatCannotFitAreNamedWithTheirBytes) {
                 std::make_unique<ChebyshevActions>(-1.0, 1.0, 2), p);
   });
   EXPECT_NE(basis.find("basis"), std::string::npos) << basis;  // 160000 x 3 features: A is 1.8 TB
+}
+
+// ---------------------------------------------------------------- the sparse agents (issue 13)
+namespace {
+// A pendulum stream: the DC-motor pendulum of GUIDE section 3 (Euler steps of 5 ms, angle wrapped
+// to [-pi, pi)), driven epsilon-greedily by `driver`, Table 5's quadratic reward. Returns the
+// transitions so that a second agent can be fed the very same ones.
+struct Transition {
+  Vector s, s2;
+  double a, r;
+};
+std::vector<Transition> pendulum_stream(OnlineAgent& driver, int steps, std::uint64_t seed) {
+  constexpr double kPi = 3.141592653589793;
+  const double J = 1.91e-4, m = 0.055, g = 9.81, l = 0.042, b = 3e-6, K = 0.0536, R = 9.5, Ts = 0.005;
+  Rng rng(seed);
+  std::vector<Transition> out;
+  Vector s = vec2(kPi, 0.0);
+  for (int t = 0; t < steps; ++t) {
+    if (t % 200 == 0) s = vec2(rng.uniform(-kPi, kPi), rng.uniform(-10.0, 10.0));  // a new trial
+    const double a = driver.act(s, 0.4);
+    Vector s2 = s;
+    for (int k = 0; k < 5; ++k) {  // 5 sub-steps of 1 ms
+      const double acc = (m * g * l * std::sin(s2[0]) - (b + K * K / R) * s2[1] + K / R * a) / J;
+      s2[0] += 0.2 * Ts * s2[1];
+      s2[1] = std::clamp(s2[1] + 0.2 * Ts * acc, -15 * kPi, 15 * kPi);
+    }
+    s2[0] = std::remainder(s2[0], 2 * kPi);
+    const double r = -5 * s[0] * s[0] - 0.1 * s[1] * s[1] - a * a;
+    driver.update(s, a, r, s2, false);
+    out.push_back({s, s2, a, r});
+    s = s2;
+  }
+  return out;
+}
+
+double relative(const Vector& a, const Vector& b) {
+  return (a - b).cwiseAbs().maxCoeff() / std::max(b.cwiseAbs().maxCoeff(), 1e-300);
+}
+}  // namespace
+
+// The verification of issue 13: with a compact kernel, AOLSPI and OKLSPI on the sparse system learn
+// the dictionary and theta of the dense agents with the same kernel (the paper's equations on
+// dense storage) to 1e-8, fed the same pendulum stream.
+TEST(SparseAgents, LearnTheDenseAgentsDictionaryAndThetaOnAPendulumStream) {
+  LearningParameters p;
+  p.gamma = 0.98;
+  p.seed = 5;
+  const Vector sigma = vec2(0.3, 40.0);
+  for (const auto& [kind, p_e] : {std::pair<std::string, double>{"wendland", 1.0}, {"tapered", 0.3}}) {
+    SCOPED_TRACE(kind);
+    const DictionaryParameters d{"coherence", 0.5, p_e, kind, 2.5};
+    Aolspi dense(2, std::make_unique<ChebyshevActions>(-3.0, 3.0, 2), sigma, p, d);
+    SparseAolspi sparse(2, std::make_unique<ChebyshevActions>(-3.0, 3.0, 2), sigma, p, d);
+    const auto stream = pendulum_stream(dense, 1200, 7);
+    for (const auto& x : stream) sparse.update(x.s, x.a, x.r, x.s2, false);
+    ASSERT_EQ(sparse.dictionary_size(), dense.dictionary_size());
+    EXPECT_GT(dense.dictionary_size(), 20);
+    EXPECT_EQ(Matrix(sparse.dictionary().points()), Matrix(dense.dictionary().points()));
+    EXPECT_LT(relative(sparse.system().theta(), dense.td().theta()), 1e-8);
+    EXPECT_LT(relative(sparse.system().b(), dense.td().b()), 1e-8);
+    EXPECT_LT((sparse.system().dense_A() - dense.td().A()).cwiseAbs().maxCoeff(),
+              1e-8 * dense.td().A().cwiseAbs().maxCoeff());
+    EXPECT_LT(sparse.system().blocks(), sparse.dictionary_size() * sparse.dictionary_size());  // some pairs never meet
+    for (const auto& x : {stream[3], stream[500], stream[1100]}) {
+      EXPECT_NEAR(sparse.q(x.s, x.a), dense.q(x.s, x.a), 1e-8 * (1.0 + std::abs(dense.q(x.s, x.a))));
+      EXPECT_NEAR(sparse.greedy(x.s), dense.greedy(x.s), 1e-6);
+    }
+  }
+  // OKLSPI: a kernel over [s; a] with three discrete actions.
+  const Vector joint = (Vector(3) << 0.3, 40.0, 2.0).finished();
+  const DictionaryParameters d{"coherence", 0.5, 1.0, "wendland", 2.5};
+  Oklspi dense(2, DiscreteActions({-3.0, 0.0, 3.0}), joint, p, d);
+  SparseOklspi sparse(2, DiscreteActions({-3.0, 0.0, 3.0}), joint, p, d);
+  const auto stream = pendulum_stream(dense, 1000, 8);
+  for (const auto& x : stream) sparse.update(x.s, x.a, x.r, x.s2, false);
+  ASSERT_EQ(sparse.dictionary_size(), dense.dictionary_size());
+  EXPECT_GT(dense.dictionary_size(), 20);
+  EXPECT_EQ(Matrix(sparse.dictionary().points()), Matrix(dense.dictionary().points()));
+  EXPECT_LT(relative(sparse.system().theta(), dense.td().theta()), 1e-8);
+  for (const auto& x : {stream[10], stream[900]}) EXPECT_EQ(sparse.greedy(x.s), dense.greedy(x.s));
+}
+
+TEST(SparseAgents, RefuseWhatTheSparseSystemCannotDoNamingTheArgument) {
+  LearningParameters p;
+  const auto make = [&](const DictionaryParameters& d, const LearningParameters& q = LearningParameters{}) {
+    return SparseAolspi(2, std::make_unique<ChebyshevActions>(-1.0, 1.0, 2), vec2(0.1, 0.1), q, d);
+  };
+  EXPECT_NE(lspi_test::message_of([&] { make(DictionaryParameters{"coherence", 0.5, 1.0, "gaussian", 3.0}); }).find("kernel"),
+            std::string::npos);
+  EXPECT_THROW(make(DictionaryParameters{"coherence", 0.5, 1.0, "gaussian", 3.0}), std::invalid_argument);
+  EXPECT_NE(lspi_test::message_of([&] { make(DictionaryParameters{"ald", 0.1, 1.0, "wendland", 3.0}); }).find("sparsification"),
+            std::string::npos);
+  EXPECT_NE(lspi_test::message_of([&] { make(DictionaryParameters{"coherence", 0.5, 1.0, "wendland", -1.0}); }).find("radius"),
+            std::string::npos);
+  LearningParameters sm;
+  sm.solver = Solver::ShermanMorrison;
+  EXPECT_NE(lspi_test::message_of([&] { make(DictionaryParameters{"coherence", 0.5, 1.0, "wendland", 3.0}, sm); }).find("solver"),
+            std::string::npos);
+  auto agent = make(DictionaryParameters{"coherence", 0.5, 1.0, "wendland", 3.0});
+  agent.update(vec2(0, 0), 0.5, -1.0, vec2(0.01, 0), false);
+  // The dense restores are refused; a bad sparse restore changes nothing.
+  EXPECT_THROW(agent.restore_system(Matrix::Identity(3, 3), Vector::Zero(3), Vector::Zero(3), 1), std::invalid_argument);
+  const Vector theta = agent.system().theta();
+  EXPECT_THROW(agent.restore_sparse_system({0, 0}, {0, 0}, Matrix::Zero(2, 9), Vector::Zero(3), Vector::Ones(3), 1),
+               std::invalid_argument);  // a pair twice
+  EXPECT_THROW(agent.restore_sparse_system({}, {}, Matrix::Zero(0, 9), Vector::Zero(3), Vector::Ones(3), 1),
+               std::invalid_argument);  // no diagonal block
+  EXPECT_EQ(Vector(agent.system().theta()), theta);
+  EXPECT_EQ(agent.steps(), 1);
+  EXPECT_THROW(agent.update(vec2(NAN, 0), 0.5, -1.0, vec2(0, 0), false), std::invalid_argument);
+}
+
+// The theta options beside the exact solve (sparse_theta.hpp), against independent expectations:
+// BiCGSTAB's theta has the residual it reports and is the exact solve's to its tolerance; iLSTD's
+// kept residual mu is b - A theta computed afresh; a BiCGSTAB that cannot converge keeps theta and
+// counts the failure.
+TEST(SparseAgents, IterativeThetaOptionsReportWhatTheyReach) {
+  LearningParameters p;
+  p.gamma = 0.98;
+  p.seed = 5;
+  const Vector sigma = vec2(0.3, 40.0);
+  const DictionaryParameters d{"coherence", 0.5, 1.0, "wendland", 2.5};
+  const auto make = [&](const ThetaOptions& t) {
+    return std::make_unique<SparseAolspi>(2, std::make_unique<ChebyshevActions>(-3.0, 3.0, 2), sigma, p, d, t);
+  };
+  Aolspi driver(2, std::make_unique<ChebyshevActions>(-3.0, 3.0, 2), sigma, p, d);
+  const auto stream = pendulum_stream(driver, 600, 7);
+
+  auto bicgstab = make(ThetaOptions{ThetaSolver::BiCgStab, 1e-10, 500, 2});
+  for (const auto& x : stream) bicgstab->update(x.s, x.a, x.r, x.s2, false);
+  const Matrix a = bicgstab->system().dense_A();
+  const Vector b = bicgstab->system().b(), theta = bicgstab->system().theta();
+  const ThetaReport report = bicgstab->theta_report();
+  EXPECT_EQ(report.solves, 600 / p.k_theta);
+  EXPECT_EQ(report.failures, 0);
+  EXPECT_GT(report.last_iterations, 0);
+  EXPECT_LE((b - a * theta).norm() / b.norm(), 1e-9);
+  const Vector exact = a.partialPivLu().solve(b);
+  EXPECT_LT((theta - exact).norm() / exact.norm(), 1e-6);
+
+  auto ilstd = make(ThetaOptions{ThetaSolver::Ilstd, 1e-6, 50, 3});
+  for (const auto& x : stream) ilstd->update(x.s, x.a, x.r, x.s2, false);
+  const Matrix ai = ilstd->system().dense_A();
+  const Vector bi = ilstd->system().b(), ti = ilstd->system().theta();
+  const ThetaReport ri = ilstd->theta_report();
+  EXPECT_NEAR(ri.last_residual, (bi - ai * ti).norm() / bi.norm(), 1e-9);  // mu kept = b - A theta
+  EXPECT_LT(ri.last_residual, 1.0);  // better than theta = 0
+  // 3 coordinate updates a step; a skipped one (A_jj <= 0) ends its step's updates.
+  EXPECT_LE(ri.solves, 3 * 600);
+  EXPECT_GE(ri.solves, 3 * 600 - 2 * ri.failures);
+  EXPECT_LT(ri.failures, 60);
+  EXPECT_TRUE(ti.allFinite());
+
+  auto starved = make(ThetaOptions{ThetaSolver::BiCgStab, 1e-15, 1, 2});
+  for (const auto& x : stream) starved->update(x.s, x.a, x.r, x.s2, false);
+  EXPECT_GT(starved->theta_report().failures, 0);
+  EXPECT_EQ(starved->failed_solves(), starved->theta_report().failures);
+  EXPECT_TRUE(Vector(starved->system().theta()).allFinite());
+
+  EXPECT_NE(lspi_test::message_of([&] { make(ThetaOptions{ThetaSolver::BiCgStab, 0.0, 50, 2}); }).find("theta_tolerance"),
+            std::string::npos);
+  EXPECT_NE(lspi_test::message_of([&] { make(ThetaOptions{ThetaSolver::Ilstd, 1e-6, 50, 0}); }).find("ilstd_updates"),
+            std::string::npos);
 }

@@ -3,6 +3,7 @@
 // (the library under test is compiled with it) and every operator new is counted.
 #include "lspi/agents.hpp"
 #include "lspi/population.hpp"
+#include "lspi/sparse_agents.hpp"
 
 #include <gtest/gtest.h>
 
@@ -160,3 +161,35 @@ TEST(Allocation, PopulationStepWithoutGrowthDoesNotAllocate) {
   EXPECT_EQ(std::make_pair(narrow.dictionary().size(), wide.dictionary().size()), sizes);
   EXPECT_EQ(guard.news(), 0);
 }
+
+// The sparse agent (sparse_agents.hpp): a step that neither grows nor solves allocates nothing.
+// (The exact solve allocates inside SparseLU, every K_theta steps: K_theta is large here.)
+// With iLSTD (sparse_theta.hpp) the theta update of every step allocates nothing either.
+class SparseAllocation : public ::testing::TestWithParam<ThetaSolver> {};
+
+TEST_P(SparseAllocation, SparseAolspiStepWithoutGrowthDoesNotAllocate) {
+  LearningParameters p;
+  p.k_theta = 1000000;
+  DictionaryParameters d{"coherence", 0.5, 1.0, "wendland", 2.5};
+  SparseAolspi agent(2, std::make_unique<ChebyshevActions>(-3.0, 3.0, 2), vec2(0.2, 50.0), p, d,
+                     ThetaOptions{GetParam(), 1e-6, 50, 2});
+  Rng rng(2);
+  Vector s(2), s2(2);
+  run_steps(agent, rng, 3000, s, s2);
+  const auto size = agent.dictionary().size();
+  const Vector probe = agent.dictionary().points().row(0).transpose();
+  s2 = probe;
+  for (int i = 0; i < 3; ++i) agent.update(probe, agent.act(probe, 0.3), -1.0, s2, false);  // the pairs exist now
+  NoAllocation guard;
+  for (int i = 0; i < 25; ++i) {
+    const double a = agent.act(probe, 0.3);
+    agent.update(probe, a, -1.0, s2, false);
+    (void)agent.greedy(probe);
+    (void)agent.q(probe, a);
+  }
+  EXPECT_EQ(agent.dictionary().size(), size);
+  EXPECT_GT(size, 10);
+  EXPECT_EQ(guard.news(), 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Allocation, SparseAllocation, ::testing::Values(ThetaSolver::Exact, ThetaSolver::Ilstd));

@@ -88,11 +88,16 @@ class OnlineAgent {
 
   // Number of TD updates so far (the t of Tables 2-3).
   long long steps() const noexcept { return steps_; }
-  long long failed_solves() const noexcept { return td_.failed_solves(); }
+  // Virtual, with the sparse agents (sparse_agents.hpp) as the other implementation: their TD
+  // system is a SparseTdSystem, and td() below is then an empty, unused dense system.
+  virtual long long failed_solves() const noexcept { return td_.failed_solves(); }
+  // The dense TD system (the paper's). Empty for an agent whose system_kind() is "sparse".
   const TdSystem& td() const noexcept { return td_; }
-  Index feature_count() const noexcept { return td_.size(); }
+  virtual Index feature_count() const noexcept { return td_.size(); }
   // Dictionary entries (kernel agents) or basis functions (OLSPI).
-  Index dictionary_size() const noexcept { return td_.entries(); }
+  virtual Index dictionary_size() const noexcept { return td_.entries(); }
+  // "dense" (TdSystem, the paper's) or "sparse" (SparseTdSystem, sparse_agents.hpp).
+  virtual const char* system_kind() const noexcept { return "dense"; }
   Rng& rng() noexcept { return rng_; }
   const Rng& rng() const noexcept { return rng_; }
 
@@ -132,9 +137,16 @@ class OnlineAgent {
   // argmax_a phi(s, a)^T theta, without argument checks.
   virtual double greedy_unchecked(ConstVectorRef state) const = 0;
 
+  // phi(s, a)^T theta (3) on a validated state and action; virtual for the sparse agents, which
+  // sum over the active entries only.
+  virtual double q_unchecked(ConstVectorRef state, double action) const;
+
   void validate_transition(ConstVectorRef state, double action, double reward, ConstVectorRef next_state) const;
-  // The online step of update() on a validated transition.
-  void step(ConstVectorRef state, double action, double reward, ConstVectorRef next_state, bool terminal);
+  // The online step of update() on a validated transition; virtual for the sparse agents, whose
+  // step works on sparse features and a SparseTdSystem (sparse_agents.cpp).
+  virtual void step(ConstVectorRef state, double action, double reward, ConstVectorRef next_state, bool terminal);
+  // The dense restores refuse an agent whose system is not the dense one (InvalidArgument).
+  void require_dense_system() const;
   // A restored system must keep the current size; throws InvalidArgument otherwise.
   void require_system_size(ConstMatrixRef matrix, long long steps) const;
   // Makes the per-step vectors at least `n` long (strong guarantee); called before the system grows.

@@ -70,6 +70,32 @@ class SparseTdSystem {
   // A as an Eigen sparse matrix (a copy).
   Eigen::SparseMatrix<double> sparse_A() const;
 
+  // A's blocks in their storage order (for saving): block i is (block_rows()[i], block_cols()[i])
+  // with P x P values, row-major, at block_values() + i P^2.
+  const std::vector<Index>& block_rows() const noexcept { return rows_; }
+  const std::vector<Index>& block_cols() const noexcept { return cols_; }
+  const double* block_values() const noexcept { return values_.data(); }
+
+  // Column access for the iterative theta options (sparse_theta.hpp): the blocks of column entry m
+  // are column_head(m), next_in_column(of it), ... until -1; block_row(k) is block k's row entry.
+  Index column_head(Index m) const noexcept { return column_head_[static_cast<std::size_t>(m)]; }
+  Index next_in_column(Index k) const noexcept { return next_in_column_[static_cast<std::size_t>(k)]; }
+  Index block_row(Index k) const noexcept { return rows_[static_cast<std::size_t>(k)]; }
+  const double* block_data(Index k) const noexcept { return values_.data() + static_cast<std::size_t>(k * block_ * block_); }
+  // theta, writable by the theta solvers (sparse_theta.hpp); size() entries.
+  Eigen::VectorBlock<Vector> theta_storage() noexcept { return theta_.head(size()); }
+
+  // Replaces A, b and theta by saved ones at the present entries(): blocks in the saved order
+  // (`values`: one row of P^2 values per block), which must name existing entries, each pair once,
+  // every diagonal block among them, all values finite, b and theta of size(). Anything else throws
+  // InvalidArgument naming the argument, and nothing changes.
+  void assign(const std::vector<Index>& rows, const std::vector<Index>& cols, ConstMatrixRef values,
+              ConstVectorRef b, ConstVectorRef theta);
+
+  // Exchanges the whole state with `other` but the solver's cached factors, which both forget (a
+  // restore builds a system aside, then commits).
+  void swap(SparseTdSystem& other) noexcept;
+
   // Room for `entries` dictionary entries and `blocks` blocks of A without reallocating (strong
   // guarantee).
   void reserve(Index entries, Index blocks);
@@ -108,6 +134,8 @@ class SparseTdSystem {
   std::vector<std::uint64_t> keys_;  // open addressing: key(l, m), or kEmpty
   std::vector<Index> slot_block_;    // the block number of each used slot
   std::vector<Index> diagonal_block_;  // per entry: the block of (l, l)
+  std::vector<Index> column_head_;     // per entry m: its last block (l, m), chained through next_in_column_
+  std::vector<Index> next_in_column_;  // per block: the previous block of its column, or -1
   Vector b_, theta_;
   std::vector<Index> order_;       // extrapolation workspace
   Vector near_diagonal_, near_b_, grow_a_, grow_b_;

@@ -47,6 +47,18 @@ class SparsificationRule {
 
   double last_score() const noexcept { return last_score_; }
 
+  // The sparse agents' O(k) test (sparse_agents.hpp): a rule whose statistic ignores zero
+  // similarities (coherence's max |w_l|, Babel's sum |w_l|) decides from the active, non-zero
+  // similarities of a compact kernel alone, and says the same as admits() on the full vector.
+  // ALD's w^T K^{-1} w needs all of them: local() is false and the local calls throw.
+  virtual bool local() const noexcept { return false; }
+  // admits() from the active similarities (any number up to size()).
+  bool admits_local(ConstVectorRef active_similarities);
+  // added() after an admits_local() that returned true.
+  void added_local();
+  // insert() for a local rule (a restored dictionary): counts the point.
+  void insert_local();
+
  protected:
   // The rule's test on similarities of the right length; sets last_score_.
   virtual bool test(ConstVectorRef similarities) noexcept = 0;
@@ -70,6 +82,7 @@ class CoherenceRule final : public SparsificationRule {
   std::unique_ptr<SparsificationRule> clone() const override;
   std::string name() const override { return "coherence"; }
   double threshold() const noexcept override { return mu0_; }
+  bool local() const noexcept override { return true; }
 
  private:
   bool test(ConstVectorRef similarities) noexcept override;
@@ -83,6 +96,7 @@ class BabelRule final : public SparsificationRule {
   std::unique_ptr<SparsificationRule> clone() const override;
   std::string name() const override { return "babel"; }
   double threshold() const noexcept override { return mu0_; }
+  bool local() const noexcept override { return true; }
 
  private:
   bool test(ConstVectorRef similarities) noexcept override;

@@ -72,11 +72,13 @@ STUDIES: Dict[str, str] = {
 
 AGENTS = ("olspi", "oklspi", "aolspi")
 _COMMON = ("gamma", "beta", "k_theta", "epsilon", "epsilon_min", "solver", "A_start")
+#: The kernel agents' kernel and TD system (issue 13): defaults the paper's Gaussian, dense system.
+_KERNEL = ("kernel", "kernel_radius", "system")
 #: Parameters each agent accepts (the keyword names of lspi.Olspi / Oklspi / Aolspi).
 AGENT_PARAMETERS: Dict[str, Tuple[str, ...]] = {
     "olspi": ("sigma", "grid", "centers", "action_range", "M", "actions") + _COMMON,
-    "oklspi": ("sigma", "actions", "mu0", "sparsification", "p_e") + _COMMON,
-    "aolspi": ("sigma", "action_range", "M", "actions", "mu0", "sparsification", "p_e") + _COMMON,
+    "oklspi": ("sigma", "actions", "mu0", "sparsification", "p_e") + _KERNEL + _COMMON,
+    "aolspi": ("sigma", "action_range", "M", "actions", "mu0", "sparsification", "p_e") + _KERNEL + _COMMON,
 }
 _ALL_PARAMETERS = tuple(sorted({p for ps in AGENT_PARAMETERS.values() for p in ps}))
 _VARIANT_META = ("label", "agent", "enabled", "sweep")
@@ -345,7 +347,11 @@ def _variant_params(agent: str, shared: Mapping[str, Any], variant: Mapping[str,
             raise ValueError(f"{where}.grid.counts: expected {n} positive integers, got {counts!r}")
         params["grid"] = {"low": _numbers(grid["low"], f"{where}.grid.low", n),
                           "high": _numbers(grid["high"], f"{where}.grid.high", n), "counts": list(counts)}
-    for key in ("gamma", "beta", "epsilon", "epsilon_min", "mu0", "p_e"):
+    if "kernel" in params:
+        params["kernel"] = _choice(params["kernel"], ("gaussian", "wendland", "tapered"), f"{where}.kernel")
+    if "system" in params:
+        params["system"] = _choice(params["system"], ("dense", "sparse"), f"{where}.system")
+    for key in ("gamma", "beta", "epsilon", "epsilon_min", "mu0", "p_e", "kernel_radius"):
         if key in params:
             params[key] = _number(params[key], f"{where}.{key}")
     for key in ("k_theta", "M"):

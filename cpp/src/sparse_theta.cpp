@@ -1,0 +1,130 @@
+#include "lspi/sparse_theta.hpp"
+
+#include <cmath>
+
+namespace lspi {
+
+std::string theta_solver_name(ThetaSolver solver) {
+  switch (solver) {
+    case ThetaSolver::BiCgStab: return "bicgstab";
+    case ThetaSolver::Ilstd: return "ilstd";
+    case ThetaSolver::Exact: break;
+  }
+  return "exact";
+}
+
+ThetaSolver theta_solver_from_name(const std::string& name, const char* argument) {
+  if (name == "exact") return ThetaSolver::Exact;
+  if (name == "bicgstab") return ThetaSolver::BiCgStab;
+  if (name == "ilstd") return ThetaSolver::Ilstd;
+  throw_invalid(argument, "'exact' (the paper's theta = A^{-1} b), 'bicgstab' or 'ilstd', got '" + name.substr(0, 60) + "'");
+}
+
+void require_theta_options(const ThetaOptions& options) {
+  if (!(options.tolerance > 0.0 && options.tolerance < 1.0))
+    throw_invalid("theta_tolerance", "a relative residual in (0, 1), got " + std::to_string(options.tolerance));
+  if (options.max_iterations < 1) throw_invalid("theta_max_iterations", "at least 1 iteration");
+  if (options.updates < 1) throw_invalid("ilstd_updates", "at least 1 coordinate update per step");
+}
+
+// ---------------------------------------------------------------------------------- BiCGSTAB
+
+BiCgStabTheta::BiCgStabTheta(double tolerance, int max_iterations)
+    : tolerance_(tolerance), max_iterations_(max_iterations) {}
+
+bool BiCgStabTheta::solve(SparseTdSystem& system, ThetaReport& report) {
+  if (system.size() == 0) return true;
+  ++report.solves;
+  Eigen::SparseMatrix<double> a = system.sparse_A();
+  a.makeCompressed();
+  solver_.setTolerance(tolerance_);
+  solver_.setMaxIterations(max_iterations_);
+  solver_.compute(a);  // the incomplete LU of A
+  if (solver_.info() != Eigen::Success) {
+    ++report.failures;
+    return false;
+  }
+  guess_ = system.theta();  // warm start from the previous theta
+  const Vector x = solver_.solveWithGuess(system.b(), guess_);
+  report.last_iterations = static_cast<int>(solver_.iterations());
+  report.last_residual = solver_.error();
+  if (solver_.info() != Eigen::Success || !x.allFinite()) {  // not converged: theta kept
+    ++report.failures;
+    return false;
+  }
+  system.theta_storage() = x;
+  return true;
+}
+
+// -------------------------------------------------------------------------------------- iLSTD
+
+IlstdTheta::IlstdTheta(int updates) : updates_(updates) {}
+
+void IlstdTheta::reserve(Index features) {
+  if (mu_.size() >= features) return;
+  Vector grown(features);
+  grown.head(size_) = mu_.head(size_);
+  mu_.swap(grown);
+}
+
+void IlstdTheta::reset(const SparseTdSystem& system) {
+  reserve(system.size());
+  size_ = system.size();
+  mu_.head(size_) = system.b() - system.sparse_A() * system.theta();
+}
+
+void IlstdTheta::grown(const SparseTdSystem& system) {
+  const Index p = system.block_size(), first = system.size() - p;
+  reserve(system.size());  // a no-op when the agent reserved with the system
+  mu_.segment(first, p) = system.b().segment(first, p);
+  size_ = system.size();
+}
+
+void IlstdTheta::updated(SparseBlockVector u, SparseBlockVector v, double reward, const SparseTdSystem& system) noexcept {
+  // A += u v^T, b += r u  =>  mu = b - A theta gains u (r - v^T theta).
+  const Index p = system.block_size();
+  const auto theta = system.theta();
+  double vt = 0.0;
+  for (Index i = 0; i < v.count; ++i)
+    for (Index j = 0; j < p; ++j) vt += v.values[i * p + j] * theta[v.entries[i] * p + j];
+  const double scale = reward - vt;
+  for (Index i = 0; i < u.count; ++i)
+    for (Index j = 0; j < p; ++j) mu_[u.entries[i] * p + j] += scale * u.values[i * p + j];
+}
+
+void IlstdTheta::iterate(SparseTdSystem& system, ThetaReport& report) noexcept {
+  if (size_ == 0) return;
+  const Index p = system.block_size();
+  auto theta = system.theta_storage();
+  for (int k = 0; k < updates_; ++k) {
+    Index j = 0;
+    mu_.head(size_).cwiseAbs().maxCoeff(&j);  // the greedy coordinate
+    // Column j of A is column s = j % P of the blocks in column entry m = j / P. The step along e_j
+    // that minimises ||mu - step A e_j||: (A e_j)^T mu / ||A e_j||^2, so the residual never grows.
+    const Index m = j / p, s = j % p;
+    double dot = 0.0, norm = 0.0;
+    for (Index b = system.column_head(m); b >= 0; b = system.next_in_column(b)) {
+      const double* values = system.block_data(b);
+      const Index row = system.block_row(b) * p;
+      for (Index r = 0; r < p; ++r) {
+        const double a = values[r * p + s];
+        dot += a * mu_[row + r];
+        norm += a * a;
+      }
+    }
+    const double step = dot / norm;
+    ++report.solves;
+    if (!(norm > 0.0) || !std::isfinite(step) || !std::isfinite(theta[j] + step)) {
+      ++report.failures;  // skipped: theta and mu unchanged
+      return;
+    }
+    theta[j] += step;
+    for (Index b = system.column_head(m); b >= 0; b = system.next_in_column(b)) {
+      const double* values = system.block_data(b);
+      const Index row = system.block_row(b) * p;
+      for (Index r = 0; r < p; ++r) mu_[row + r] -= step * values[r * p + s];
+    }
+  }
+}
+
+}  // namespace lspi

@@ -1,0 +1,127 @@
+"""The sparse agents (issue 13, ``system="sparse"``): with a compact kernel they learn the dense
+agent's dictionary and theta (the paper's equations on dense storage) to 1e-8 on the pendulum, save
+and load with their own records, and refuse what the sparse system cannot do, naming the argument."""
+
+from __future__ import annotations
+
+import pickle
+
+import numpy as np
+import pytest
+
+import lspi
+from lspi import _core
+from standins import PENDULUM_S0, pendulum_environment
+
+from test_agent_file import read_records
+
+SETTINGS = dict(action_range=(-3, 3), M=2, mu0=0.5, gamma=0.98, k_theta=5, seed=3, kernel="wendland",
+                kernel_radius=2.5)
+
+
+def relative(a: np.ndarray, b: np.ndarray) -> float:
+    return float(np.max(np.abs(a - b)) / max(np.max(np.abs(b)), 1e-300))
+
+
+def test_sparse_aolspi_learns_the_dense_agents_dictionary_and_theta_on_the_pendulum():
+    env = pendulum_environment()
+    dense = lspi.Aolspi([0.3, 40.0], **SETTINGS)
+    sparse = lspi.Aolspi([0.3, 40.0], system="sparse", **SETTINGS)
+    # The same plant and exploration draws: the same stream up to the greedy actions' rounding (the
+    # two argmaxes see thetas equal to about 1e-13), so the dictionaries agree to rounding too.
+    dense.learn(env, 8, 150)
+    sparse.learn(env, 8, 150)
+    assert sparse.dictionary_size == dense.dictionary_size > 20
+    np.testing.assert_allclose(sparse.dictionary, dense.dictionary, rtol=1e-9, atol=1e-12)
+    assert relative(sparse.theta, dense.theta) < 1e-8
+    assert relative(sparse.A, dense.A) < 1e-8
+    assert sparse._agent.blocks < sparse.dictionary_size ** 2 / 2  # only pairs active together
+    for state in PENDULUM_S0[:5]:
+        assert sparse.greedy(state) == pytest.approx(dense.greedy(state), abs=1e-6)
+    assert sparse.evaluate(env, PENDULUM_S0[:4], 50) == pytest.approx(dense.evaluate(env, PENDULUM_S0[:4], 50),
+                                                                      rel=1e-9)
+
+
+def test_sparse_oklspi_learns_the_dense_agents_theta():
+    env = pendulum_environment()
+    settings = dict(actions=[-3.0, 0.0, 3.0], mu0=0.5, gamma=0.98, seed=2, kernel="tapered", kernel_radius=2.5)
+    dense = lspi.Oklspi([0.3, 40.0, 2.0], **settings)
+    sparse = lspi.Oklspi([0.3, 40.0, 2.0], system="sparse", **settings)
+    dense.learn(env, 5, 150)
+    sparse.learn(env, 5, 150)
+    assert sparse.dictionary_size == dense.dictionary_size > 20
+    assert relative(sparse.theta, dense.theta) < 1e-8
+
+
+def test_sparse_agent_saves_loads_and_pickles_and_continues_exactly(tmp_path):
+    env = pendulum_environment()
+    agent = lspi.Aolspi(state_box=([-np.pi, -15 * np.pi], [np.pi, 15 * np.pi]), width=0.1, action_range=(-3, 3), M=2,
+                        system="sparse", kernel="wendland", kernel_radius=2.5, seed=1)
+    agent.learn(env, 2, 100)
+    path = tmp_path / "sparse.lspi"
+    agent.save(path)
+    records = read_records(path.read_bytes())["records"]
+    assert records["system.kind"] == "sparse" and "A" not in records and "A.blocks" in records
+    loaded = lspi.load(path)
+    assert loaded.config["system"] == "sparse" and loaded._agent.system_kind == "sparse"
+    copied = pickle.loads(pickle.dumps(agent))
+    core, _ = _core.load_agent(str(path))  # the C++ reader alone
+    assert type(core).__name__ == "SparseAolspi"
+    for other in (loaded, copied):
+        np.testing.assert_array_equal(other.theta, agent.theta)
+    agent.learn(env, 1, 100)
+    for other in (loaded, copied):
+        other.learn(env, 1, 100)
+        np.testing.assert_array_equal(other.theta, agent.theta)
+        np.testing.assert_array_equal(other.A, agent.A)
+    action, _ = loaded.predict(np.array([0.3, -1.0]), deterministic=True)
+    assert action == agent.predict(np.array([0.3, -1.0]), deterministic=True)[0]
+
+
+def test_dense_files_and_configs_have_no_system_record(tmp_path):
+    agent = lspi.Aolspi([0.3, 40.0], action_range=(-3, 3), M=2, kernel="wendland")
+    agent.save(tmp_path / "dense.lspi")
+    assert "system.kind" not in read_records((tmp_path / "dense.lspi").read_bytes())["records"]
+    assert "system" not in agent.config and agent._agent.system_kind == "dense"
+
+
+@pytest.mark.parametrize("kwargs, argument", [
+    (dict(system="sparse"), "kernel"),  # the Gaussian (34): no compact support
+    (dict(system="sparse", kernel="wendland", sparsification="ald", mu0=0.1), "sparsification"),
+    (dict(system="banded", kernel="wendland"), "system"),
+    (dict(system="sparse", kernel="wendland", solver="sherman-morrison"), "solver"),
+    (dict(system="sparse", kernel="wendland", A_start="zero"), "A_start"),
+    (dict(system="sparse", kernel="wendland", kernel_radius=0.0), "kernel_radius"),
+])
+def test_bad_sparse_settings_are_refused_naming_the_argument(kwargs, argument):
+    with pytest.raises(ValueError, match=f"^(invalid )?{argument}\\b"):
+        lspi.Aolspi([0.3, 40.0], action_range=(-3, 3), M=2, **kwargs)
+
+
+def test_a_system_that_is_not_a_string_is_a_type_error():
+    with pytest.raises(TypeError, match="^system"):
+        lspi.Aolspi([0.3, 40.0], action_range=(-3, 3), M=2, kernel="wendland", system=3)
+
+
+def test_the_dense_system_views_of_a_sparse_agent_are_refused():
+    agent = lspi.Aolspi([0.3, 40.0], action_range=(-3, 3), M=2, kernel="wendland", system="sparse")
+    agent.update([0.1, 0.0], 1.0, -1.0, [0.1, 0.1], False)
+    with pytest.raises(ValueError, match="^invalid A_inverse"):
+        agent.A_inverse
+    with pytest.raises(ValueError, match="^invalid A\\b"):
+        agent._agent.restore_system(np.eye(3), np.zeros(3), np.zeros(3), 1)
+    assert agent.A.shape == (3, 3) and agent.feature_count == 3
+
+
+def test_from_env_builds_a_sparse_agent_for_the_4d_cart_pole_that_learns_the_dense_one():
+    from lspi import tasks
+
+    env = tasks.make_environment("cart_pole_balance")
+    settings = dict(width=0.3, kernel="wendland", kernel_radius=3.0, seed=1, solver="direct")
+    dense = lspi.Aolspi.from_env(env, **settings)
+    sparse = lspi.Aolspi.from_env(env, system="sparse", **settings)
+    assert sparse.config["system"] == "sparse" and sparse.state_dim == 4
+    dense.learn(env, 3, 40)
+    sparse.learn(env, 3, 40)
+    assert sparse.dictionary_size == dense.dictionary_size > 5
+    assert relative(sparse.theta, dense.theta) < 1e-8
