@@ -125,3 +125,33 @@ def test_from_env_builds_a_sparse_agent_for_the_4d_cart_pole_that_learns_the_den
     sparse.learn(env, 3, 40)
     assert sparse.dictionary_size == dense.dictionary_size > 5
     assert relative(sparse.theta, dense.theta) < 1e-8
+
+
+def test_the_iterative_theta_options_report_their_residual_and_are_saved(tmp_path):
+    env = pendulum_environment()
+    common = dict(SETTINGS, system="sparse")
+    bicgstab = lspi.Aolspi([0.3, 40.0], theta_solver="bicgstab", theta_tolerance=1e-10, theta_max_iterations=400,
+                           **common)
+    bicgstab.learn(env, 3, 150)
+    report = bicgstab.theta_report
+    assert report["solves"] == 3 * 150 // 5 and report["failures"] == 0
+    a, b, theta = bicgstab.A, bicgstab.b, bicgstab.theta
+    assert np.linalg.norm(b - a @ theta) / np.linalg.norm(b) <= 1e-9  # what it reports, checked afresh
+    ilstd = lspi.Aolspi([0.3, 40.0], theta_solver="ilstd", ilstd_updates=4, **common)
+    ilstd.learn(env, 3, 150)
+    a, b, theta = ilstd.A, ilstd.b, ilstd.theta
+    assert ilstd.theta_report["last_residual"] == pytest.approx(np.linalg.norm(b - a @ theta) / np.linalg.norm(b),
+                                                                rel=1e-6)
+    ilstd.save(tmp_path / "ilstd.lspi")
+    records = read_records((tmp_path / "ilstd.lspi").read_bytes())["records"]
+    assert records["system.theta_solver"] == "ilstd" and records["system.ilstd_updates"] == 4
+    loaded = lspi.load(tmp_path / "ilstd.lspi")
+    assert loaded.config["theta_solver"] == "ilstd" and loaded._agent.theta_options.updates == 4
+    np.testing.assert_array_equal(loaded.theta, ilstd.theta)
+    with pytest.raises(ValueError, match="^theta_solver"):
+        lspi.Aolspi([0.3, 40.0], action_range=(-3, 3), M=2, kernel="wendland", theta_solver="ilstd")
+    with pytest.raises(ValueError, match="^(invalid )?theta_tolerance"):
+        lspi.Aolspi([0.3, 40.0], action_range=(-3, 3), M=2, kernel="wendland", system="sparse",
+                    theta_solver="bicgstab", theta_tolerance=2.0)
+    with pytest.raises(ValueError, match="^theta_report"):
+        lspi.Aolspi([0.3, 40.0], action_range=(-3, 3), M=2).theta_report
