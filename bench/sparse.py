@@ -3,9 +3,12 @@
 Builds ``lspi_sparse_bench`` (CMake, Release, into build/bench unless --bench-binary is given),
 runs it at |D| = 10^3, 3 x 10^3 and 10^4 (4-D state, M = 2, a Wendland kernel with ~30 entries
 active per state), times the same kernel vector and the dense rank-one update in NumPy in this
-process, prints one table with the ratios and writes everything to bench-results/sparse.json.
+process, prints one table with the ratios and writes everything to bench-results/sparse.json. A
+second table gives the learning step with the theta options of sparse_theta.hpp (iLSTD's TD and
+theta parts timed step by step, separately and together; one BiCGSTAB + incomplete-LU call), with
+NumPy's argmax |mu| (iLSTD's O(n) greedy choice) beside it.
 
-    python bench/sparse.py [--sizes 1000,3000,10000] [--bench-binary PATH] [--out FILE]
+    python bench/sparse.py [--sizes 1000,3000,10000] [--solve-max 1000] [--ilstd-updates 2] [--bench-binary PATH] [--out FILE]
 """
 
 from __future__ import annotations
@@ -73,6 +76,37 @@ def numpy_reference(entries: int, radius: float, reps: int = 300) -> Dict[str, A
     return out
 
 
+def numpy_greedy_coordinate(entries: int, reps: int = 300) -> Dict[str, Any]:
+    """iLSTD's greedy choice in NumPy: argmax |mu| over n = 3 |D| (the O(n) part of its update)."""
+    mu = np.random.default_rng(entries).normal(size=3 * entries)
+    ns = []
+    for _ in range(reps):
+        t0 = time.perf_counter_ns()
+        j = int(np.argmax(np.abs(mu)))
+        mu[j] *= 0.5
+        ns.append(time.perf_counter_ns() - t0)
+    return percentiles(ns)
+
+
+def theta_table(rows: List[Dict[str, Any]]) -> None:
+    """The learning step with each theta option (the exact solve is the paper's; the others deviate)."""
+    print()
+    print("Learning step with the theta options (targets at 10^4 with the incremental option: together p50 <= 50 us, "
+          "p99 <= 200 us)")
+    print(f"{'|D|':>6} | {'iLSTD: TD p50/p99':>19} | {'theta p50/p99':>17} | {'together p50/p99':>18} | "
+          f"{'residual':>8} | {'NumPy argmax|mu|':>16} | {'BiCGSTAB+ILUT 1 call':>22} | {'SparseLU 1 call':>15}")
+    for row in rows:
+        ilstd, bicg = row["ilstd"], row["bicgstab"]
+        ref = numpy_greedy_coordinate(int(row["entries"]))
+        row["numpy_greedy_coordinate"] = ref
+        bicg_text = "not run" if bicg["call_us"] < 0 else (
+            f"{bicg['call_us'] / 1e6:.2f} s, {bicg['iterations']} it" + ("" if bicg["converged"] else " (not conv.)"))
+        print(f"{row['entries']:>6} | {ilstd['td_update']['p50_us']:>7.1f} / {ilstd['td_update']['p99_us']:>7.1f} us | "
+              f"{ilstd['theta_update']['p50_us']:>6.1f} / {ilstd['theta_update']['p99_us']:>6.1f} us | "
+              f"{ilstd['learning_step']['p50_us']:>6.1f} / {ilstd['learning_step']['p99_us']:>7.1f} us | "
+              f"{ilstd['relative_residual']:>8.2g} | {ref['p50_us']:>13.1f} us | {bicg_text:>22} | {solve_text(row):>15}")
+
+
 def solve_text(row: Dict[str, Any]) -> str:
     us = float(row["theta_sparse_lu_us"])
     return "not run" if us < 0 else f"{us / 1e6:.2f} s"
@@ -90,11 +124,16 @@ def main() -> None:
     parser.add_argument("--bench-binary", type=Path, default=None)
     parser.add_argument("--build-dir", type=Path, default=REPO / "build" / "bench")
     parser.add_argument("--out", type=Path, default=REPO / "bench-results" / "sparse.json")
+    parser.add_argument("--solve-max", type=int, default=1000,
+                        help="largest |D| at which SparseLU and BiCGSTAB are called once (each takes a minute or "
+                             "more at 10^3 on a loaded 2-core machine)")
+    parser.add_argument("--ilstd-updates", type=int, default=2, help="iLSTD coordinate updates per step")
     args = parser.parse_args()
     binary = args.bench_binary or build(args.build_dir)
     with tempfile.TemporaryDirectory() as tmp:
         raw = Path(tmp) / "cpp.json"
-        subprocess.run([str(binary), "--sizes", args.sizes, "--out", str(raw)], check=True)
+        subprocess.run([str(binary), "--sizes", args.sizes, "--solve-max", str(args.solve_max), "--ilstd-updates",
+                        str(args.ilstd_updates), "--out", str(raw)], check=True)
         cpp = json.loads(raw.read_text())
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     print()
@@ -115,6 +154,7 @@ def main() -> None:
         if "dense_rank_one_update" in ref:
             line += f"; NumPy A += u v^T {ref['dense_rank_one_update']['p50_us']:.0f} us"
         print(line)
+    theta_table(cpp["rows"])
     result = {"machine": {"platform": platform.platform(), "processor": platform.processor(),
                           "cpus": os.cpu_count(), "load": os.getloadavg(), "python": sys.version.split()[0],
                           "numpy": np.__version__},

@@ -11,6 +11,7 @@
 #include "lspi/compact_kernel.hpp"
 #include "lspi/neighbour_index.hpp"
 #include "lspi/sparse_td_system.hpp"
+#include "lspi/sparse_theta.hpp"
 #include "lspi/td_system.hpp"
 
 #include <cmath>
@@ -82,7 +83,10 @@ struct Local {
       for (Index j = 0; j < kP; ++j) next[static_cast<std::size_t>(i * kP + j)] = ks2.values[i] * psi[j];
     const SparseBlockVector uu{ks.entries, u.data(), ks.count}, nn{ks2.entries, next.data(), ks2.count};
     const Index count = lspi::td_difference(uu, nn, kGamma, kP, union_entries.data(), v.data());
-    system.update(uu, SparseBlockVector{union_entries.data(), v.data(), count}, r);
+    last_u = uu;
+    last_v = SparseBlockVector{union_entries.data(), v.data(), count};
+    last_r = r;
+    system.update(uu, last_v, r);
     active_sum += static_cast<double>(ks.count);
     ++active_steps;
   }
@@ -98,6 +102,8 @@ struct Local {
   Vector psi, coefficients;
   double active_sum = 0.0;
   long long active_steps = 0;
+  SparseBlockVector last_u, last_v;  // the last TD update's vectors, for iLSTD's residual update
+  double last_r = 0.0;
 };
 
 struct Transition {
@@ -126,6 +132,8 @@ int main(int argc, char** argv) {
   std::vector<Index> sizes = {1000, 3000, 10000};
   std::string out_path;
   Index solve_max = 3000;
+  int ilstd_updates = 2, bicgstab_iterations = 50;
+  double bicgstab_tolerance = 1e-6;
   for (int i = 1; i < argc; ++i) {
     const std::string arg = argv[i];
     if (arg == "--sizes" && i + 1 < argc) {
@@ -134,10 +142,12 @@ int main(int argc, char** argv) {
       for (std::string item; std::getline(list, item, ',');) sizes.push_back(std::stol(item));
     } else if (arg == "--solve-max" && i + 1 < argc) {
       solve_max = std::stol(argv[++i]);
+    } else if (arg == "--ilstd-updates" && i + 1 < argc) {
+      ilstd_updates = std::stoi(argv[++i]);
     } else if (arg == "--out" && i + 1 < argc) {
       out_path = argv[++i];
     } else {
-      std::fprintf(stderr, "usage: lspi_sparse_bench [--sizes 1000,3000,10000] [--solve-max 3000] [--out FILE]\n");
+      std::fprintf(stderr, "usage: lspi_sparse_bench [--sizes 1000,3000,10000] [--solve-max 3000] [--ilstd-updates 2] [--out FILE]\n");
       return 2;
     }
   }
@@ -185,6 +195,42 @@ int main(int argc, char** argv) {
       local.td_step(t.s, t.a, t.r, t.s2);
     });
     const double active = local.active_sum / static_cast<double>(std::max<long long>(local.active_steps, 1));
+    // iLSTD (sparse_theta.hpp, deviates from the paper): its theta update alone (the residual's
+    // update and `updates` coordinate updates), and the learning step with it (TD + theta), on a
+    // system whose residual mu = b - A theta is set up first.
+    // Each step timed in its two parts with clock reads between them (the TD update, then the theta
+    // update), so that the parts and their sum come from the same steps.
+    lspi::IlstdTheta ilstd(ilstd_updates);
+    ilstd.reset(local.system);
+    lspi::ThetaReport ilstd_report;
+    std::vector<double> td_part, theta_part, both;
+    const std::size_t ilstd_steps = 5000;
+    for (std::size_t i = 0; i < ilstd_steps; ++i) {
+      const auto& t = timed[i % timed.size()];
+      const auto t0 = lspi_bench::Clock::now();
+      local.td_step(t.s, t.a, t.r, t.s2);
+      const auto t1 = lspi_bench::Clock::now();
+      ilstd.updated(local.last_u, local.last_v, local.last_r, local.system);
+      ilstd.iterate(local.system, ilstd_report);
+      const auto t2 = lspi_bench::Clock::now();
+      td_part.push_back(std::chrono::duration<double, std::nano>(t1 - t0).count());
+      theta_part.push_back(std::chrono::duration<double, std::nano>(t2 - t1).count());
+      both.push_back(std::chrono::duration<double, std::nano>(t2 - t0).count());
+    }
+    const Summary ilstd_td = lspi_bench::summarise(td_part);
+    const Summary ilstd_theta = lspi_bench::summarise(theta_part);
+    const Summary ilstd_step = lspi_bench::summarise(both);
+    const double ilstd_residual = ilstd.residual().norm() / std::max(local.system.b().norm(), 1e-300);
+    // BiCGSTAB + incomplete LU (deviates from the paper): one warm-started call per size (it builds
+    // the matrix and the preconditioner, as the exact solve does), timed once; up to --solve-max.
+    double bicgstab_us = -1.0;
+    lspi::ThetaReport bicgstab_report;
+    if (entries <= solve_max) {
+      lspi::BiCgStabTheta bicgstab(bicgstab_tolerance, bicgstab_iterations);
+      const auto t0 = lspi_bench::Clock::now();
+      bicgstab.solve(local.system, bicgstab_report);
+      bicgstab_us = std::chrono::duration<double, std::micro>(lspi_bench::Clock::now() - t0).count();
+    }
     // theta by SparseLU: one timed call (a factorisation takes seconds here), only up to
     // --solve-max entries; the learning step with the exact solve every K_theta steps is derived:
     // mean = TD mean + solve / K_theta, and its p99 is a solve step (1 step in K_theta solves).
@@ -250,11 +296,28 @@ int main(int argc, char** argv) {
                 static_cast<double>(local.system.blocks()) / static_cast<double>(entries),
                 static_cast<double>(local.system.nonzeros()) * 1e-6, kTheta,
                 solve_us >= 0 ? (std::to_string(static_cast<long long>(td.mean_us + solve_us / kTheta)) + " us").c_str() : "-");
+    std::printf("%7s %6s %6s   theta options (deviating from the paper): iLSTD (%d updates/step): TD p50 %.2f p99 %.2f, "
+                "theta p50 %.2f p99 %.2f, together p50 %.2f p99 %.2f us (residual %.3g, %lld skipped); BiCGSTAB+ILUT "
+                "(tol %.0e, <= %d it.) 1 call %s (%d it., residual %.2g, %s)\n",
+                "", "", "", ilstd_updates, ilstd_td.p50_us, ilstd_td.p99_us, ilstd_theta.p50_us, ilstd_theta.p99_us,
+                ilstd_step.p50_us, ilstd_step.p99_us,
+                ilstd_residual, ilstd_report.failures, bicgstab_tolerance, bicgstab_iterations,
+                bicgstab_us >= 0 ? (std::to_string(bicgstab_us * 1e-6).substr(0, 6) + " s").c_str() : "not run",
+                bicgstab_report.last_iterations, bicgstab_report.last_residual,
+                bicgstab_us < 0 ? "not run" : bicgstab_report.failures == 0 ? "converged" : "NOT converged");
     if (si > 0) rows << ",\n";
     rows << "  {\"entries\": " << entries << ", \"features\": " << n << ", \"radius\": " << radius
          << ", \"active_mean\": " << active << ", \"blocks\": " << local.system.blocks()
          << ",\n   \"kernel_vector_index\": " << json(by_index) << ",\n   \"kernel_vector_full_scan\": " << json(by_scan)
          << ",\n   \"td_update\": " << json(td) << ",\n   \"theta_sparse_lu_us\": " << solve_us
+         << ",\n   \"ilstd\": {\"updates\": " << ilstd_updates << ", \"td_update\": " << json(ilstd_td)
+         << ", \"theta_update\": " << json(ilstd_theta)
+         << ", \"learning_step\": " << json(ilstd_step) << ", \"relative_residual\": " << ilstd_residual
+         << ", \"skipped\": " << ilstd_report.failures << "}"
+         << ",\n   \"bicgstab\": {\"tolerance\": " << bicgstab_tolerance << ", \"max_iterations\": " << bicgstab_iterations
+         << ", \"call_us\": " << bicgstab_us << ", \"iterations\": " << bicgstab_report.last_iterations
+         << ", \"relative_residual\": " << bicgstab_report.last_residual << ", \"converged\": "
+         << (bicgstab_report.failures == 0 && bicgstab_us >= 0 ? "true" : "false") << "}"
          << ",\n   \"growth\": " << json(growth)
          << ",\n   \"memory_mb\": " << memory_mb << ", \"dense\": {\"measured\": " << (measured ? "true" : "false")
          << ", \"update_us\": " << dense_update_us << ", \"lu_us\": " << dense_solve_us << ", \"A_gb\": " << dense_gb
