@@ -76,6 +76,9 @@ def test_sparse_agent_saves_loads_and_pickles_and_continues_exactly(tmp_path):
         np.testing.assert_array_equal(other.A, agent.A)
     action, _ = loaded.predict(np.array([0.3, -1.0]), deterministic=True)
     assert action == agent.predict(np.array([0.3, -1.0]), deterministic=True)[0]
+    # Checkpoints go through the same file: the last one is the agent after the run.
+    agent.learn(env, 2, 50, checkpoint=tmp_path / "checkpoint.lspi")
+    np.testing.assert_array_equal(lspi.load(tmp_path / "checkpoint.lspi").theta, agent.theta)
 
 
 def test_dense_files_and_configs_have_no_system_record(tmp_path):
