@@ -158,3 +158,18 @@ def test_the_iterative_theta_options_report_their_residual_and_are_saved(tmp_pat
                     theta_solver="bicgstab", theta_tolerance=2.0)
     with pytest.raises(ValueError, match="^theta_report"):
         lspi.Aolspi([0.3, 40.0], action_range=(-3, 3), M=2).theta_report
+
+
+def test_the_documented_sparse_pendulum_study_config_resolves_to_its_three_variants():
+    import pathlib
+
+    from lspi.studies import config
+
+    path = pathlib.Path(__file__).resolve().parents[2] / "docs" / "sparse_pendulum.toml"
+    cfg = config.resolve("pendulum", path)
+    variants = {v.label: v for v in cfg.variants}
+    assert sorted(variants) == ["AOLSPI", "AOLSPI Wendland, dense system", "AOLSPI Wendland, sparse system"]
+    sparse = variants["AOLSPI Wendland, sparse system"].params
+    assert sparse["system"] == "sparse" and sparse["kernel"] == "wendland" and sparse["solver"] == "direct"
+    with pytest.raises(ValueError, match="system"):
+        config.resolve("pendulum", {"variants": [{"label": "AOLSPI", "system": "banded"}]})
