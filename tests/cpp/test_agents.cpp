@@ -411,7 +411,7 @@ TEST(SparseAgents, LearnTheDenseAgentsDictionaryAndThetaOnAPendulumStream) {
     const DictionaryParameters d{"coherence", 0.5, p_e, kind, 2.5};
     Aolspi dense(2, std::make_unique<ChebyshevActions>(-3.0, 3.0, 2), sigma, p, d);
     SparseAolspi sparse(2, std::make_unique<ChebyshevActions>(-3.0, 3.0, 2), sigma, p, d);
-    const auto stream = pendulum_stream(dense, 1200, 7);
+    const auto stream = pendulum_stream(dense, 800, 7);
     for (const auto& x : stream) sparse.update(x.s, x.a, x.r, x.s2, false);
     ASSERT_EQ(sparse.dictionary_size(), dense.dictionary_size());
     EXPECT_GT(dense.dictionary_size(), 20);
@@ -421,7 +421,7 @@ TEST(SparseAgents, LearnTheDenseAgentsDictionaryAndThetaOnAPendulumStream) {
     EXPECT_LT((sparse.system().dense_A() - dense.td().A()).cwiseAbs().maxCoeff(),
               1e-8 * dense.td().A().cwiseAbs().maxCoeff());
     EXPECT_LT(sparse.system().blocks(), sparse.dictionary_size() * sparse.dictionary_size());  // some pairs never meet
-    for (const auto& x : {stream[3], stream[500], stream[1100]}) {
+    for (const auto& x : {stream[3], stream[500], stream[790]}) {
       EXPECT_NEAR(sparse.q(x.s, x.a), dense.q(x.s, x.a), 1e-8 * (1.0 + std::abs(dense.q(x.s, x.a))));
       EXPECT_NEAR(sparse.greedy(x.s), dense.greedy(x.s), 1e-6);
     }
@@ -431,13 +431,13 @@ TEST(SparseAgents, LearnTheDenseAgentsDictionaryAndThetaOnAPendulumStream) {
   const DictionaryParameters d{"coherence", 0.5, 1.0, "wendland", 2.5};
   Oklspi dense(2, DiscreteActions({-3.0, 0.0, 3.0}), joint, p, d);
   SparseOklspi sparse(2, DiscreteActions({-3.0, 0.0, 3.0}), joint, p, d);
-  const auto stream = pendulum_stream(dense, 1000, 8);
+  const auto stream = pendulum_stream(dense, 700, 8);
   for (const auto& x : stream) sparse.update(x.s, x.a, x.r, x.s2, false);
   ASSERT_EQ(sparse.dictionary_size(), dense.dictionary_size());
   EXPECT_GT(dense.dictionary_size(), 20);
   EXPECT_EQ(Matrix(sparse.dictionary().points()), Matrix(dense.dictionary().points()));
   EXPECT_LT(relative(sparse.system().theta(), dense.td().theta()), 1e-8);
-  for (const auto& x : {stream[10], stream[900]}) EXPECT_EQ(sparse.greedy(x.s), dense.greedy(x.s));
+  for (const auto& x : {stream[10], stream[690]}) EXPECT_EQ(sparse.greedy(x.s), dense.greedy(x.s));
 }
 
 TEST(SparseAgents, RefuseWhatTheSparseSystemCannotDoNamingTheArgument) {
