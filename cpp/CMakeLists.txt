@@ -36,6 +36,7 @@ add_library(lspi STATIC
   src/cart_pole_task.cpp
   src/model_description.cpp
   src/fmu_library.cpp
+  src/discrete_values.cpp
   src/fmi2_instance.cpp
   src/fmi_host.cpp
   src/fmi2_me_model.cpp

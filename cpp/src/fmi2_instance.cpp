@@ -94,6 +94,7 @@ void Fmi2Instance::open(const std::string& extracted_dir, const std::string& inp
     const ScalarVariable& in = input_variable(input_name);
     input_vr = in.value_reference;
     input_type = in.type;
+    if (input_type != VariableType::Real) input_values = detail::discrete_values(in, who());
   }
   output_vrs = references(state_outputs, "output", "state_outputs");
   for (std::size_t i = 0; i < state_start_parameters.size(); ++i) {
@@ -127,6 +128,15 @@ void Fmi2Instance::open(const std::string& extracted_dir, const std::string& inp
   reset = symbol<fmi2::ComponentFn>("fmi2Reset");
   set_real = symbol<fmi2::SetRealFn>("fmi2SetReal");
   get_real = symbol<fmi2::GetRealFn>("fmi2GetReal");
+  // Only where a parameter or an input needs them (a minimal FMU with Real variables only, as
+  // tests/cpp/fake_fmu.c, may leave them out).
+  const auto has = [this](VariableType type) {
+    for (const ScalarVariable& v : md.variables)
+      if (v.type == type && (v.causality == "parameter" || v.causality == "input")) return true;
+    return false;
+  };
+  if (has(VariableType::Integer)) set_integer = symbol<fmi2::SetIntegerFn>("fmi2SetInteger");
+  if (has(VariableType::Boolean)) set_boolean = symbol<fmi2::SetIntegerFn>("fmi2SetBoolean");
 
   const char* version = get_version();
   if (version == nullptr || std::strcmp(version, "2.0") != 0)
@@ -225,6 +235,56 @@ const ScalarVariable& Fmi2Instance::input_variable(const std::string& name) cons
   return variable(name, "input", "input");
 }
 
+const ScalarVariable& Fmi2Instance::parameter_variable(const std::string& name) const {
+  const ScalarVariable* v = md.find(name);
+  const auto settable = [](const ScalarVariable& c) {
+    return c.causality == "parameter" &&
+           (c.type == VariableType::Real || c.type == VariableType::Integer || c.type == VariableType::Boolean);
+  };
+  std::string problem;
+  if (v == nullptr)
+    problem = "there is no variable '" + name + "'";
+  else if (v->causality != "parameter")
+    problem = "'" + name + "' has causality " + v->causality;
+  else if (!settable(*v))
+    problem = "'" + name + "' is of type " + to_string(v->type);
+  if (problem.empty()) return *v;
+  std::vector<std::string> candidates;
+  for (const ScalarVariable& c : md.variables)
+    if (settable(c)) candidates.push_back(c.name);
+  throw_invalid("parameter name", "the name of a Real, Integer or Boolean parameter of " + who() + ", got '" + name +
+                                      "': " + problem + " (parameters: " +
+                                      (candidates.empty() ? "none" : joined(candidates)) + ")");
+}
+
+void Fmi2Instance::check_parameter_value(const ScalarVariable& v, double value) const {
+  if (!std::isfinite(value)) throw_invalid("value of parameter " + v.name, "a finite number");
+  if (v.type == VariableType::Real) return;
+  const detail::DiscreteValues values = detail::discrete_values(v, who());
+  if (!values.accepts(value)) values.refuse(value, "value of parameter " + v.name, "parameter " + v.name, who(), "");
+}
+
+void Fmi2Instance::set_value(fmi2::ValueReference vr, VariableType type, double value, const std::string& name) {
+  fmi2::Status status;
+  if (type == VariableType::Real) {
+    status = set_real(component, &vr, 1, &value);
+  } else {
+    const int level = static_cast<int>(value);  // checked: a whole number of the int32 range, or 0 / 1
+    status = (type == VariableType::Boolean ? set_boolean : set_integer)(component, &vr, 1, &level);
+  }
+  if (failed(status)) {
+    std::ostringstream os;
+    os.precision(17);
+    os << "setting " << name << " = ";
+    if (type == VariableType::Boolean)
+      os << (value != 0.0 ? "true" : "false");
+    else
+      os << value;
+    fail(type == VariableType::Real ? "fmi2SetReal" : type == VariableType::Boolean ? "fmi2SetBoolean" : "fmi2SetInteger",
+         status, os.str());
+  }
+}
+
 const ScalarVariable& Fmi2Instance::start_variable(const std::string& name, const char* argument) const {
   const ScalarVariable* v = md.find(name);
   std::string problem;
@@ -278,7 +338,7 @@ void Fmi2Instance::initialize(ConstVectorRef state) {
     if (failed(status)) fail("fmi2Reset", status, "");
   }
   needs_reset = true;
-  set_reals(parameter_vrs, parameter_values.data(), parameter_names);
+  for (const KeptParameter& p : parameters) set_value(p.vr, p.type, p.value, p.name);
   set_reals(start_vrs, state.data(), starts);
   fmi2::Status status = setup_experiment(component, fmi2::kFalse, 0.0, 0.0, fmi2::kFalse, 0.0);
   if (failed(status)) fail("fmi2SetupExperiment", status, "start time 0, no stop time");
@@ -294,15 +354,13 @@ bool Fmi2Instance::parameter_now(const ScalarVariable& v) const noexcept {
   return !needs_reset || (initialized && v.variability == "tunable");
 }
 
-void Fmi2Instance::keep_parameter(const std::string& name, fmi2::ValueReference vr, double value) {
-  for (std::size_t i = 0; i < parameter_names.size(); ++i)
-    if (parameter_names[i] == name) {
-      parameter_values[i] = value;
+void Fmi2Instance::keep_parameter(const ScalarVariable& v, double value) {
+  for (KeptParameter& p : parameters)
+    if (p.name == v.name) {
+      p.value = value;
       return;
     }
-  parameter_names.push_back(name);
-  parameter_vrs.push_back(vr);
-  parameter_values.push_back(value);
+  parameters.push_back({v.name, v.value_reference, v.type, value});
 }
 
 }  // namespace lspi

@@ -6,6 +6,7 @@
 // FmuModelExchangeSimulator (fmi2_me_host.cpp) add the calls of their interface on top.
 #pragma once
 
+#include "discrete_values.hpp"
 #include "fmu_library.hpp"
 #include "lspi/fmi_host.hpp"
 #include "lspi/model_description.hpp"
@@ -137,6 +138,15 @@ struct Fmi2Instance {
   // The input `name`: Real, or (co-simulation) Integer or Boolean, which take whole-number actions
   // only (Boolean: 0 false, 1 true; see FmuSimulator::step); else InvalidArgument.
   const ScalarVariable& input_variable(const std::string& name) const;
+  // The parameter `name` (Real, Integer or Boolean), or InvalidArgument listing the parameters.
+  const ScalarVariable& parameter_variable(const std::string& name) const;
+  // InvalidArgument unless `value` is one the parameter `v` takes: finite; for an Integer one a
+  // whole number in its declared [min, max] (and the int32 range), for a Boolean one 0 or 1
+  // (discrete_values.hpp, the rules of the Integer and Boolean inputs).
+  void check_parameter_value(const ScalarVariable& v, double value) const;
+  // fmi2SetReal, fmi2SetInteger or fmi2SetBoolean of one variable, by its type (the value checked);
+  // a failure is fail(). Allocates nothing unless it fails.
+  void set_value(fmi2::ValueReference vr, VariableType type, double value, const std::string& name);
   // A Real variable whose value, set between fmi2Instantiate (or fmi2Reset) and
   // fmi2ExitInitializationMode, gives the initial state: FMI 2.0 allows setting a variable there
   // when it is not constant and is a parameter or has initial="exact" or "approx".
@@ -153,7 +163,7 @@ struct Fmi2Instance {
   // instance, or an initialised one and a tunable parameter) rather than at the next set_state.
   bool parameter_now(const ScalarVariable& v) const noexcept;
   // Keeps the value for every later set_state.
-  void keep_parameter(const std::string& name, fmi2::ValueReference vr, double value);
+  void keep_parameter(const ScalarVariable& v, double value);
 
   const char* host;
   fmi2::Type interface;
@@ -179,15 +189,23 @@ struct Fmi2Instance {
   fmi2::ComponentFn* reset = nullptr;
   fmi2::SetRealFn* set_real = nullptr;
   fmi2::GetRealFn* get_real = nullptr;
+  fmi2::SetIntegerFn* set_integer = nullptr;
+  fmi2::SetIntegerFn* set_boolean = nullptr;  // fmi2Boolean is an int, as fmi2Integer
 
   // Resolved once, in the constructor.
   fmi2::ValueReference input_vr = 0;
   VariableType input_type = VariableType::Real;
+  detail::DiscreteValues input_values;  // what an Integer or Boolean input takes
   std::vector<fmi2::ValueReference> output_vrs, start_vrs;
-  // Parameters kept across fmi2Reset, set again by every set_state.
-  std::vector<std::string> parameter_names;
-  std::vector<fmi2::ValueReference> parameter_vrs;
-  std::vector<double> parameter_values;
+  // Parameters kept across fmi2Reset, set again by every set_state (Integer and Boolean values as
+  // doubles: exact, they were checked by check_parameter_value).
+  struct KeptParameter {
+    std::string name;
+    fmi2::ValueReference vr;
+    VariableType type;
+    double value;
+  };
+  std::vector<KeptParameter> parameters;
 
   double time = 0.0;
   bool initialized = false;  // step() is allowed

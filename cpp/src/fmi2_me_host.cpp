@@ -77,22 +77,21 @@ void FmuModelExchangeSimulator::step(double action, VectorRef next_state) {
 
 void FmuModelExchangeSimulator::set_parameter(const std::string& name, double value) {
   Impl& d = *impl_;
-  const ScalarVariable& v = d.variable(name, "parameter", "parameter name");
-  if (!std::isfinite(value)) throw_invalid("value of parameter " + name, "a finite number");
+  const ScalarVariable& v = d.parameter_variable(name);
+  d.check_parameter_value(v, value);
   d.require_usable();
   if (d.parameter_now(v)) {
     d.log.text[0] = '\0';
-    const fmi2::ValueReference vr = v.value_reference;
     if (d.initialized) {  // continuous-time mode: FMI 2.0 lets a tunable parameter change in event mode only
       d.check(d.enter_event_mode(d.component), "fmi2EnterEventMode");
-      d.set_reals({vr}, &value, {name});
+      d.set_value(v.value_reference, v.type, value, name);
       d.settle_events(false);
       d.integrator->restart();
     } else {
-      d.set_reals({vr}, &value, {name});
+      d.set_value(v.value_reference, v.type, value, name);
     }
   }
-  d.keep_parameter(name, v.value_reference, value);
+  d.keep_parameter(v, value);
 }
 
 double FmuModelExchangeSimulator::time() const noexcept { return impl_->time; }

@@ -1,5 +1,6 @@
 #include "lspi/fmi3_host.hpp"
 
+#include "discrete_values.hpp"
 #include "fmu_library.hpp"
 
 #include <cmath>
@@ -8,6 +9,7 @@
 #include <cstring>
 #include <filesystem>
 #include <sstream>
+#include <string_view>
 #include <system_error>
 #include <utility>
 
@@ -49,6 +51,11 @@ typedef Status DoStepFn(Instance instance, Float64 current_communication_point, 
                         Boolean no_set_fmu_state_prior_to_current_point, Boolean* event_handling_needed,
                         Boolean* terminate_simulation, Boolean* early_return, Float64* last_successful_time);
 }
+// fmi3SetFloat64, fmi3SetInt8 ... fmi3SetUInt64 and fmi3SetBoolean have this shape with their value
+// type T (the same as SetFloat64Fn for T = Float64).
+template <typename T>
+using SetFn = Status(Instance instance, const ValueReference vr[], std::size_t nvr, const T values[],
+                     std::size_t n_values);
 }  // namespace lspi::fmi3
 
 namespace lspi {
@@ -72,6 +79,32 @@ const char* status_name(fmi3::Status status) noexcept {
 }
 
 inline bool failed(fmi3::Status status) noexcept { return status > fmi3::Warning; }
+
+// The types of the variables the host sets: the input and the parameters (the start variables and
+// outputs are Float64). kNone: no input, or a type the host cannot set.
+enum Settable { kFloat64, kInt8, kUInt8, kInt16, kUInt16, kInt32, kUInt32, kInt64, kUInt64, kBoolean, kNone };
+constexpr std::string_view kSettableNames[kNone] = {"Float64", "Int8",  "UInt8",  "Int16",  "UInt16",
+                                                    "Int32",   "UInt32", "Int64", "UInt64", "Boolean"};
+constexpr const char* kSetters[kNone] = {"fmi3SetFloat64", "fmi3SetInt8",   "fmi3SetUInt8",  "fmi3SetInt16",
+                                         "fmi3SetUInt16",  "fmi3SetInt32",  "fmi3SetUInt32", "fmi3SetInt64",
+                                         "fmi3SetUInt64",  "fmi3SetBoolean"};
+constexpr const char* kSettableRule =
+    "Float64, an integer type (Int8, UInt8, Int16, UInt16, Int32, UInt32, Int64, UInt64) or Boolean";
+
+Settable settable(std::string_view type_name) noexcept {
+  for (int k = 0; k < kNone; ++k)
+    if (kSettableNames[k] == type_name) return static_cast<Settable>(k);
+  return kNone;
+}
+
+using AnyFunction = void (*)();
+
+// One value through the setter `fn` of type T: value is one the variable takes (checked), so the
+// conversion is exact.
+template <typename T>
+fmi3::Status set_as(AnyFunction fn, fmi3::Instance instance, fmi3::ValueReference vr, T value) noexcept {
+  return reinterpret_cast<fmi3::SetFn<T>*>(fn)(instance, &vr, 1, &value, 1);
+}
 
 using detail::joined;
 
@@ -112,11 +145,22 @@ struct Fmi3Simulator::Impl {
   fmi3::GetFloat64Fn* get_float64 = nullptr;
   fmi3::DoStepFn* do_step = nullptr;
 
+  // The setter of each Settable type, resolved where the input or a parameter has that type.
+  AnyFunction setters[kNone] = {};
+
   fmi3::ValueReference input_vr = 0;
+  Settable input_type = kNone;          // kNone: no input
+  detail::DiscreteValues input_values;  // what an integer or Boolean input takes
   std::vector<fmi3::ValueReference> output_vrs, start_vrs;
-  std::vector<std::string> parameter_names;
-  std::vector<fmi3::ValueReference> parameter_vrs;
-  std::vector<double> parameter_values;
+  // Parameters kept across fmi3Reset, set again by every set_state (integer and Boolean values as
+  // doubles: exact, they were checked by check_parameter_value).
+  struct KeptParameter {
+    std::string name;
+    fmi3::ValueReference vr;
+    Settable type;
+    double value;
+  };
+  std::vector<KeptParameter> parameters;
 
   double time = 0.0;
   bool initialized = false;  // step() is allowed
@@ -204,6 +248,64 @@ struct Fmi3Simulator::Impl {
                                 (candidates.empty() ? "none" : joined(candidates)) + ")");
   }
 
+  // A variable the host sets (the input, a parameter): of a type it sets, else InvalidArgument
+  // naming the FMU, the variable and the rule.
+  const ScalarVariable& settable_variable(const std::string& name, const char* causality, const char* argument) const {
+    const ScalarVariable* v = md.find(name);
+    std::string problem;
+    if (v == nullptr)
+      problem = "there is no variable '" + name + "'";
+    else if (v->causality != causality)
+      problem = "'" + name + "' has causality " + v->causality;
+    else if (settable(v->type_name) == kNone)
+      problem = "'" + name + "' is of type " + v->type_name + ", which the native FMI 3.0 host does not set";
+    if (problem.empty()) return *v;
+    std::vector<std::string> candidates;
+    for (const ScalarVariable& c : md.variables)
+      if (c.causality == causality && settable(c.type_name) != kNone) candidates.push_back(c.name);
+    throw_invalid(argument, std::string("the name of an ") + causality + " of " + who() + " of type " + kSettableRule +
+                                ", got '" + name + "': " + problem + " (such " + causality + "s: " +
+                                (candidates.empty() ? "none" : joined(candidates)) + ")");
+  }
+
+  // The rules of the integer and Boolean inputs (discrete_values.hpp), for a parameter's value.
+  void check_parameter_value(const ScalarVariable& v, double value) const {
+    if (!std::isfinite(value)) throw_invalid("value of parameter " + v.name, "a finite number");
+    if (settable(v.type_name) == kFloat64) return;
+    const detail::DiscreteValues values = detail::discrete_values(v, who());
+    if (!values.accepts(value)) values.refuse(value, "value of parameter " + v.name, "parameter " + v.name, who(), "");
+  }
+
+  // One variable of a Settable type set to a value it takes; a failure is fail(). Allocates
+  // nothing unless it fails.
+  void set_value(fmi3::ValueReference vr, Settable type, double value, const std::string& name) {
+    const AnyFunction fn = setters[type];
+    fmi3::Status status = fmi3::OK;
+    switch (type) {
+      case kFloat64: status = set_float64(instance, &vr, 1, &value, 1); break;
+      case kInt8: status = set_as(fn, instance, vr, static_cast<std::int8_t>(value)); break;
+      case kUInt8: status = set_as(fn, instance, vr, static_cast<std::uint8_t>(value)); break;
+      case kInt16: status = set_as(fn, instance, vr, static_cast<std::int16_t>(value)); break;
+      case kUInt16: status = set_as(fn, instance, vr, static_cast<std::uint16_t>(value)); break;
+      case kInt32: status = set_as(fn, instance, vr, static_cast<std::int32_t>(value)); break;
+      case kUInt32: status = set_as(fn, instance, vr, static_cast<std::uint32_t>(value)); break;
+      case kInt64: status = set_as(fn, instance, vr, static_cast<std::int64_t>(value)); break;
+      case kUInt64: status = set_as(fn, instance, vr, static_cast<std::uint64_t>(value)); break;
+      case kBoolean: status = set_as(fn, instance, vr, value != 0.0); break;
+      case kNone: return;
+    }
+    if (failed(status)) {
+      std::ostringstream os;
+      os.precision(17);
+      os << "setting " << name << " = ";
+      if (type == kBoolean)
+        os << (value != 0.0 ? "true" : "false");
+      else
+        os << value;
+      fail(kSetters[type], status, os.str());
+    }
+  }
+
   // The same rule as the FMI 2.0 host: a variable an importer may set between instantiation (or
   // fmi3Reset) and fmi3ExitInitializationMode is not constant, and a parameter or initial="exact"
   // or "approx". (FMI 3.0 parameters default to initial="exact".)
@@ -276,7 +378,12 @@ Fmi3Simulator::Fmi3Simulator(const std::string& extracted_dir, const std::string
     throw_invalid("state_start_parameters", "one start variable per state output (" +
                                                 std::to_string(state_outputs.size()) + "), got " +
                                                 std::to_string(state_start_parameters.size()));
-  if (!input.empty()) d.input_vr = d.variable(input, "input", "input").value_reference;
+  if (!input.empty()) {
+    const ScalarVariable& in = d.settable_variable(input, "input", "input");
+    d.input_vr = in.value_reference;
+    d.input_type = settable(in.type_name);
+    if (d.input_type != kFloat64) d.input_values = detail::discrete_values(in, d.who());
+  }
   for (std::size_t i = 0; i < state_outputs.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j)
       if (state_outputs[j] == state_outputs[i])
@@ -315,6 +422,12 @@ Fmi3Simulator::Fmi3Simulator(const std::string& extracted_dir, const std::string
   d.set_float64 = lib.function<fmi3::SetFloat64Fn>("fmi3SetFloat64");
   d.get_float64 = lib.function<fmi3::GetFloat64Fn>("fmi3GetFloat64");
   d.do_step = lib.function<fmi3::DoStepFn>("fmi3DoStep");
+  d.setters[kFloat64] = reinterpret_cast<AnyFunction>(d.set_float64);
+  for (const ScalarVariable& v : d.md.variables) {  // only where needed: a minimal FMU may leave the others out
+    const Settable type = settable(v.type_name);
+    if (type != kNone && !d.setters[type] && (v.causality == "parameter" || v.causality == "input"))
+      d.setters[type] = lib.function<void()>(kSetters[type]);
+  }
 
   const char* version = d.get_version();
   if (version == nullptr || std::strncmp(version, "3.", 2) != 0)
@@ -348,7 +461,7 @@ void Fmi3Simulator::set_state(ConstVectorRef state) {
     if (failed(status)) d.fail("fmi3Reset", status, "");
   }
   d.needs_reset = true;
-  d.set_float64s(d.parameter_vrs, d.parameter_values.data(), d.parameter_names);
+  for (const Impl::KeptParameter& p : d.parameters) d.set_value(p.vr, p.type, p.value, p.name);
   d.set_float64s(d.start_vrs, state.data(), d.starts);
   fmi3::Status status = d.enter_initialization_mode(d.instance, false, 0.0, 0.0, false, 0.0);
   if (failed(status)) d.fail("fmi3EnterInitializationMode", status, "start time 0, no stop time");
@@ -364,9 +477,15 @@ void Fmi3Simulator::step(double action, VectorRef next_state) {
   if (!std::isfinite(action)) require_finite(action, "action");
   d.log.text[0] = '\0';
   fmi3::Status status = fmi3::OK;
-  if (!d.input.empty()) {
+  if (d.input_type == kFloat64) {
     status = d.set_float64(d.instance, &d.input_vr, 1, &action, 1);
     if (failed(status)) d.fail("fmi3SetFloat64", status, "setting " + d.input + " = " + std::to_string(action));
+  } else if (d.input_type != kNone) {  // integer or Boolean: the action must be one of its values
+    if (!d.input_values.accepts(action))  // before any FMI call
+      d.input_values.refuse(action, "action", "input " + d.input, d.who(),
+                            d.input_type == kBoolean ? "give the task the discrete action set {0, 1}"
+                                                     : "give the task a discrete action set of whole numbers within them");
+    d.set_value(d.input_vr, d.input_type, action, d.input);
   }
   bool event_handling_needed = false, terminate_simulation = false, early_return = false;
   double last_successful_time = d.time;
@@ -394,22 +513,21 @@ void Fmi3Simulator::step(double action, VectorRef next_state) {
 
 void Fmi3Simulator::set_parameter(const std::string& name, double value) {
   Impl& d = *impl_;
-  const ScalarVariable& v = d.variable(name, "parameter", "parameter name");
-  if (!std::isfinite(value)) throw_invalid("value of parameter " + name, "a finite number");
+  const ScalarVariable& v = d.settable_variable(name, "parameter", "parameter name");
+  d.check_parameter_value(v, value);
   d.require_usable();
+  const Settable type = settable(v.type_name);
   const bool now = !d.needs_reset || (d.initialized && v.variability == "tunable");
   if (now) {
     d.log.text[0] = '\0';
-    d.set_float64s({v.value_reference}, &value, {name});
+    d.set_value(v.value_reference, type, value, name);
   }
-  for (std::size_t i = 0; i < d.parameter_names.size(); ++i)
-    if (d.parameter_names[i] == name) {
-      d.parameter_values[i] = value;
+  for (Impl::KeptParameter& p : d.parameters)
+    if (p.name == name) {
+      p.value = value;
       return;
     }
-  d.parameter_names.push_back(name);
-  d.parameter_vrs.push_back(v.value_reference);
-  d.parameter_values.push_back(value);
+  d.parameters.push_back({name, v.value_reference, type, value});
 }
 
 double Fmi3Simulator::time() const noexcept { return impl_->time; }

@@ -14,8 +14,6 @@ namespace lspi {
 // The shared part (fmi2_instance.hpp), fmi2DoStep and the snapshots of initialised states.
 struct FmuSimulator::Impl : Fmi2Instance {
   fmi2::DoStepFn* do_step = nullptr;
-  fmi2::SetIntegerFn* set_integer = nullptr;  // an Integer input's
-  fmi2::SetIntegerFn* set_boolean = nullptr;  // a Boolean input's (fmi2Boolean is an int, as fmi2Integer)
   // Resolved where the model description declares canGetAndSetFMUstate.
   fmi2::GetFMUstateFn* get_fmu_state = nullptr;
   fmi2::SetFMUstateFn* set_fmu_state = nullptr;
@@ -28,16 +26,12 @@ struct FmuSimulator::Impl : Fmi2Instance {
   Impl(const Impl&) = delete;
   Impl& operator=(const Impl&) = delete;
 
-  [[noreturn]] void non_integral_action(double action) const {
-    std::ostringstream os;
-    os.precision(17);
-    if (input_type == VariableType::Boolean)
-      os << "0 (false) or 1 (true) for the Boolean input " << input << " of " << who() << ", got " << action
-         << " (give the task the discrete action set {0, 1})";
-    else
-      os << "an integral value for the Integer input " << input << " of " << who() << ", got " << action
-         << " (give the task a discrete action set of whole numbers)";
-    throw_invalid("action", os.str());
+  // An action that is not one of an Integer or Boolean input's values (discrete_values.hpp).
+  [[noreturn]] void refused_action(double action) const {
+    input_values.refuse(action, "action", "input " + input, who(),
+                        input_type == VariableType::Boolean
+                            ? "give the task the discrete action set {0, 1}"
+                            : "give the task a discrete action set of whole numbers within them");
   }
 
   void forget_snapshots() noexcept {
@@ -93,8 +87,6 @@ FmuSimulator::FmuSimulator(const std::string& extracted_dir, const std::string& 
   Impl& d = *impl_;
   d.open(extracted_dir, input, std::move(state_outputs), std::move(state_start_parameters), step_size);
   d.do_step = d.symbol<fmi2::DoStepFn>("fmi2DoStep");
-  if (d.input_type == VariableType::Integer) d.set_integer = d.symbol<fmi2::SetIntegerFn>("fmi2SetInteger");
-  if (d.input_type == VariableType::Boolean) d.set_boolean = d.symbol<fmi2::SetIntegerFn>("fmi2SetBoolean");
   if (d.md.can_get_and_set_fmu_state) {
     d.get_fmu_state = d.symbol<fmi2::GetFMUstateFn>("fmi2GetFMUstate");
     d.set_fmu_state = d.symbol<fmi2::SetFMUstateFn>("fmi2SetFMUstate");
@@ -127,16 +119,9 @@ void FmuSimulator::step(double action, VectorRef next_state) {
   if (!std::isfinite(action)) require_finite(action, "action");
   d.log.text[0] = '\0';
   fmi2::Status status = fmi2::Status{};
-  if (d.set_integer != nullptr) {  // an Integer input: the action must be one of its values
-    if (!(std::floor(action) == action && std::fabs(action) <= 2147483647.0)) d.non_integral_action(action);
-    const int level = static_cast<int>(action);
-    status = d.set_integer(d.component, &d.input_vr, 1, &level);
-    if (failed(status)) d.fail("fmi2SetInteger", status, "setting " + d.input + " = " + std::to_string(level));
-  } else if (d.set_boolean != nullptr) {  // a Boolean input: action 0 is false, 1 true
-    if (!(action == 0.0 || action == 1.0)) d.non_integral_action(action);
-    const int on = action == 1.0 ? fmi2::kTrue : fmi2::kFalse;
-    status = d.set_boolean(d.component, &d.input_vr, 1, &on);
-    if (failed(status)) d.fail("fmi2SetBoolean", status, "setting " + d.input + (on ? " = true" : " = false"));
+  if (d.input_type != VariableType::Real) {  // Integer or Boolean: the action must be one of its values
+    if (!d.input_values.accepts(action)) d.refused_action(action);  // before any FMI call
+    d.set_value(d.input_vr, d.input_type, action, d.input);
   } else if (!d.input.empty()) {  // an autonomous plant has no input: the action is ignored
     status = d.set_real(d.component, &d.input_vr, 1, &action);
     if (failed(status)) d.fail("fmi2SetReal", status, "setting " + d.input + " = " + std::to_string(action));
@@ -158,15 +143,14 @@ void FmuSimulator::step(double action, VectorRef next_state) {
 
 void FmuSimulator::set_parameter(const std::string& name, double value) {
   Impl& d = *impl_;
-  const ScalarVariable& v = d.variable(name, "parameter", "parameter name");
-  if (!std::isfinite(value)) throw_invalid("value of parameter " + name, "a finite number");
+  const ScalarVariable& v = d.parameter_variable(name);
+  d.check_parameter_value(v, value);
   d.require_usable();
   if (d.parameter_now(v)) {
     d.log.text[0] = '\0';
-    const fmi2::ValueReference vr = v.value_reference;
-    d.set_reals({vr}, &value, {name});
+    d.set_value(v.value_reference, v.type, value, name);
   }
-  d.keep_parameter(name, v.value_reference, value);
+  d.keep_parameter(v, value);
   d.forget_snapshots();  // they hold the old value
 }
 

@@ -150,6 +150,8 @@ ModelDescription parse_model_description(std::string_view xml, const std::string
         md.variables.back().type = type;
         md.variables.back().type_name = std::string(tag.name);
         if (const std::string* start = tag.find("start")) md.variables.back().start = *start;
+        if (const std::string* min = tag.find("min")) md.variables.back().min = *min;
+        if (const std::string* max = tag.find("max")) md.variables.back().max = *max;
       }
     }
     if (!tag.self_closing) open.push_back(tag.name);

@@ -97,6 +97,8 @@ ModelDescription parse_model_description_fmi3(std::string_view text, const std::
       if (const std::string* c = tag.find("variability")) v.variability = *c;
       if (const std::string* c = tag.find("initial")) v.initial = *c;
       if (const std::string* start = tag.find("start")) v.start = *start;
+      if (const std::string* min = tag.find("min")) v.min = *min;
+      if (const std::string* max = tag.find("max")) v.max = *max;
       if (tag.name == "Clock")
         scanner.fail(tag.position, "variable '" + v.name + "' is a Clock: FMI 3.0 clocks are not supported" + kUnsupported);
       if (tag.find("clocks"))

@@ -6,8 +6,9 @@
  *   and fatal); a call in a state where the standard does not allow it returns fmi3Error with a
  *   log message;
  * - checked access to variables: PLANT_REAL variables are fmi3Float64, PLANT_INTEGER ones (the
- *   sub-step count) fmi3Int32, the 32-bit signed integer that FMI 2.0's Integer was, so the same
- *   model table serves both wrappers. Unknown value references, wrong types, nValues != nvr (no
+ *   sub-step count, an Integer input) fmi3Int32, the 32-bit signed integer that FMI 2.0's Integer
+ *   was, and PLANT_BOOLEAN ones (a switch input) fmi3Boolean, so the same model table serves both
+ *   wrappers. Unknown value references, wrong types, nValues != nvr (no
  *   arrays), setting outputs, fixed parameters after initialization, NaN/Inf and out-of-range
  *   values return fmi3Error, and nothing is written unless every element is valid;
  * - the independent variable time has the value reference n_variables (one past the model's
@@ -19,8 +20,8 @@
  * Not offered (fmi3Error and a log message): Model Exchange and Scheduled Execution
  * instantiation (NULL), event mode, configuration mode, clocks, intermediate update, FMU state
  * get/set/serialize, directional and adjoint derivatives, output derivatives, variable
- * dependencies, and the types Float32, Int8..UInt64 but Int32, Boolean, String and Binary (the
- * plants have none).
+ * dependencies, and the types Float32, Int8..UInt64 but Int32, String and Binary (the plants
+ * have none).
  *
  * What it shares with the FMI 2.0 wrappers (the instance, logging, the state machine's checks, start
  * values, the checks on a value set) lives in plant_wrapper.h. FMI 3.0 passes log messages as plain text (no printf format) and has no memory callbacks: the
@@ -253,7 +254,9 @@ fmi3Status fmi3Reset(fmi3Instance instance) {
 /* getting and setting values                                                */
 /* ------------------------------------------------------------------------- */
 
-static const char *type_name(PlantType t) { return t == PLANT_REAL ? "Float64" : "Int32"; }
+static const char *type_name(PlantType t) {
+    return t == PLANT_REAL ? "Float64" : (t == PLANT_INTEGER ? "Int32" : "Boolean");
+}
 
 /* The value reference of the independent variable time. */
 static fmi3ValueReference time_vr(const Instance *inst) {
@@ -341,6 +344,40 @@ fmi3Status fmi3SetInt32(fmi3Instance instance, const fmi3ValueReference valueRef
     return fmi3OK;
 }
 
+/* PLANT_BOOLEAN variables (a switch input) are fmi3Boolean; the wrapper keeps them as 0 / 1 in
+ * `integer` and as 0.0 / 1.0 in `real`, where the model reads them, as the FMI 2.0 wrappers do. */
+fmi3Status fmi3GetBoolean(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                          size_t nValueReferences, fmi3Boolean values[], size_t nValues) {
+    ENTER("fmi3GetBoolean", ST_GETTABLE);
+    REQUIRE_ARRAY("fmi3GetBoolean", "valueReferences", valueReferences, nValueReferences);
+    REQUIRE_ARRAY("fmi3GetBoolean", "values", values, nValues);
+    REQUIRE_SCALARS("fmi3GetBoolean", nValueReferences, nValues);
+    for (size_t i = 0; i < nValueReferences; ++i)
+        if (check_vr(inst, "fmi3GetBoolean", valueReferences[i], PLANT_BOOLEAN, 0) != fmi3OK)
+            return fmi3Error;
+    for (size_t i = 0; i < nValueReferences; ++i) values[i] = inst->integer[valueReferences[i]] != 0;
+    return fmi3OK;
+}
+
+fmi3Status fmi3SetBoolean(fmi3Instance instance, const fmi3ValueReference valueReferences[],
+                          size_t nValueReferences, const fmi3Boolean values[], size_t nValues) {
+    ENTER("fmi3SetBoolean", ST_SETTABLE);
+    REQUIRE_ARRAY("fmi3SetBoolean", "valueReferences", valueReferences, nValueReferences);
+    REQUIRE_ARRAY("fmi3SetBoolean", "values", values, nValues);
+    REQUIRE_SCALARS("fmi3SetBoolean", nValueReferences, nValues);
+    for (size_t i = 0; i < nValueReferences; ++i) {
+        if (check_vr(inst, "fmi3SetBoolean", valueReferences[i], PLANT_BOOLEAN, 0) != fmi3OK)
+            return fmi3Error;
+        if (check_settable(inst, "fmi3SetBoolean", valueReferences[i], values[i] ? 1.0 : 0.0) != fmi3OK)
+            return fmi3Error;
+    }
+    for (size_t i = 0; i < nValueReferences; ++i) {
+        inst->integer[valueReferences[i]] = values[i] ? 1 : 0;
+        inst->real[valueReferences[i]] = values[i] ? 1.0 : 0.0; /* the model reads Boolean inputs from v */
+    }
+    return fmi3OK;
+}
+
 /* The types the plants have no variables of: any value reference given is wrong. */
 #define NO_VARIABLES_OF_TYPE(fn, type_text, states, value_type, const_)                           \
     fmi3Status fn(fmi3Instance instance, const fmi3ValueReference valueReferences[],               \
@@ -364,7 +401,6 @@ NO_VARIABLES_OF_TYPE(fmi3GetUInt16, "UInt16", ST_GETTABLE, fmi3UInt16, NOTHING)
 NO_VARIABLES_OF_TYPE(fmi3GetUInt32, "UInt32", ST_GETTABLE, fmi3UInt32, NOTHING)
 NO_VARIABLES_OF_TYPE(fmi3GetInt64, "Int64", ST_GETTABLE, fmi3Int64, NOTHING)
 NO_VARIABLES_OF_TYPE(fmi3GetUInt64, "UInt64", ST_GETTABLE, fmi3UInt64, NOTHING)
-NO_VARIABLES_OF_TYPE(fmi3GetBoolean, "Boolean", ST_GETTABLE, fmi3Boolean, NOTHING)
 NO_VARIABLES_OF_TYPE(fmi3GetString, "String", ST_GETTABLE, fmi3String, NOTHING)
 NO_VARIABLES_OF_TYPE(fmi3SetFloat32, "Float32", ST_SETTABLE, fmi3Float32, const)
 NO_VARIABLES_OF_TYPE(fmi3SetInt8, "Int8", ST_SETTABLE, fmi3Int8, const)
@@ -374,7 +410,6 @@ NO_VARIABLES_OF_TYPE(fmi3SetUInt16, "UInt16", ST_SETTABLE, fmi3UInt16, const)
 NO_VARIABLES_OF_TYPE(fmi3SetUInt32, "UInt32", ST_SETTABLE, fmi3UInt32, const)
 NO_VARIABLES_OF_TYPE(fmi3SetInt64, "Int64", ST_SETTABLE, fmi3Int64, const)
 NO_VARIABLES_OF_TYPE(fmi3SetUInt64, "UInt64", ST_SETTABLE, fmi3UInt64, const)
-NO_VARIABLES_OF_TYPE(fmi3SetBoolean, "Boolean", ST_SETTABLE, fmi3Boolean, const)
 NO_VARIABLES_OF_TYPE(fmi3SetString, "String", ST_SETTABLE, fmi3String, const)
 
 fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference valueReferences[],

@@ -34,8 +34,8 @@
 #define PLANT_MAX_VARIABLES 32
 #define PLANT_MAX_STATES 4
 
-/* PLANT_BOOLEAN: FMI 2.0 wrappers only (start, min, max 0 or 1); the model reads it from v as 0.0
- * or 1.0. */
+/* PLANT_BOOLEAN: start, min, max 0 or 1 (fmi2Boolean, fmi3Boolean); the model reads it from v as
+ * 0.0 or 1.0. */
 typedef enum { PLANT_REAL, PLANT_INTEGER, PLANT_BOOLEAN } PlantType;
 
 /* PLANT_LOCAL: computed, never set by the importer (the state derivatives of a Model Exchange

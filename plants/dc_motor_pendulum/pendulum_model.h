@@ -15,12 +15,13 @@
  *   PENDULUM_INTEGER_INPUT 1       the voltage u is an Integer input (a discrete level, in volts;
  *                                  default 0: Real);
  *   PENDULUM_BOOLEAN_INPUT 1       the input is a Boolean switch u_positive: the voltage is +u_max
- *                                  when true, -u_max when false (bang-bang; default 0);
+ *                                  when true, -u_max when false (bang-bang; default 0), unless the
+ *                                  fixed Boolean parameter `reversed` (default false) swaps them;
  *   PENDULUM_MODEL_EXCHANGE 1      for fmi2_me.c: the derivatives as locals and the sample period
  *                                  of the time events instead of the sub-step count (default 0).
  *
  * Value references in order: J m g l b K R u_max omega_max, [alpha0 alpha_dot0 | sample_period],
- * [u], alpha alpha_dot, [n_substeps | der(alpha) der(alpha_dot)].
+ * [u | u_positive], alpha alpha_dot, [n_substeps | der(alpha) der(alpha_dot)], [reversed].
  */
 #ifndef LSPI_PENDULUM_MODEL_H
 #define LSPI_PENDULUM_MODEL_H
@@ -80,6 +81,9 @@ enum {
 #else
     VR_N_SUBSTEPS,
 #endif
+#if PENDULUM_HAS_INPUT && PENDULUM_BOOLEAN_INPUT
+    VR_REVERSED,
+#endif
     N_VARIABLES
 };
 
@@ -128,6 +132,9 @@ static const PlantVariable variables[N_VARIABLES] = {
 #else
     {"n_substeps",  PLANT_INTEGER, PLANT_PARAMETER, PLANT_FIXED,      1.0,      1.0,  1e6, 0, 0},
 #endif
+#if PENDULUM_HAS_INPUT && PENDULUM_BOOLEAN_INPUT
+    {"reversed",    PLANT_BOOLEAN, PLANT_PARAMETER, PLANT_FIXED,      0.0,      0.0,  1.0, 0, 0},
+#endif
 };
 
 static void derivatives(const double *v, const double *x, int mode, double *dx) {
@@ -135,7 +142,8 @@ static void derivatives(const double *v, const double *x, int mode, double *dx) 
                                   v[VR_K], v[VR_R], v[VR_U_MAX], v[VR_OMEGA_MAX]};
     (void)mode;
 #if PENDULUM_HAS_INPUT && PENDULUM_BOOLEAN_INPUT
-    pendulum_derivatives(&p, v[VR_U] != 0.0 ? v[VR_U_MAX] : -v[VR_U_MAX], x, dx);
+    /* (a Boolean parameter for the hosts' tests of setting one) */
+    pendulum_derivatives(&p, (v[VR_U] != 0.0) != (v[VR_REVERSED] != 0.0) ? v[VR_U_MAX] : -v[VR_U_MAX], x, dx);
 #elif PENDULUM_HAS_INPUT
     pendulum_derivatives(&p, v[VR_U], x, dx);
 #else

@@ -157,8 +157,7 @@ TEST(Fmi3Host, TrajectoriesEqualTheFmi2PendulumsBitForBit) {
     EXPECT_NE(a.col(0), a.col(399));  // it moves
   }
   EXPECT_NEAR(fmi3->time(), 400 * 0.005, 1e-12);
-  // Sub-steps and a tunable parameter reach both FMUs alike (n_substeps is Int32 in FMI 3.0 and
-  // cannot be set through set_parameter, which takes Float64 parameters; R is one).
+  // A tunable parameter reaches both FMUs alike (for the Int32 n_substeps see Fmi3HostDiscreteInputs).
   fmi3->set_parameter("R", 12.0);
   fmi2->set_parameter("R", 12.0);
   EXPECT_EQ(trajectory(*fmi3, vec2(1.0, 0.0)), trajectory(*fmi2, vec2(1.0, 0.0)));
@@ -189,7 +188,7 @@ TEST(Fmi3Host, BadNamesAreInvalidArgumentsNamingTheVariableAndTheRule) {
   };
   const std::string input = make("v", {"alpha", "alpha_dot"}, {"alpha0", "alpha_dot0"});
   EXPECT_NE(input.find("there is no variable 'v'"), std::string::npos) << input;
-  EXPECT_NE(input.find("Float64 inputs: u"), std::string::npos) << input;
+  EXPECT_NE(input.find("(such inputs: u)"), std::string::npos) << input;
   const std::string output = make("u", {"alpha", "J"}, {"alpha0", "alpha_dot0"});
   EXPECT_NE(output.find("'J' has causality parameter"), std::string::npos) << output;
   const std::string int32 = make("u", {"alpha", "alpha_dot"}, {"alpha0", "n_substeps"});
@@ -314,6 +313,145 @@ TEST(Fmi3Host, AolspiLearnsTheSameAsOnTheFmi2Pendulum) {
   EXPECT_EQ(a->dictionary().size(), b->dictionary().size());
   EXPECT_EQ(Matrix(a->dictionary().points()), Matrix(b->dictionary().points()));
   EXPECT_EQ(a->td().theta(), b->td().theta());
+}
+
+// --- Int32 and Boolean inputs and parameters (tests/fmus/pendulum_fmi3_integer_input and
+// pendulum_fmi3_switch: the FMI 2.0 test FMUs pendulum_integer_input and pendulum_switch as FMI 3.0
+// ones), with the FMI 2.0 host's rules: the trajectories must be the FMI 2.0 FMUs' bit for bit, and
+// the same values refused with the same messages -----------------------------------------------
+
+namespace {
+
+using Names = std::vector<std::string>;
+
+// `steps` steps of both simulators from x0 under actions(i); their states must agree bit for bit.
+template <typename Actions>
+void expect_same_steps(Simulator& a, Simulator& b, const Vector& x0, int steps, Actions actions) {
+  a.set_state(x0);
+  b.set_state(x0);
+  Vector xa(2), xb(2);
+  for (int i = 0; i < steps; ++i) {
+    a.step(actions(i), xa);
+    b.step(actions(i), xb);
+    ASSERT_EQ(xa, xb) << "step " << i << " from " << x0.transpose();
+  }
+  EXPECT_NE(xa, x0);  // it moved
+}
+
+}  // namespace
+
+TEST(Fmi3HostDiscreteInputs, Int32ActionsGiveTheFmi2IntegerInputsTrajectoriesAndTheSameRefusals) {
+  Fmi3Simulator fmi3(fmu_dir("pendulum_fmi3_integer_input"), "u", Names{"alpha", "alpha_dot"},
+                     Names{"alpha0", "alpha_dot0"});
+  FmuSimulator fmi2(fmu_dir("pendulum_integer_input"), "u", Names{"alpha", "alpha_dot"}, Names{"alpha0", "alpha_dot0"});
+  const double voltages[] = {-3.0, 3.0, 0.0, 2.0, -5.0, 1.0};  // -5: saturated to -3 by the model
+  for (const Vector& x0 : {vec2(-kPi, 0.0), vec2(0.4, 3.0)})
+    expect_same_steps(fmi3, fmi2, x0, 240, [&](int i) { return voltages[(i / 20) % 6]; });
+  // n_substeps (Int32, fixed) through set_parameter, on both
+  fmi3.set_parameter("n_substeps", 3.0);
+  fmi2.set_parameter("n_substeps", 3.0);
+  expect_same_steps(fmi3, fmi2, vec2(1.0, 0.0), 100, [](int i) { return i % 7 == 0 ? 3.0 : -1.0; });
+
+  Vector next(2);
+  fmi3.set_state(vec2(0.0, 0.0));
+  fmi2.set_state(vec2(0.0, 0.0));
+  for (const double bad : {0.5, 2000000.0, -1000001.0, 1e10}) {
+    const std::string m3 = message_of([&] { fmi3.step(bad, next); });
+    const std::string m2 = message_of([&] { fmi2.step(bad, next); });
+    EXPECT_NE(m3.find("the Int32 input u of FMU 'pendulum_fmi3_integer_input'"), std::string::npos) << m3;
+    EXPECT_NE(m3.find("a whole number in [-1000000, 1000000] (its declared min and max)"), std::string::npos) << m3;
+    // the same rule, word for word, but the type's and the FMU's names
+    std::string as2 = m3;
+    as2.replace(as2.find("Int32"), 5, "Integer");
+    as2.replace(as2.find("pendulum_fmi3_integer_input"), 27, "pendulum_integer_input");
+    EXPECT_EQ(as2, m2);
+    EXPECT_THROW(fmi3.step(bad, next), InvalidArgument);
+    EXPECT_TRUE(fmi3.initialized());  // refused before the FMU saw it
+  }
+  for (const double bad : {0.0, 1.5}) {
+    const std::string m = message_of([&] { fmi3.set_parameter("n_substeps", bad); });
+    EXPECT_NE(m.find("[1, 1000000] (its declared min and max) for the Int32 parameter n_substeps"), std::string::npos)
+        << m;
+  }
+  fmi3.step(1000000.0, next);  // the edge is a value
+  EXPECT_TRUE(fmi3.initialized());
+}
+
+TEST(Fmi3HostDiscreteInputs, BooleanActionsGiveTheFmi2SwitchsTrajectoriesAndABooleanParameterReachesBoth) {
+  Fmi3Simulator fmi3(fmu_dir("pendulum_fmi3_switch"), "u_positive", Names{"alpha", "alpha_dot"},
+                     Names{"alpha0", "alpha_dot0"});
+  FmuSimulator fmi2(fmu_dir("pendulum_switch"), "u_positive", Names{"alpha", "alpha_dot"},
+                    Names{"alpha0", "alpha_dot0"});
+  auto real = pendulum2();
+  const auto on = [](int i) { return (i / 30) % 2 == 0 ? 1.0 : 0.0; };
+  expect_same_steps(fmi3, fmi2, vec2(-kPi, 0.0), 240, on);
+  // the bang-bang voltages of the Real-input pendulum
+  fmi3.set_state(vec2(-kPi, 0.0));
+  real->set_state(vec2(-kPi, 0.0));
+  Vector a(2), b(2);
+  for (int i = 0; i < 240; ++i) {
+    fmi3.step(on(i), a);
+    real->step(on(i) == 1.0 ? 3.0 : -3.0, b);
+    ASSERT_EQ(a, b) << "step " << i;
+  }
+  fmi3.set_parameter("reversed", 1.0);  // a fixed Boolean parameter: from the next set_state on
+  fmi2.set_parameter("reversed", 1.0);
+  expect_same_steps(fmi3, fmi2, vec2(0.3, 0.0), 120, on);
+  fmi3.set_state(vec2(0.3, 0.0));
+  real->set_state(vec2(0.3, 0.0));
+  for (int i = 0; i < 120; ++i) {
+    fmi3.step(on(i), a);
+    real->step(on(i) == 1.0 ? -3.0 : 3.0, b);  // swapped
+    ASSERT_EQ(a, b) << "step " << i;
+  }
+  for (const double bad : {0.5, 3.0, -1.0}) {
+    const std::string m = message_of([&] { fmi3.step(bad, a); });
+    EXPECT_NE(m.find("0 (false) or 1 (true) for the Boolean input u_positive of FMU 'pendulum_fmi3_switch'"),
+              std::string::npos)
+        << m;
+    EXPECT_THROW(fmi3.step(bad, a), InvalidArgument);
+  }
+  const std::string m = message_of([&] { fmi3.set_parameter("reversed", 2.0); });
+  EXPECT_NE(m.find("for the Boolean parameter reversed"), std::string::npos) << m;
+  EXPECT_TRUE(fmi3.initialized());
+}
+
+TEST(Fmi3HostDiscreteInputs, StepWithAnInt32OrBooleanInputAllocatesNothing) {
+  Fmi3Simulator levels(fmu_dir("pendulum_fmi3_integer_input"), "u", Names{"alpha", "alpha_dot"},
+                       Names{"alpha0", "alpha_dot0"});
+  Fmi3Simulator bang(fmu_dir("pendulum_fmi3_switch"), "u_positive", Names{"alpha", "alpha_dot"},
+                     Names{"alpha0", "alpha_dot0"});
+  levels.set_state(vec2(1.0, 0.0));
+  bang.set_state(vec2(1.0, 0.0));
+  Vector next(2);
+  const long long before = lspi_test::heap_allocations();
+  for (int i = 0; i < 500; ++i) {
+    levels.step(i % 2 ? 3.0 : -3.0, next);
+    bang.step(i % 2, next);
+  }
+  EXPECT_EQ(lspi_test::heap_allocations() - before, 0);
+}
+
+// Inputs of types the host does not set: refused before the library is loaded, naming the FMU, the
+// variable and the rule.
+TEST(Fmi3HostDiscreteInputs, StringBinaryAndFloat32InputsAreRefusedNamingTheVariableAndTheRule) {
+  const fs::path dir = scratch("fmi3_unsupported_inputs");
+  write(dir / "modelDescription.xml", fmi3_xml(R"(
+    <String name="text" valueReference="0" causality="input"><Start value=""/></String>
+    <Binary name="blob" valueReference="1" causality="input"/>
+    <Float32 name="single" valueReference="2" causality="input" start="0"/>
+    <Int16 name="level" valueReference="3" causality="input" start="0"/>
+    <Float64 name="x" valueReference="4" causality="output"/>
+    <Float64 name="x0" valueReference="5" causality="parameter" variability="fixed" start="0"/>
+  )"));
+  for (const char* input : {"text", "blob", "single"}) {
+    const std::string m = message_of([&] { Fmi3Simulator(dir.string(), input, Names{"x"}, Names{"x0"}); });
+    EXPECT_NE(m.find("FMU 'm'"), std::string::npos) << m;
+    EXPECT_NE(m.find(std::string("'") + input + "' is of type"), std::string::npos) << m;
+    EXPECT_NE(m.find("which the native FMI 3.0 host does not set"), std::string::npos) << m;
+    EXPECT_NE(m.find("(such inputs: level)"), std::string::npos) << m;  // Int16 is one it sets
+  }
+  fs::remove_all(dir);
 }
 
 // --- fmi3DoStep outcomes the pendulum never produces (the fake FMU of fake_fmu3.c) ----------

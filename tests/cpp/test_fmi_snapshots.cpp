@@ -169,3 +169,77 @@ TEST(FmuHostBooleanInput, ZeroAndOneGiveTheRealInputPlantsBangBangTrajectories) 
     EXPECT_THROW(bang.step(bad, a), InvalidArgument);
   }
 }
+
+// The declared min and max of an Integer input are checked at every step, before the value reaches
+// the FMU (as lspi.plants.FmuPlant does): pendulum_integer_input declares u in [-1000000, 1000000],
+// which the FMU itself would refuse with fmi2Error, ending the episode.
+TEST(FmuHostIntegerInput, AnActionOutsideTheDeclaredMinMaxIsRefusedBeforeItReachesTheFmu) {
+  FmuSimulator levels(lspi_test::required_fmu_dir("pendulum_integer_input"), "u", Names{"alpha", "alpha_dot"},
+                      Names{"alpha0", "alpha_dot0"});
+  levels.set_state(vec2(0.3, -1.0));
+  Vector next(2);
+  for (const double bad : {2000000.0, -1000001.0, 2147483648.0}) {
+    const std::string m = message_of([&] { levels.step(bad, next); });
+    EXPECT_NE(m.find("Integer input u of FMU 'pendulum_integer_input'"), std::string::npos) << m;
+    EXPECT_NE(m.find("[-1000000, 1000000] (its declared min and max)"), std::string::npos) << m;
+    EXPECT_THROW(levels.step(bad, next), InvalidArgument);
+    EXPECT_TRUE(levels.initialized()) << "the FMU saw the value: its fmi2Error ended the episode";
+  }
+  EXPECT_NE(message_of([&] { levels.step(2000000.0, next); }).find("got 2000000"), std::string::npos);
+  EXPECT_NEAR(levels.time(), 0.0, 0.0);  // no step was taken
+  levels.step(1000000.0, next);          // the edges are values (saturated to 3 V by the model)
+  levels.step(-1000000.0, next);
+  EXPECT_DOUBLE_EQ(levels.time(), 2 * levels.step_size());
+}
+
+// set_parameter of an Integer parameter (n_substeps, fixed: it reaches the FMU at the next
+// set_state) and of a Boolean one (pendulum_switch's reversed): checked by the input rules (a whole
+// number in the declared range; 0 or 1), kept across fmi2Reset like a Real one.
+TEST(FmuHostParameters, IntegerAndBooleanParametersAreCheckedAndReachTheFmu) {
+  const std::string shipped = lspi_test::required_fmu_dir("dc_motor_pendulum");
+  auto four = pendulum(shipped);
+  auto quarter = std::make_unique<FmuSimulator>(shipped, "u", Names{"alpha", "alpha_dot"},
+                                                Names{"alpha0", "alpha_dot0"}, 0.005 / 4);
+  four->set_parameter("n_substeps", 4.0);
+  const Matrix with_four = trajectory(*four, vec2(0.2, 1.0));
+  // Four RK4 sub-steps per period are four periods of a quarter (up to alpha's wrapping after each).
+  quarter->set_state(vec2(0.2, 1.0));
+  Vector next(2);
+  for (Index i = 0; i < with_four.cols(); ++i) {
+    for (int k = 0; k < 4; ++k) quarter->step(4.0 * std::sin(0.05 * static_cast<double>(i)), next);
+    ASSERT_NEAR((with_four.col(i) - next).cwiseAbs().maxCoeff(), 0.0, 1e-12) << "step " << i;
+  }
+  auto one = pendulum(shipped);
+  EXPECT_GT((trajectory(*one, vec2(0.2, 1.0)) - with_four).cwiseAbs().maxCoeff(), 1e-9);  // it changed something
+  EXPECT_EQ(trajectory(*four, vec2(0.2, 1.0)), with_four);  // kept across fmi2Reset
+
+  for (const double bad : {0.0, 2.5, 1e7}) {  // declared min 1, max 1000000
+    const std::string m = message_of([&] { four->set_parameter("n_substeps", bad); });
+    EXPECT_NE(m.find("value of parameter n_substeps"), std::string::npos) << m;
+    EXPECT_NE(m.find("[1, 1000000] (its declared min and max) for the Integer parameter n_substeps of FMU "
+                     "'dc_motor_pendulum'"),
+              std::string::npos)
+        << m;
+  }
+  EXPECT_EQ(trajectory(*four, vec2(0.2, 1.0)), with_four);  // a refused value changes nothing
+
+  FmuSimulator bang(lspi_test::required_fmu_dir("pendulum_switch"), "u_positive", Names{"alpha", "alpha_dot"},
+                    Names{"alpha0", "alpha_dot0"});
+  auto real = pendulum(shipped);
+  bang.set_parameter("reversed", 1.0);  // true swaps the voltages: 1 gives -3 V
+  bang.set_state(vec2(-kPi, 0.0));
+  real->set_state(vec2(-kPi, 0.0));
+  Vector a(2), b(2);
+  for (int i = 0; i < 120; ++i) {
+    const bool on = (i / 30) % 2 == 0;
+    bang.step(on ? 1.0 : 0.0, a);
+    real->step(on ? -3.0 : 3.0, b);
+    ASSERT_EQ(a, b) << "step " << i;
+  }
+  const std::string m = message_of([&] { bang.set_parameter("reversed", 0.5); });
+  EXPECT_NE(m.find("0 (false) or 1 (true) for the Boolean parameter reversed of FMU 'pendulum_switch'"),
+            std::string::npos)
+      << m;
+  const std::string input = message_of([&] { bang.set_parameter("u_positive", 1.0); });
+  EXPECT_NE(input.find("'u_positive' has causality input"), std::string::npos) << input;
+}

@@ -100,15 +100,16 @@ def test_sub_steps_and_parameters_reach_the_fmi3_fmu_as_the_fmi2_one(fmi3_fmu: p
     with FmuPlant(plants.path("dc_motor_pendulum")) as plain:
         plain.reset({"alpha0": 1.0})
         assert not np.array_equal(np.array([plain.step(2.0) for _ in range(100)]), outs[1])
-    # the native hosts take Float64 (Real) parameters only: R, not the Int32 n_substeps
+    # the native hosts take the Int32 (FMI 2.0: Integer) n_substeps as well, with the same result
     native = []
     for fmu in (fmi3_fmu, plants.path("dc_motor_pendulum")):
-        with native_simulator(fmu, *NAMES, parameters={"R": 12.0}) as sim:
+        with native_simulator(fmu, *NAMES, parameters={"n_substeps": 7, "R": 12.0}) as sim:
             sim.set_state([1.0, 0.0])
             native.append(np.array([sim.step(2.0) for _ in range(100)]))
     assert np.array_equal(native[0], native[1])
-    with pytest.raises(ValueError, match="'n_substeps' is of type Int32"):
-        native_simulator(fmi3_fmu, *NAMES, parameters={"n_substeps": 2})
+    assert np.array_equal(native[0], outs[0])
+    with pytest.raises(ValueError, match=r"whole number in \[1, 1000000\].*Int32 parameter n_substeps"):
+        native_simulator(fmi3_fmu, *NAMES, parameters={"n_substeps": 2.5})
 
 
 def test_aolspi_learns_the_same_on_the_fmi3_pendulum(fmi3_fmu: pathlib.Path) -> None:
@@ -161,7 +162,7 @@ def test_model_exchange_only_is_refused_by_both_paths(fmi3_fmu, tmp_path):
 
 
 def test_wrong_names_are_value_errors_naming_the_variable(fmi3_fmu: pathlib.Path) -> None:
-    with pytest.raises(ValueError, match=r"there is no variable 'v' \(Float64 inputs: u\)"):
+    with pytest.raises(ValueError, match=r"there is no variable 'v' \(such inputs: u\)"):
         native_simulator(fmi3_fmu, "v", NAMES[1], NAMES[2])
     with pytest.raises(ValueError, match=r"'n_substeps' is of type Int32"):
         native_simulator(fmi3_fmu, "u", NAMES[1], ("alpha0", "n_substeps"))
@@ -170,7 +171,7 @@ def test_wrong_names_are_value_errors_naming_the_variable(fmi3_fmu: pathlib.Path
     with pytest.raises(PlantValueError, match="no variable named 'v'"):
         FmuPlant(fmi3_fmu, inputs=["v"])
     with FmuPlant(fmi3_fmu) as plant:
-        with pytest.raises(PlantValueError, match=r"n_substeps is an Int32, got 2.5"):
+        with pytest.raises(PlantValueError, match=r"'n_substeps' is an Int32 parameter: expected an integral value, got 2.5"):
             plant.reset({"n_substeps": 2.5})
         with pytest.raises(PlantValueError, match=r"variable 'time' has causality 'independent'"):
             plant.reset({"time": 1.0})

@@ -323,11 +323,13 @@ def test_bad_parameter_names_and_values(pendulum: FmuPlant) -> None:
         PlantValueError, match=r"set_parameters\['R'\]: expected a finite number, got nan"
     ):
         pendulum.set_parameters({"R": math.nan})
-    with pytest.raises(PlantValueError, match=r"n_substeps is an Integer, got 2.5"):
+    with pytest.raises(PlantValueError, match=r"'n_substeps' is an Integer parameter: expected an integral value, "
+                                              r"got 2.5"):
         pendulum.set_parameters({"n_substeps": 2.5})
-    with pytest.raises(
+    with pytest.raises(  # the rules of the Integer inputs (integer_inputs.py): the declared range
         PlantValueError,
-        match=r"set_parameters\['n_substeps'\]: 0 is outside the range \[1, 1e\+06\]",
+        match=r"set_parameters\['n_substeps'\]: parameter 'n_substeps' is an Integer parameter with values in "
+              r"\[1, 1000000\]: got 0.0",
     ):
         pendulum.set_parameters({"n_substeps": 0})
     with pytest.raises(

@@ -8,8 +8,13 @@
 // no stop time), fmi3ExitInitializationMode; the FMU is then in step mode (it is instantiated with
 // eventModeUsed = false and earlyReturnAllowed = false, so fmi3DoStep always completes its step).
 //
-// Supported: FMI 3.0 co-simulation FMUs whose input, state outputs and start variables are
-// Float64 scalars. Refused with FmuError naming the FMU, the variable and the rule: an fmiVersion
+// Supported: FMI 3.0 co-simulation FMUs whose state outputs and start variables are Float64
+// scalars, with an input (and parameters) of type Float64, an integer type (Int8, UInt8, Int16,
+// UInt16, Int32, UInt32, Int64, UInt64) or Boolean; an integer or Boolean one takes the values of
+// the FMI 2.0 host's Integer and Boolean inputs (whole numbers within the declared min and max,
+// the type's range and [-2^53, 2^53]; 0 and 1), refused with InvalidArgument before they reach
+// the FMU (cpp/src/discrete_values.hpp). Inputs of other types (String, Binary, Float32,
+// Enumeration) are InvalidArgument naming the FMU, the variable and the rule. Refused with FmuError naming the FMU, the variable and the rule: an fmiVersion
 // other than 3.x (FMI 1.0 and 2.0 files: use FmuSimulator for 2.0), FMUs without CoSimulation
 // (Model Exchange or Scheduled Execution only), Clock variables, clocked variables and arrays
 // anywhere in the model description. An fmi3DoStep that asks to terminate the simulation or returns
@@ -28,8 +33,8 @@ namespace lspi {
 
 class Fmi3Simulator final : public Simulator {
  public:
-  // extracted_dir: the folder of an extracted FMI 3.0 .fmu. input: the Float64 input that
-  // carries the action; "" for an autonomous plant. state_outputs: the Float64 outputs that make
+  // extracted_dir: the folder of an extracted FMI 3.0 .fmu. input: the input that carries the
+  // action (Float64, integer or Boolean, see above); "" for an autonomous plant. state_outputs: the Float64 outputs that make
   // up the state, in order. state_start_parameters: the Float64 variables whose start values set
   // the initial state, one per output, same order: parameters, or any non-constant variable with
   // initial="exact" or "approx"; empty: the state outputs' own start values. step_size: the
@@ -53,14 +58,15 @@ class Fmi3Simulator final : public Simulator {
   Index state_dim() const override;
   // fmi3Reset (unless fresh), parameters, start variables = state, initialisation; time() = 0.
   void set_state(ConstVectorRef state) override;
-  // fmi3SetFloat64(input), fmi3DoStep(time, step), fmi3GetFloat64(state outputs) into
-  // next_state. Allocates nothing unless it throws. Needs a successful set_state since the last
+  // fmi3SetFloat64 (fmi3SetInt32, fmi3SetBoolean, ...)(input), fmi3DoStep(time, step),
+  // fmi3GetFloat64(state outputs) into next_state. Allocates nothing unless it throws. Needs a successful set_state since the last
   // failure.
   void step(double action, VectorRef next_state) override;
 
-  // Sets a Float64 parameter and keeps it for every later episode (fmi3Reset forgets it, so
-  // set_state sets it again). A tunable parameter takes effect at once; a fixed one at the next
-  // set_state if the FMU is already initialised.
+  // Sets a parameter of a type the input may have (Float64, integer, Boolean; checked by the same
+  // rules) and keeps it for every later episode (fmi3Reset forgets it, so set_state sets it
+  // again). A tunable parameter takes effect at once; a fixed one at the next set_state if the FMU
+  // is already initialised.
   void set_parameter(const std::string& name, double value);
 
   double time() const noexcept;

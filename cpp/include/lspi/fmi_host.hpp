@@ -30,8 +30,9 @@ class FmuSimulator final : public Simulator {
  public:
   // extracted_dir: the folder of an extracted .fmu (modelDescription.xml, binaries/linux64/...).
   // input: the Real, Integer or Boolean input that carries the action (an Integer one takes
-  // integral actions only, a Boolean one 0 for false and 1 for true: step() refuses any other
-  // with InvalidArgument); "" for an autonomous plant (no input: step()
+  // whole numbers within its declared min and max only, a Boolean one 0 for false and 1 for true:
+  // step() refuses any other with InvalidArgument before it reaches the FMU; the rules of
+  // cpp/src/discrete_values.hpp, which the FMI 3.0 host shares); "" for an autonomous plant (no input: step()
   // ignores the action, e.g. to evaluate a closed loop exported as one FMU). state_outputs: the Real outputs that make
   // up the state, in order. state_start_parameters: the Real variables whose start values set the
   // initial state, one per output, same order: parameters, or any non-constant variable with
@@ -62,9 +63,12 @@ class FmuSimulator final : public Simulator {
   // Allocates nothing unless it throws. Needs a successful set_state since the last failure.
   void step(double action, VectorRef next_state) override;
 
-  // Sets a Real parameter and keeps it for every later episode (fmi2Reset forgets it, so
-  // set_state sets it again). A tunable parameter takes effect at once; a fixed one at the next
-  // set_state if the FMU is already initialised.
+  // Sets a Real, Integer or Boolean parameter and keeps it for every later episode (fmi2Reset
+  // forgets it, so set_state sets it again). A tunable parameter takes effect at once; a fixed one
+  // at the next set_state if the FMU is already initialised. An Integer value must be a whole
+  // number within the declared min and max (and the int32 range), a Boolean one 0 (false) or 1
+  // (true), as for the inputs; anything else, a non-finite value, or a name that is not such a
+  // parameter is InvalidArgument, and nothing is kept.
   void set_parameter(const std::string& name, double value);
 
   // Snapshot resets (FMI 2.0 canGetAndSetFMUstate): where the model description declares the

@@ -27,6 +27,7 @@ class ModelDescriptionError : public std::runtime_error {
 // Other: an FMI 3.0 type with no FMI 2.0 counterpart (Float32, Int8, ..., UInt64, Binary); its
 // name is in ScalarVariable::type_name.
 enum class VariableType { Real, Integer, Boolean, String, Enumeration, Other };
+// (FMI 3.0 Boolean maps to Boolean; the hosts tell the FMI 3.0 integer types apart by type_name.)
 
 const char* to_string(VariableType type) noexcept;
 
@@ -39,6 +40,9 @@ struct ScalarVariable {
   VariableType type = VariableType::Real;  // FMI 3.0: Float64 -> Real, Int32 -> Integer; else Other
   std::string type_name = "Real";          // the type element as written: "Real", "Float64", "Int64", ...
   std::optional<std::string> start;  // the start attribute of the type element, as written
+  // The min and max attributes, as written (FMI 2.0: of the type element; FMI 3.0: of the
+  // variable element); the hosts read them for integer variables (discrete_values.hpp).
+  std::optional<std::string> min, max;
 };
 
 struct ModelDescription {

@@ -174,6 +174,7 @@ class Fmi2Session:
         )
         self.slave: Any = res.slave
         self.dll: Any = None  # after instantiate: a private handle of the FMU's library
+        self.component: Any = None
         self.set_inputs: Callable[[], int] = lambda: 0
         self.get_outputs: Callable[[], int] = lambda: 0
         self.do_step: Callable[[float], int] = lambda t: 0
@@ -231,11 +232,12 @@ class Fmi2Session:
         call("fmi2EnterInitializationMode", slave.enterInitializationMode)
         call("fmi2ExitInitializationMode", slave.exitInitializationMode)
 
+    def set_values(self, type_name: str, vrs: Any, values: Any) -> None:
+        """Set variables of one type (its fmpy call, e.g. ``setInteger`` for ``fmi2SetInteger``)."""
+        getattr(self.slave, "set" + type_name)(vrs, values)
+
     def set_real(self, vrs: Any, values: Any) -> None:
         self.slave.setReal(vrs, values)
-
-    def set_integer(self, vrs: Any, values: Any) -> None:
-        self.slave.setInteger(vrs, values)
 
     def get_real(self, vrs: Any) -> Any:
         return self.slave.getReal(vrs)

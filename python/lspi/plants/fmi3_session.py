@@ -4,7 +4,8 @@
 plant opens an FMI 3.0 co-simulation FMU the way it opens an FMI 2.0 one, chosen from the model
 description's fmiVersion. The FMI 3.0 differences live here:
 
-- Real is Float64 and Integer is Int32 (other types, e.g. UInt64, are not set or read);
+- Real is Float64 and Integer is Int32 for :meth:`FmuPlant.get`; inputs and parameters may also
+  be of the other integer types (Int8 ... UInt64) and Boolean (:mod:`lspi.plants.integer_inputs`);
 - there is no fmi3SetupExperiment: the start time goes to ``fmi3EnterInitializationMode``, after
   the values are set;
 - ``fmi3DoStep`` has out-arguments; a step that asks to terminate the simulation or returns
@@ -79,6 +80,8 @@ class Fmi3Session:
             instanceName=instance_name,
         )
         self.slave: Any = res.slave
+        self.dll: Any = None  # after instantiate: a private handle of the FMU's library
+        self.component: Any = None
         self.set_inputs: Callable[[], int] = lambda: 0
         self.get_outputs: Callable[[], int] = lambda: 0
         self.do_step: Callable[[float], int] = lambda t: 0
@@ -116,8 +119,8 @@ class Fmi3Session:
         # fmpy wraps the Python callable in an fmi3LogMessageCallback and keeps it with the slave.
         self.slave.instantiate(logMessage=make_logger(self._res.messages))
         self._res.instantiated = True
-        dll = ctypes.CDLL(self.slave.dll._name, handle=self.slave.dll._handle)
-        c = ctypes.c_void_p(self.slave.component)
+        dll = self.dll = ctypes.CDLL(self.slave.dll._name, handle=self.slave.dll._handle)
+        c = self.component = ctypes.c_void_p(self.slave.component)
         n_in, n_out = ctypes.c_size_t(len(in_vr)), ctypes.c_size_t(len(out_vr))
         # fmi3Set/GetFloat64 take nValues after the values: with scalars it equals the count.
         self.set_inputs = functools.partial(dll.fmi3SetFloat64, c, in_vr, n_in, in_buf, n_in)
@@ -150,11 +153,12 @@ class Fmi3Session:
         call("fmi3EnterInitializationMode", slave.enterInitializationMode, None, start_time, None)
         call("fmi3ExitInitializationMode", slave.exitInitializationMode)
 
+    def set_values(self, type_name: str, vrs: Any, values: Any) -> None:
+        """Set variables of one type (its fmpy call, e.g. ``setInteger`` for ``fmi3SetInt32``)."""
+        getattr(self.slave, "set" + type_name)(vrs, values)
+
     def set_real(self, vrs: Any, values: Any) -> None:
         self.slave.setFloat64(vrs, values)
-
-    def set_integer(self, vrs: Any, values: Any) -> None:
-        self.slave.setInt32(vrs, values)
 
     def get_real(self, vrs: Any) -> Any:
         return self.slave.getFloat64(vrs)
@@ -164,8 +168,9 @@ class Fmi3Session:
 
     @classmethod
     def integer_inputs(cls, md: Any) -> bool:
-        """Integer (Int32) inputs run on FMI 2.0 co-simulation only."""
-        return False
+        """Whether integer (Int8 ... UInt64) and Boolean inputs run: co-simulation, so yes
+        (FmuPlant sets them with fmi3SetInt32, fmi3SetBoolean, ...; integer_inputs.py)."""
+        return True
 
     def can_get_and_set_fmu_state(self, md: Any) -> bool:
         """Snapshot resets run on FMI 2.0 co-simulation only."""

@@ -58,7 +58,7 @@ import pathlib
 import tempfile
 import weakref
 import zipfile
-from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Type, Union, cast
+from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Type, Union
 
 import numpy as np
 
@@ -68,7 +68,7 @@ from fmpy.fmi1 import FMICallException
 from .errors import PlantError, PlantNotFoundError, PlantValueError, status_label as _status_label
 from .fmi2_session import Fmi2Session, Resources as _Resources, read_fmi_version as _read_fmi_version
 from .fmi3_session import Fmi3Session
-from .integer_inputs import check_integral, input_setter, integer_bounds
+from .integer_inputs import DISCRETE_TYPES, check_integral, check_value, input_setter, integer_bounds, setter_name
 from .start_snapshots import StartSnapshots
 
 _Session = Union[Fmi2Session, Fmi3Session]
@@ -89,9 +89,10 @@ class FmuPlant:
         The ``.fmu`` file, e.g. ``lspi.plants.path("dc_motor_pendulum")``.
     inputs : sequence of str, optional
         Names of the Real variables (causality ``input``) that :meth:`step` sets, in the order of
-        its argument; for an FMI 2.0 co-simulation FMU also Integer inputs, which take whole-number
-        values only, and Boolean ones, 0 (false) or 1 (true) (:mod:`lspi.plants.integer_inputs`). Default: every Real input of the FMU, in
-        model-description order.
+        its argument; for a co-simulation FMU also integer inputs (FMI 2.0 Integer; FMI 3.0 Int8
+        ... UInt64), which take whole-number values in their declared range only, and Boolean
+        ones, 0 (false) or 1 (true) (:mod:`lspi.plants.integer_inputs`). Default: every Real input
+        of the FMU, in model-description order.
     outputs : sequence of str, optional
         Names of the Real variables (causality ``output``) that :meth:`step` and :meth:`reset`
         return, in that order. Default: every Real output, in model-description order.
@@ -276,13 +277,12 @@ class FmuPlant:
         # Integer and Boolean inputs (integer_inputs.py): their types, and a setter for each type
         input_types = tuple(self._vars[n].type for n in self._inputs)
         self._input_kinds: Tuple[str, ...] = input_types if any(t != kind.REAL for t in input_types) else ()
-        self._input_bounds = tuple(integer_bounds(self._vars[n]) if t == "Integer" else (0, 1)
+        self._input_bounds = tuple(integer_bounds(self._vars[n]) if t != "Boolean" else (0, 1)
                                    for n, t in zip(self._inputs, input_types))
-        if self._input_kinds:
-            fmi2 = cast(Fmi2Session, session)  # integer_inputs: FMI 2.0 co-simulation only
-            self._set_inputs = input_setter(fmi2.dll, fmi2.component,
+        if self._input_kinds:  # co-simulation only (the sessions' integer_inputs)
+            self._set_inputs = input_setter(session.dll, session.component,
                                             [self._vars[n].valueReference for n in self._inputs], input_types,
-                                            self._in_np)
+                                            self._in_np, self._res.fmi)
         self._get_outputs: Any = session.get_outputs  # Any: a subclass may put a Python function in its place
         self._bind_step(session)
         self._initialize(dict(self._parameters))
@@ -326,13 +326,14 @@ class FmuPlant:
                     f"{self._path}: {what}: variable {name!r} has causality {var.causality!r}, "
                     f"expected {causality!r}"
                 )
-            discrete_input = (causality == "input" and var.type in ("Integer", "Boolean")
+            discrete_input = (causality == "input" and var.type in DISCRETE_TYPES
                               and self._kind.integer_inputs(self._md))
             if var.type != self._kind.REAL and not discrete_input:
                 raise PlantValueError(
                     f"{self._path}: {what}: variable {name!r} is of type {var.type}; only "
                     f"{self._kind.REAL} {causality}s are supported"
-                    + (" (and Integer or Boolean inputs of FMI 2.0 co-simulation FMUs)" if causality == "input"
+                    + (" (and integer or Boolean inputs of co-simulation FMUs: FMI 2.0 Integer, FMI 3.0 Int8, "
+                       "UInt8, Int16, UInt16, Int32, UInt32, Int64, UInt64; Boolean)" if causality == "input"
                        else "")
                 )
         return tuple(names)
@@ -387,8 +388,9 @@ class FmuPlant:
                        else f"; only {' or '.join(allowed)} variables can be set here")
                 )
             x = self._finite(value, f"{self._path.name}: {what}[{name!r}]")
-            lo = None if var.min is None else float(var.min)
-            hi = None if var.max is None else float(var.max)
+            real = var.type == self._kind.REAL  # integer ones: check_value below, with their declared range
+            lo = None if var.min is None or not real else float(var.min)
+            hi = None if var.max is None or not real else float(var.max)
             if (lo is not None and x < lo) or (hi is not None and x > hi):
                 raise PlantValueError(
                     f"{self._path.name}: {what}[{name!r}]: {x:g} is outside the range "
@@ -397,16 +399,14 @@ class FmuPlant:
                 )
             if var.type == self._kind.REAL:
                 out[name] = x
-            elif var.type == self._kind.INTEGER:
-                if x != int(x):
-                    raise PlantValueError(
-                        f"{self._path.name}: {what}[{name!r}]: {name} is an {var.type}, got {value!r}"
-                    )
+            elif var.type in DISCRETE_TYPES:  # the rules of the integer and Boolean inputs
+                check_value(f"{self._path.name}: {what}[{name!r}]", f"{var.causality} {name!r}", var.type, x,
+                            integer_bounds(var) if var.type != "Boolean" else (0, 1))
                 out[name] = int(x)
             else:
                 raise PlantValueError(
                     f"{self._path}: {what}: variable {name!r} is of type {var.type}; only "
-                    f"{self._kind.REAL} and {self._kind.INTEGER} variables can be set"
+                    f"{self._kind.REAL}, integer and Boolean variables can be set"
                 )
         return out
 
@@ -445,32 +445,20 @@ class FmuPlant:
             raise self._fail(call, exc.status, detail) from exc
 
     def _set_values(self, values: Mapping[str, Union[float, int]]) -> None:
+        """One setter call per type (fmi2SetReal, fmi2SetInteger, fmi3SetUInt8, ...), in the order
+        the types first appear."""
         session = self._session
-        reals = [
-            (self._vars[n].valueReference, v, n)
-            for n, v in values.items()
-            if self._vars[n].type == session.REAL
-        ]
-        ints = [
-            (self._vars[n].valueReference, v, n)
-            for n, v in values.items()
-            if self._vars[n].type == session.INTEGER
-        ]
-        if reals:
+        by_type: Dict[str, list] = {}
+        for n, v in values.items():
+            by_type.setdefault(self._vars[n].type, []).append((self._vars[n].valueReference, v, n))
+        for type_name, group in by_type.items():
             self._call(
-                session.SET_REAL,
-                session.set_real,
-                [r[0] for r in reals],
-                [r[1] for r in reals],
-                detail="setting " + ", ".join(r[2] for r in reals),
-            )
-        if ints:
-            self._call(
-                session.SET_INTEGER,
-                session.set_integer,
-                [i[0] for i in ints],
-                [i[1] for i in ints],
-                detail="setting " + ", ".join(i[2] for i in ints),
+                setter_name(self._res.fmi, type_name),
+                session.set_values,
+                type_name,
+                [g[0] for g in group],
+                [bool(g[1]) if type_name == "Boolean" else g[1] for g in group],
+                detail="setting " + ", ".join(g[2] for g in group),
             )
 
     def _initialize(self, values: Mapping[str, Union[float, int]]) -> np.ndarray:
@@ -604,7 +592,7 @@ class FmuPlant:
             status = self._set_inputs()
             if status > _FMI2_WARNING:
                 call = self._session.SET_REAL if not self._input_kinds else " or ".join(  # the calls input_setter made
-                    f"fmi2Set{t}" for t in ("Real", "Integer", "Boolean") if t in self._input_kinds)
+                    setter_name(self._res.fmi, t) for t in dict.fromkeys(self._input_kinds))
                 raise self._fail(call, status, detail="setting " + ", ".join(self._inputs))
         t = self._time
         status = self._do_step(t)
@@ -715,7 +703,8 @@ class FmuPlant:
         Parameters
         ----------
         values : mapping of str to float
-            Parameter names and values; Integer parameters need integral values.
+            Parameter names and values; integer parameters need whole numbers in their declared
+            range, Boolean ones 0 or 1 (the rules of the integer and Boolean inputs).
 
         Raises
         ------

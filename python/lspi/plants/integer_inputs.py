@@ -1,56 +1,118 @@
-"""Integer and Boolean inputs of an FMI 2.0 co-simulation FMU for :class:`lspi.plants.FmuPlant`: a
-discrete level or a switch that a task drives with whole-number actions (a Boolean: 0 false, 1 true).
+"""Integer and Boolean inputs of a co-simulation FMU for :class:`lspi.plants.FmuPlant`: a discrete
+level or a switch that a task drives with whole-number actions (a Boolean: 0 false, 1 true). FMI 2.0
+has Integer and Boolean; FMI 3.0 Int8, UInt8, Int16, UInt16, Int32, UInt32, Int64, UInt64 and
+Boolean.
 
 :meth:`FmuPlant.step <lspi.plants.FmuPlant.step>` stages every input as a double; where some are
-Integer or Boolean, :func:`input_setter` replaces the one ``fmi2SetReal`` of the Real-only path with
-``fmi2SetReal``, ``fmi2SetInteger`` and ``fmi2SetBoolean`` on the inputs of each type, and
-:func:`check_integral` refuses an action that is not one of the input's values (the native host does
-the same, ``FmuSimulator::step``)."""
+integer or Boolean, :func:`input_setter` replaces the one ``fmi2SetReal`` (``fmi3SetFloat64``) of
+the Real-only path with one setter call per type, and :func:`check_integral` refuses an action that
+is not one of the input's values. The rules are the native hosts' (cpp/src/discrete_values.hpp): a
+whole number (no rounding) within the variable's declared [min, max], its type's range and
+[-2^53, 2^53] (where every whole number is a double); for a Boolean 0 or 1. They apply to integer
+and Boolean parameters as well (:meth:`FmuPlant.set_parameters`)."""
 
 from __future__ import annotations
 
 import ctypes
 import math
-from typing import Any, Callable, Optional, Sequence
+from typing import Any, Callable, Dict, Optional, Sequence
 
 import numpy as np
 
 from .errors import PlantValueError
 
-__all__ = ["input_setter", "check_integral", "integer_bounds", "action_check"]
+__all__ = ["input_setter", "check_integral", "integer_bounds", "action_check", "DISCRETE_TYPES", "setter_name",
+           "check_value"]
 
 _INT32_MIN, _INT32_MAX = -2**31, 2**31 - 1
+_EXACT = 2**53  # every whole number up to it is a double
+
+#: The value range of each integer type (FMI 2.0 Integer is fmi2Integer, 32 bits), cut to
+#: [-2^53, 2^53].
+INTEGER_RANGES: Dict[str, tuple[int, int]] = {
+    "Integer": (_INT32_MIN, _INT32_MAX), "Int32": (_INT32_MIN, _INT32_MAX),
+    "Int8": (-2**7, 2**7 - 1), "UInt8": (0, 2**8 - 1), "Int16": (-2**15, 2**15 - 1), "UInt16": (0, 2**16 - 1),
+    "UInt32": (0, 2**32 - 1), "Int64": (-_EXACT, _EXACT), "UInt64": (0, _EXACT),
+}
+#: The types whose inputs take whole-number actions.
+DISCRETE_TYPES = frozenset(INTEGER_RANGES) | {"Boolean"}
+
+# The ctypes type of each FMI type's values (fmi2Boolean is an int, fmi3Boolean a C bool).
+_C_TYPES: Dict[str, Dict[str, Any]] = {
+    "fmi2": {"Real": ctypes.c_double, "Integer": ctypes.c_int, "Boolean": ctypes.c_int},
+    "fmi3": {"Float64": ctypes.c_double, "Int8": ctypes.c_int8, "UInt8": ctypes.c_uint8, "Int16": ctypes.c_int16,
+             "UInt16": ctypes.c_uint16, "Int32": ctypes.c_int32, "UInt32": ctypes.c_uint32, "Int64": ctypes.c_int64,
+             "UInt64": ctypes.c_uint64, "Boolean": ctypes.c_bool},
+}
+
+
+def setter_name(fmi: str, type_name: str) -> str:
+    """The FMI function that sets variables of ``type_name``: ``fmi2SetInteger``, ``fmi3SetUInt8``, ..."""
+    return f"{fmi}Set{type_name}"
+
+
+def _article(type_name: str) -> str:
+    return "an" if type_name[:1] in "AEIOU" else "a"
 
 
 def integer_bounds(variable: Any) -> tuple[int, int]:
-    """The values an Integer input takes: its declared [min, max] (each defaulting to the int32
-    range, fmi2Integer's), so that an action out of them is refused before any FMI call."""
-    low = _INT32_MIN if getattr(variable, "min", None) in (None, "") else max(_INT32_MIN, int(variable.min))
-    high = _INT32_MAX if getattr(variable, "max", None) in (None, "") else min(_INT32_MAX, int(variable.max))
+    """The values an integer input or parameter takes: its declared [min, max] within its type's
+    range (``variable.type``; default FMI 2.0 Integer's, the int32 range), so that a value out of
+    them is refused before any FMI call."""
+    low, high = INTEGER_RANGES.get(getattr(variable, "type", "Integer"), INTEGER_RANGES["Integer"])
+    declared_min, declared_max = getattr(variable, "min", None), getattr(variable, "max", None)
+    if declared_min not in (None, ""):
+        low = max(low, math.ceil(float(declared_min)))
+    if declared_max not in (None, ""):
+        high = min(high, math.floor(float(declared_max)))
     return low, high
 
 
+def check_value(where: str, what: str, type_name: str, value: float, bounds: tuple[int, int],
+                hints: bool = False) -> None:
+    """Raise :class:`PlantValueError` unless ``value`` is one that a variable of ``type_name``
+    ("Boolean" or an integer type) with ``bounds`` takes; ``what`` names it ("input 'u'"); with
+    ``hints`` the message says what to give the task (for an input)."""
+    role = what.split()[0]
+    if type_name == "Boolean":
+        if value not in (0.0, 1.0):
+            raise PlantValueError(f"{where}: {what} is a Boolean {role}: expected 0 (false) or 1 (true), got {value!r}"
+                                  + (" (give the task the discrete action set {0, 1})" if hints else ""))
+        return
+    low, high = bounds
+    kind = f"{_article(type_name)} {type_name} {role}"
+    if not value == math.floor(value):
+        raise PlantValueError(f"{where}: {what} is {kind}: expected an integral value, got {value!r}"
+                              + (" (give the task a discrete action set of whole numbers)" if hints else ""))
+    if not low <= value <= high:
+        raise PlantValueError(f"{where}: {what} is {kind} with values in [{low}, {high}]: got {value!r}"
+                              + (" (give the task a discrete action set within them)" if hints else ""))
+
+
 def input_setter(dll: Any, component: ctypes.c_void_p, vrs: Sequence[int], kinds: Sequence[str],
-                 staged: np.ndarray) -> Callable[[], int]:
-    """``set_inputs()`` for inputs of mixed types (``kinds``: "Real", "Integer" or "Boolean" per
-    input): the values staged in ``staged`` (in input order) reach the FMU through
-    ``fmi2SetReal``, ``fmi2SetInteger`` and ``fmi2SetBoolean``; returns the worst status."""
+                 staged: np.ndarray, fmi: str = "fmi2") -> Callable[[], int]:
+    """``set_inputs()`` for inputs of mixed types (``kinds``: the FMI type of each input, e.g.
+    "Real", "Integer", "Boolean" for ``fmi="fmi2"``; "Float64", "Int32", "UInt8", "Boolean", ... for
+    "fmi3"): the values staged in ``staged`` (in input order) reach the FMU through one setter call
+    per type (``fmi2SetInteger``, ``fmi3SetInt32``, ...); returns the worst status."""
     calls = []
-    for kind, function, c_type in (("Real", dll.fmi2SetReal, ctypes.c_double),
-                                   ("Integer", dll.fmi2SetInteger, ctypes.c_int),
-                                   ("Boolean", dll.fmi2SetBoolean, ctypes.c_int)):  # fmi2Boolean is an int
+    for kind, c_type in _C_TYPES[fmi].items():
         positions = [k for k, t in enumerate(kinds) if t == kind]
         if positions:
+            n = ctypes.c_size_t(len(positions))
             vr = (ctypes.c_uint * len(positions))(*(vrs[k] for k in positions))
-            calls.append((function, vr, ctypes.c_size_t(len(positions)), (c_type * len(positions))(), positions,
-                          float if kind == "Real" else int))
+            convert = float if c_type is ctypes.c_double else (bool if c_type is ctypes.c_bool else int)
+            # FMI 3.0 setters take nValues after the values: with scalars it equals the count.
+            extra = (n,) if fmi == "fmi3" else ()
+            calls.append((getattr(dll, setter_name(fmi, kind)), vr, n, (c_type * len(positions))(), positions,
+                          convert, extra))
 
     def set_inputs() -> int:
         status = 0
-        for function, vr, n, buf, positions, convert in calls:
+        for function, vr, n, buf, positions, convert, extra in calls:
             for j, k in enumerate(positions):
                 buf[j] = convert(staged[k])  # integral where it matters: check_integral ran before
-            status = max(status, int(function(component, vr, n, buf)))
+            status = max(status, int(function(component, vr, n, buf, *extra)))
             if status > 1:
                 return status
         return status
@@ -60,49 +122,35 @@ def input_setter(dll: Any, component: ctypes.c_void_p, vrs: Sequence[int], kinds
 
 def check_integral(where: str, names: Sequence[str], kinds: Sequence[str], staged: np.ndarray,
                    bounds: Sequence[tuple[int, int]] = ()) -> None:
-    """Raise :class:`PlantValueError` unless the staged values of the Integer inputs are whole
+    """Raise :class:`PlantValueError` unless the staged values of the integer inputs are whole
     numbers in the input's [min, max] (``bounds`` per input, :func:`integer_bounds`; default the
-    int32 range) and those of the Boolean inputs 0 or 1."""
+    int32 range) and those of the Boolean inputs 0 or 1 (``kinds``: each input's FMI type)."""
     for k, kind in enumerate(kinds):
-        v = float(staged[k])
-        low, high = bounds[k] if bounds else (_INT32_MIN, _INT32_MAX)
-        if kind == "Integer" and not v == math.floor(v):
-            raise PlantValueError(
-                f"{where}: input {names[k]!r} is an Integer input: expected an integral value, got {v!r} "
-                "(give the task a discrete action set of whole numbers)"
-            )
-        if kind == "Integer" and not low <= v <= high:
-            raise PlantValueError(
-                f"{where}: input {names[k]!r} is an Integer input with values in [{low}, {high}]: got {v!r} "
-                "(give the task a discrete action set within them)"
-            )
-        if kind == "Boolean" and v not in (0.0, 1.0):
-            raise PlantValueError(
-                f"{where}: input {names[k]!r} is a Boolean input: expected 0 (false) or 1 (true), got {v!r} "
-                "(give the task the discrete action set {0, 1})"
-            )
+        if kind in DISCRETE_TYPES:
+            check_value(where, f"input {names[k]!r}", kind, float(staged[k]),
+                        bounds[k] if bounds else (_INT32_MIN, _INT32_MAX), hints=True)
 
 
 def action_check(fmu_path: str, name: str) -> Optional[Callable[[Any], None]]:
     """``check_actions(actions)`` for a task environment whose input ``name`` of the FMU at
-    ``fmu_path`` is Integer or Boolean (None for a Real input): ``learn`` / ``evaluate`` call it
+    ``fmu_path`` is integer or Boolean (None for a Real one): ``learn`` / ``evaluate`` call it
     (lspi.agents) so that an agent whose actions cannot be the input's values (a continuous range,
     a value that is not a whole number in the input's [min, max], or not 0 / 1 for a Boolean) is
     refused before the first episode rather than at its first bad step."""
     from fmpy import read_model_description
 
     variable = next((v for v in read_model_description(fmu_path).modelVariables if v.name == name), None)
-    if variable is None or variable.type not in ("Integer", "Boolean"):
+    if variable is None or variable.type not in DISCRETE_TYPES:
         return None
     kind = variable.type
-    low, high = integer_bounds(variable) if kind == "Integer" else (0, 1)
+    low, high = integer_bounds(variable) if kind != "Boolean" else (0, 1)
 
     def check_actions(actions: Any) -> None:
         values = list(actions.values) if actions.is_discrete else None
         if values is None or any(not float(v).is_integer() or not low <= v <= high for v in values):
             raise ValueError(
-                f"agent: the FMU's input {name!r} is {'an' if kind == 'Integer' else 'a'} {kind} input with values in [{low}, {high}]; give the agent "
-                f"a discrete action set of whole numbers in it (got "
+                f"agent: the FMU's input {name!r} is {_article(kind)} {kind} input with values in [{low}, {high}]; "
+                f"give the agent a discrete action set of whole numbers in it (got "
                 f"{'the values ' + str(values) if values is not None else 'a continuous action range'})")
 
     return check_actions

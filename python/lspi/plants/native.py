@@ -256,7 +256,8 @@ class NativeFmuPlant(_NativeFiles, _core.FmuSimulator):
     fmu_path : path
         An FMI 2.0 co-simulation ``.fmu`` with a binary for this platform.
     input : str
-        The Real input that carries the action.
+        The input that carries the action: Real, or Integer (whole numbers in its declared range) or
+        Boolean (0, 1) for a task with a discrete action set.
     outputs : sequence of str
         The Real outputs that make up the state, in the agent's order.
     start_parameters : sequence of str
@@ -266,7 +267,7 @@ class NativeFmuPlant(_NativeFiles, _core.FmuSimulator):
     step_size : float, optional
         Sampling period in seconds; default the FMU's ``DefaultExperiment/stepSize``.
     parameters : mapping of str to float, optional
-        Real parameters to set, kept for every episode (see :meth:`set_parameter`).
+        Real, Integer or Boolean parameters to set, kept for every episode (see :meth:`set_parameter`).
 
     Raises
     ------
@@ -367,8 +368,11 @@ class NativeFmi3Plant(_NativeFiles, _core.Fmi3Simulator):
     """An FMI 3.0 co-simulation FMU file run by the native host (:class:`lspi._core.Fmi3Simulator`).
 
     The same parameters, errors and behaviour as :class:`NativeFmuPlant`, for an FMI 3.0 FMU whose
-    input, state outputs and start variables are Float64 scalars. Clocks, arrays and FMUs without
-    co-simulation raise :class:`lspi._core.FmuError` naming the variable and the rule.
+    state outputs and start variables are Float64 scalars; the input (and the parameters) may be
+    Float64, an integer type (Int8 ... UInt64, whole-number actions in its declared range) or
+    Boolean (0, 1), with the FMI 2.0 host's rules. Clocks, arrays and FMUs without co-simulation
+    raise :class:`lspi._core.FmuError` naming the variable and the rule; an input of another type
+    (String, Binary, Float32) a ValueError naming it.
     """
 
     def __init__(

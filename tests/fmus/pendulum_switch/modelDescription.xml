@@ -10,6 +10,8 @@
   fmi2Instantiate or fmi2Reset and before fmi2ExitInitializationMode. fmi2Reset restores every
   variable, parameters included, to its start value.
 
+  The fixed Boolean parameter reversed (default false) swaps the two voltages.
+
   Stepping: fmi2DoStep integrates the communication step with fixed-step RK4 in n_substeps equal
   sub-steps, holding the input constant; afterwards alpha is wrapped into [-pi, pi) and alpha_dot
   clipped to [-omega_max, omega_max].
@@ -134,6 +136,11 @@
     <ScalarVariable name="n_substeps" valueReference="14" causality="parameter" variability="fixed" initial="exact"
                     description="Number of equal RK4 sub-steps per communication step">
       <Integer start="1" min="1" max="1000000"/>
+    </ScalarVariable>
+    <!-- index 16 -->
+    <ScalarVariable name="reversed" valueReference="15" causality="parameter" variability="fixed" initial="exact"
+                    description="Swaps the switch's voltages: -u_max when u_positive is true, +u_max when false">
+      <Boolean start="false"/>
     </ScalarVariable>
   </ModelVariables>
 

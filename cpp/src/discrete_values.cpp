@@ -1,0 +1,103 @@
+#include "discrete_values.hpp"
+
+#include "lspi/fmu_error.hpp"
+#include "lspi/types.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdlib>
+#include <sstream>
+#include <utility>
+
+namespace lspi::detail {
+namespace {
+
+constexpr double kExact = 9007199254740992.0;  // 2^53: every whole number up to it is a double
+
+struct TypeRange {
+  std::string_view name;
+  double low, high;
+};
+
+// FMI 2.0 Integer is fmi2Integer (an int, 32 bits on every platform FMI 2.0 names); FMI 3.0's
+// types are the <stdint.h> ones. 64-bit ranges are cut to [-2^53, 2^53] where they are used.
+constexpr TypeRange kTypes[] = {
+    {"Integer", -2147483648.0, 2147483647.0}, {"Int32", -2147483648.0, 2147483647.0},
+    {"Int8", -128.0, 127.0},                  {"UInt8", 0.0, 255.0},
+    {"Int16", -32768.0, 32767.0},             {"UInt16", 0.0, 65535.0},
+    {"UInt32", 0.0, 4294967295.0},            {"Int64", -kExact, kExact},
+    {"UInt64", 0.0, kExact},
+};
+
+const TypeRange* integer_type(std::string_view name) noexcept {
+  for (const TypeRange& t : kTypes)
+    if (t.name == name) return &t;
+  return nullptr;
+}
+
+// The number written in a min or max attribute (surrounding blanks allowed, as XML Schema does).
+double bound(const std::string& text, const char* attribute, const ScalarVariable& v, const std::string& who) {
+  const char* begin = text.c_str();
+  char* end = nullptr;
+  errno = 0;
+  const double x = std::strtod(begin, &end);
+  while (end != nullptr && (*end == ' ' || *end == '\t' || *end == '\n' || *end == '\r')) ++end;
+  if (end == begin || end == nullptr || *end != '\0' || std::isnan(x))
+    throw FmuError(who + ": the " + v.type_name + " variable '" + v.name + "' declares " + attribute + "=\"" + text +
+                   "\", which is not a number");
+  return x;
+}
+
+}  // namespace
+
+bool is_discrete_type(std::string_view type_name) noexcept {
+  return type_name == "Boolean" || integer_type(type_name) != nullptr;
+}
+
+DiscreteValues discrete_values(const ScalarVariable& v, const std::string& who) {
+  DiscreteValues values;
+  values.type_name = v.type_name;
+  if (v.type_name == "Boolean") {
+    values.boolean = true;
+    return values;
+  }
+  const TypeRange* type = integer_type(v.type_name);
+  if (type == nullptr)
+    throw FmuError(who + ": variable '" + v.name + "' is of type " + v.type_name +
+                   ", which takes no whole-number values");  // callers ask is_discrete_type first
+  values.low = std::max(type->low, -kExact);
+  values.high = std::min(type->high, kExact);
+  if (v.min) {
+    const double low = std::ceil(bound(*v.min, "min", v, who));
+    if (low > values.low) values.low = low, values.declared = true;
+  }
+  if (v.max) {
+    const double high = std::floor(bound(*v.max, "max", v, who));
+    if (high < values.high) values.high = high, values.declared = true;
+  }
+  if (values.low > values.high) {
+    std::ostringstream os;
+    os.precision(17);
+    os << who << ": the " << v.type_name << " variable '" << v.name << "' takes no value: its min and max leave ["
+       << values.low << ", " << values.high << "]";
+    throw FmuError(os.str());
+  }
+  return values;
+}
+
+void DiscreteValues::refuse(double value, const std::string& argument, const std::string& what,
+                            const std::string& who, const char* hint) const {
+  std::ostringstream os;
+  os.precision(17);
+  if (boolean) {
+    os << "0 (false) or 1 (true) for the Boolean " << what << " of " << who << ", got " << value;
+  } else {
+    os << "a whole number in [" << low << ", " << high << "] ("
+       << (declared ? std::string("its declared min and max") : "the range of " + type_name + " values") << ") for the "
+       << type_name << " " << what << " of " << who << ", got " << value;
+  }
+  if (hint != nullptr && *hint != '\0') os << " (" << hint << ")";
+  throw_invalid(argument, os.str());
+}
+
+}  // namespace lspi::detail
