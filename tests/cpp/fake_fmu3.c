@@ -3,7 +3,8 @@
  * fmpy, tests/python/test_fmi3.py): the outcomes
  * of fmi3DoStep that the pendulum never produces, and which calls the host makes after them.
  *
- * Model: Float64 input u (vr 0), Float64 output x (vr 1) with x' = u, the fixed parameter x0
+ * Model: Float64 input u (vr 0), Float64 output x (vr 1) with x' = u (the integer and Boolean
+ * setters write u too, for a model description that declares u of such a type), the fixed parameter x0
  * (vr 2) that sets x at fmi3ExitInitializationMode, and the tunable parameter outcome (vr 3) that
  * chooses what fmi3DoStep does: 0 a normal step, 1 a step that sets terminateSimulation, 2 one that
  * returns early (earlyReturn, half the step done), 3 fmi3Error, 4 fmi3Fatal. The test reads how
@@ -106,6 +107,31 @@ EXPORT fmi3Status fmi3SetFloat64(void *instance, const uint32_t vr[], size_t nvr
     return fmi3OK;
 }
 
+/* The integer and Boolean setters store the value as a double into the same variables, so that an
+ * input u (vr 0) declared Int8 ... UInt64 or Boolean drives x' = u: the test reads back through x
+ * which value, converted how, reached the FMU. */
+#define SETTER(name, type)                                                                        \
+    EXPORT fmi3Status name(void *instance, const uint32_t vr[], size_t nvr, const type values[],  \
+                           size_t n_values) {                                                     \
+        Instance *inst = (Instance *)instance;                                                    \
+        COUNT();                                                                                  \
+        if (n_values != nvr) return fmi3Error;                                                    \
+        for (size_t i = 0; i < nvr; ++i) {                                                        \
+            if (vr[i] > 3) return fmi3Error;                                                      \
+            inst->v[vr[i]] = (double)values[i];                                                   \
+        }                                                                                         \
+        return fmi3OK;                                                                            \
+    }
+SETTER(fmi3SetInt8, int8_t)
+SETTER(fmi3SetUInt8, uint8_t)
+SETTER(fmi3SetInt16, int16_t)
+SETTER(fmi3SetUInt16, uint16_t)
+SETTER(fmi3SetInt32, int32_t)
+SETTER(fmi3SetUInt32, uint32_t)
+SETTER(fmi3SetInt64, int64_t)
+SETTER(fmi3SetUInt64, uint64_t)
+SETTER(fmi3SetBoolean, bool)
+
 EXPORT fmi3Status fmi3GetFloat64(void *instance, const uint32_t vr[], size_t nvr, double values[], size_t n_values) {
     Instance *inst = (Instance *)instance;
     COUNT();
@@ -160,15 +186,6 @@ STUB(fmi3GetString)
 STUB(fmi3GetBinary)
 STUB(fmi3GetClock)
 STUB(fmi3SetFloat32)
-STUB(fmi3SetInt8)
-STUB(fmi3SetUInt8)
-STUB(fmi3SetInt16)
-STUB(fmi3SetUInt16)
-STUB(fmi3SetInt32)
-STUB(fmi3SetUInt32)
-STUB(fmi3SetInt64)
-STUB(fmi3SetUInt64)
-STUB(fmi3SetBoolean)
 STUB(fmi3SetString)
 STUB(fmi3SetBinary)
 STUB(fmi3SetClock)

@@ -15,6 +15,7 @@
 #include "allocation_counter.hpp"
 #include "test_support.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -498,6 +499,58 @@ class FakeFmu3 {
 };
 
 }  // namespace
+
+// Every FMI 3.0 integer type as the input u of the fake FMU (whose setters store u as a double and
+// integrate x' = u over the 0.5 s step): the type's range is the default range (64-bit ones cut to
+// [-2^53, 2^53], where every whole number is a double), a declared min/max narrows it, and the
+// value reaches the FMU through the type's setter unchanged (read back as x = 0.5 u).
+TEST(Fmi3HostCalls, EveryIntegerTypeTakesTheWholeNumbersOfItsRangeThroughItsSetter) {
+  struct Case {
+    const char* type;
+    double low, high;
+  };
+  const double exact = 9007199254740992.0;  // 2^53
+  const Case cases[] = {{"Int8", -128, 127},           {"UInt8", 0, 255},        {"Int16", -32768, 32767},
+                        {"UInt16", 0, 65535},          {"Int32", -2147483648.0, 2147483647.0},
+                        {"UInt32", 0, 4294967295.0},   {"Int64", -exact, exact}, {"UInt64", 0, exact}};
+  const fs::path dir = scratch("fake3_integer_types");
+  const fs::path library = dir / "binaries/x86_64-linux/fake_fmu3.so";
+  fs::create_directories(library.parent_path());
+  fs::copy_file(LSPI_TEST_FAKE_FMU3, library);
+  for (const Case& c : cases) {
+    for (const bool declared : {false, true}) {
+      const std::string range = declared ? R"( min="-3" max="7")" : "";
+      write(dir / "modelDescription.xml", fmi3_xml(std::string(R"(<)") + c.type +
+                                                       R"( name="u" valueReference="0" causality="input" variability="discrete" start="0")" +
+                                                       range + R"(/>
+    <Float64 name="x" valueReference="1" causality="output"/>
+    <Float64 name="x0" valueReference="2" causality="parameter" variability="fixed" start="0"/>)",
+                                                   R"(<CoSimulation modelIdentifier="fake_fmu3"/><DefaultExperiment stepSize="0.5"/>)"));
+      Fmi3Simulator sim(dir.string(), "u", Names{"x"}, Names{"x0"});
+      const double low = declared ? std::max(c.low, -3.0) : c.low, high = declared ? 7.0 : c.high;
+      Vector x(1);
+      for (const double u : {low, high}) {
+        sim.set_state(Vector::Zero(1));
+        sim.step(u, x);
+        EXPECT_EQ(x[0], 0.5 * u) << c.type << " u = " << u;
+      }
+      for (const double bad : {low - 1.0, high + 1.0, 0.5}) {
+        if (std::fabs(bad) > exact - 1.0) continue;  // 2^53 + 1 is no double: tested as 2^53 + 2 below
+        const std::string m = message_of([&] { sim.step(bad, x); });
+        EXPECT_NE(m.find(std::string("for the ") + c.type + " input u of FMU 'm'"), std::string::npos) << m;
+        EXPECT_NE(m.find(declared ? "(its declared min and max)" : "(the range of"), std::string::npos) << m;
+      }
+      if (high == exact) {
+        EXPECT_THROW(sim.step(exact + 2.0, x), InvalidArgument);
+      }
+      if (low == -exact) {
+        EXPECT_THROW(sim.step(-exact - 2.0, x), InvalidArgument);
+      }
+      EXPECT_TRUE(sim.initialized()) << c.type;
+    }
+  }
+  fs::remove_all(dir);
+}
 
 TEST(Fmi3HostCalls, AHealthyStepAndTheDestructorTerminateAndFreeOnce) {
   FakeFmu3 fake("healthy");

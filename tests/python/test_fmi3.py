@@ -403,3 +403,36 @@ def test_malformed_fmi3_descriptions_are_refused_clearly(tmp_path: pathlib.Path,
     xml = FAKE_XML.replace(*change).encode("utf-8", "surrogateescape")
     with pytest.raises((_core.FmuError, ValueError), match=message):
         _core.Fmi3Simulator(str(_fake_fmu3(tmp_path, xml)), "u", ["x"], ["x0"], 0.5)
+
+
+INTEGER_TYPES = {"Int8": (-128, 127), "UInt8": (0, 255), "Int16": (-32768, 32767), "UInt16": (0, 65535),
+                 "Int32": (-2**31, 2**31 - 1), "UInt32": (0, 2**32 - 1), "Int64": (-2**53, 2**53), "UInt64": (0, 2**53)}
+
+
+def test_every_integer_type_takes_the_whole_numbers_of_its_range_on_both_hosts(tmp_path: pathlib.Path) -> None:
+    # tests/cpp/fake_fmu3.c stores an integer input as a double into u and integrates x' = u over the
+    # 0.5 s step, so x = 0.5 u shows which value reached the FMU through the type's setter. The
+    # type's range is the default (64-bit ones cut to [-2^53, 2^53]); the C++ test does the same.
+    import fmpy
+
+    folder = _fake_fmu3(tmp_path)
+    binary = folder / "binaries" / fmpy.platform_tuple / "fake_fmu3.so"
+    for type_name, (low, high) in INTEGER_TYPES.items():
+        xml = FAKE_XML.replace('<Float64 name="u" valueReference="0" causality="input" start="0"/>',
+                               f'<{type_name} name="u" valueReference="0" causality="input" variability="discrete" '
+                               'start="0"/>')
+        fmu = tmp_path / f"fake_{type_name}.fmu"
+        with zipfile.ZipFile(fmu, "w") as archive:
+            archive.writestr("modelDescription.xml", xml)
+            archive.write(binary, f"binaries/{fmpy.platform_tuple}/fake_fmu3.so")
+        with FmuPlant(fmu, ["u"], ["x"], validate=False) as plant, \
+                native_simulator(fmu, "u", ["x"], ["x0"]) as sim:
+            for u in (low, high):
+                plant.reset()
+                sim.set_state(np.zeros(1))
+                assert plant.step(float(u))[0] == 0.5 * u == sim.step(float(u))[0], (type_name, u)
+            for bad in (low - 2, high + 2, 0.5):
+                with pytest.raises(PlantValueError, match=rf"input 'u' is an? {type_name} input"):
+                    plant.step(float(bad))
+                with pytest.raises(ValueError, match=rf"for the {type_name} input u of FMU 'fake'"):
+                    sim.step(float(bad))
