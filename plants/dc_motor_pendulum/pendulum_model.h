@@ -29,6 +29,7 @@
 #include <math.h>
 
 #include "pendulum_equations.h"
+#include "pendulum_parameters.h" /* the rows of J ... R, u_max, omega_max */
 #include "plant_model.h"
 
 #if !defined(PENDULUM_MODEL_IDENTIFIER) || !defined(PENDULUM_GUID)
@@ -54,15 +55,8 @@
 #endif
 
 enum {
-    VR_J,
-    VR_M,
-    VR_G,
-    VR_L,
-    VR_B,
-    VR_K,
-    VR_R,
-    VR_U_MAX,
-    VR_OMEGA_MAX,
+    PENDULUM_PHYSICAL_VRS,
+    PENDULUM_LIMIT_VRS,
 #if PENDULUM_START_PARAMETERS
     VR_ALPHA0,
     VR_ALPHA_DOT0,
@@ -87,8 +81,6 @@ enum {
     N_VARIABLES
 };
 
-#define PENDULUM_INF HUGE_VAL
-
 /* With start parameters the outputs start at 0 until initialization; in the start-value style
  * their start values are the initial state (hanging down, at rest) and may be set. */
 #if PENDULUM_START_PARAMETERS
@@ -101,15 +93,8 @@ enum {
 
 static const PlantVariable variables[N_VARIABLES] = {
     /* name          type          causality        variability       start     min   max  open settable start */
-    {"J",           PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    1.91e-4,  0.0,  PENDULUM_INF, 1, 0},
-    {"m",           PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    0.055,    0.0,  PENDULUM_INF, 0, 0},
-    {"g",           PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    9.81,    -PENDULUM_INF, PENDULUM_INF, 0, 0},
-    {"l",           PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    0.042,    0.0,  PENDULUM_INF, 0, 0},
-    {"b",           PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    3e-6,     0.0,  PENDULUM_INF, 0, 0},
-    {"K",           PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    0.0536,  -PENDULUM_INF, PENDULUM_INF, 0, 0},
-    {"R",           PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    9.5,      0.0,  PENDULUM_INF, 1, 0},
-    {"u_max",       PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    3.0,      0.0,  PENDULUM_INF, 0, 0},
-    {"omega_max",   PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    15.0 * PENDULUM_PI, 0.0, PENDULUM_INF, 1, 0},
+    PENDULUM_PHYSICAL_ROWS,
+    PENDULUM_LIMIT_ROWS,
 #if PENDULUM_START_PARAMETERS
     {"alpha0",      PLANT_REAL,    PLANT_PARAMETER, PLANT_FIXED,     -PENDULUM_PI, -PENDULUM_INF, PENDULUM_INF, 0, 0},
     {"alpha_dot0",  PLANT_REAL,    PLANT_PARAMETER, PLANT_FIXED,      0.0,     -PENDULUM_INF, PENDULUM_INF, 0, 0},

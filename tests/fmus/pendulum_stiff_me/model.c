@@ -17,20 +17,14 @@
 #include <math.h>
 
 #include "pendulum_equations.h"
+#include "pendulum_parameters.h" /* the shipped pendulum's rows of J ... R, u_max, omega_max */
 #include "plant_model.h"
 #include "plant_model_me.h"
 
 enum {
-    VR_J,
-    VR_M,
-    VR_G,
-    VR_L,
-    VR_B,
-    VR_K,
-    VR_R,
+    PENDULUM_PHYSICAL_VRS,
     VR_INDUCTANCE,
-    VR_U_MAX,
-    VR_OMEGA_MAX,
+    PENDULUM_LIMIT_VRS,
     VR_SAMPLE_PERIOD,
     VR_U,
     VR_ALPHA,
@@ -46,16 +40,9 @@ enum {
 
 static const PlantVariable variables[N_VARIABLES] = {
     /* name             type        causality        variability       start     min   max  open settable start */
-    {"J",               PLANT_REAL, PLANT_PARAMETER, PLANT_TUNABLE,    1.91e-4,  0.0,  INF, 1, 0},
-    {"m",               PLANT_REAL, PLANT_PARAMETER, PLANT_TUNABLE,    0.055,    0.0,  INF, 0, 0},
-    {"g",               PLANT_REAL, PLANT_PARAMETER, PLANT_TUNABLE,    9.81,    -INF,  INF, 0, 0},
-    {"l",               PLANT_REAL, PLANT_PARAMETER, PLANT_TUNABLE,    0.042,    0.0,  INF, 0, 0},
-    {"b",               PLANT_REAL, PLANT_PARAMETER, PLANT_TUNABLE,    3e-6,     0.0,  INF, 0, 0},
-    {"K",               PLANT_REAL, PLANT_PARAMETER, PLANT_TUNABLE,    0.0536,  -INF,  INF, 0, 0},
-    {"R",               PLANT_REAL, PLANT_PARAMETER, PLANT_TUNABLE,    9.5,      0.0,  INF, 1, 0},
+    PENDULUM_PHYSICAL_ROWS,
     {"L",               PLANT_REAL, PLANT_PARAMETER, PLANT_TUNABLE,    1e-3,     0.0,  INF, 1, 0},
-    {"u_max",           PLANT_REAL, PLANT_PARAMETER, PLANT_TUNABLE,    3.0,      0.0,  INF, 0, 0},
-    {"omega_max",       PLANT_REAL, PLANT_PARAMETER, PLANT_TUNABLE,    15.0 * PENDULUM_PI, 0.0, INF, 1, 0},
+    PENDULUM_LIMIT_ROWS,
     {"sample_period",   PLANT_REAL, PLANT_PARAMETER, PLANT_FIXED,      0.005,    0.0,  INF, 0, 0},
     {"u",               PLANT_REAL, PLANT_INPUT,     PLANT_CONTINUOUS, 0.0,     -INF,  INF, 0, 0},
     {"alpha",           PLANT_REAL, PLANT_OUTPUT,    PLANT_CONTINUOUS, -PENDULUM_PI, -INF, INF, 0, 1},
