@@ -10,7 +10,7 @@ import shutil
 import subprocess
 import zipfile
 from pathlib import Path
-from typing import Sequence
+from typing import Dict, Sequence, Tuple
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -18,6 +18,12 @@ ROOT = Path(__file__).resolve().parents[2]
 #: The wrappers in plants/common: the FMI 2.0 ones by the interface they implement, and FMI 3.0
 #: co-simulation; "none" for an FMU whose sources implement the FMI functions themselves.
 WRAPPERS = {"cs": "fmi2_cosim.c", "me": "fmi2_me.c", "fmi3": "fmi3_cosim.c", "none": None}
+
+
+#: The FMUs built in this test session, by their arguments: a second request copies the first one's
+#: file (the sources do not change during a session; several modules build the same FMU, and a
+#: compile costs about a second in CI).
+_BUILT: Dict[Tuple[str, str, Tuple[str, ...], str], Path] = {}
 
 
 def build_fmu(name: str, folder: Path, wrapper: str = "cs", *,
@@ -46,6 +52,15 @@ def build_fmu(name: str, folder: Path, wrapper: str = "cs", *,
 
     if wrapper not in WRAPPERS:
         raise ValueError(f"wrapper: expected one of {sorted(WRAPPERS)}, got {wrapper!r}")
+    # (the model description by its content: a test may write another one at the same path)
+    key = (name, wrapper, tuple(extra_flags), model_description.read_text(encoding="utf-8") if model_description else "")
+    fmu = folder / f"{name}.fmu"
+    built = _BUILT.get(key)
+    if built is not None and built.is_file():
+        if built != fmu:
+            folder.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(built, fmu)
+        return fmu
     source = ROOT / "tests" / "fmus" / name
     headers = Path(fmpy.__file__).resolve().parent / "c-code"
     compiler = shutil.which(os.environ.get("CC", "") or "cc") or shutil.which("gcc")
@@ -61,8 +76,8 @@ def build_fmu(name: str, folder: Path, wrapper: str = "cs", *,
                     f"-I{ROOT / 'plants' / 'common'}", f"-I{ROOT / 'plants' / 'dc_motor_pendulum'}",
                     f"-I{ROOT / 'plants' / 'car_on_hill'}", f"-I{headers}", *sources,
                     "-o", str(binary), "-lm"], check=True, capture_output=True, text=True)
-    fmu = folder / f"{name}.fmu"
     with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as archive:
         archive.write(model_description or source / "modelDescription.xml", "modelDescription.xml")
         archive.write(binary, f"binaries/{platform_dir}/{name}.so")
+    _BUILT[key] = fmu
     return fmu
