@@ -85,6 +85,19 @@ DiscreteValues discrete_values(const ScalarVariable& v, const std::string& who) 
   return values;
 }
 
+void check_parameter_value(const ScalarVariable& v, double value, const std::string& who) {
+  if (!std::isfinite(value)) throw_invalid("value of parameter " + v.name, "a finite number");
+  if (!is_discrete_type(v.type_name)) return;
+  const DiscreteValues values = discrete_values(v, who);
+  if (!values.accepts(value)) values.refuse(value, "value of parameter " + v.name, "parameter " + v.name, who, "");
+}
+
+void DiscreteValues::refuse_action(double action, const std::string& input, const std::string& who) const {
+  refuse(action, "action", "input " + input, who,
+         boolean ? "give the task the discrete action set {0, 1}"
+                 : "give the task a discrete action set of whole numbers within them");
+}
+
 void DiscreteValues::refuse(double value, const std::string& argument, const std::string& what,
                             const std::string& who, const char* hint) const {
   std::ostringstream os;

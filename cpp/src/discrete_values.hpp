@@ -36,6 +36,8 @@ struct DiscreteValues {
   // the FMU (who), the value and the values allowed; `hint` ends the message ("" for none).
   [[noreturn]] void refuse(double value, const std::string& argument, const std::string& what,
                            const std::string& who, const char* hint) const;
+  // refuse() for an action given to the input `input`, with what to give the task instead.
+  [[noreturn]] void refuse_action(double action, const std::string& input, const std::string& who) const;
 };
 
 // Whether the hosts map values onto variables of this type (the type element's name): Integer and
@@ -45,5 +47,9 @@ bool is_discrete_type(std::string_view type_name) noexcept;
 // The values `variable` (of a type is_discrete_type accepts) takes. A min or max that is not a
 // number, or an empty range, is an FmuError naming who and the variable.
 DiscreteValues discrete_values(const ScalarVariable& variable, const std::string& who);
+
+// set_parameter's value check on every host: InvalidArgument unless `value` is finite and, for a
+// parameter of a type is_discrete_type accepts, one of its values.
+void check_parameter_value(const ScalarVariable& parameter, double value, const std::string& who);
 
 }  // namespace lspi::detail

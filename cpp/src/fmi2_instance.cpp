@@ -257,13 +257,6 @@ const ScalarVariable& Fmi2Instance::parameter_variable(const std::string& name) 
                                       (candidates.empty() ? "none" : joined(candidates)) + ")");
 }
 
-void Fmi2Instance::check_parameter_value(const ScalarVariable& v, double value) const {
-  if (!std::isfinite(value)) throw_invalid("value of parameter " + v.name, "a finite number");
-  if (v.type == VariableType::Real) return;
-  const detail::DiscreteValues values = detail::discrete_values(v, who());
-  if (!values.accepts(value)) values.refuse(value, "value of parameter " + v.name, "parameter " + v.name, who(), "");
-}
-
 void Fmi2Instance::set_value(fmi2::ValueReference vr, VariableType type, double value, const std::string& name) {
   fmi2::Status status;
   if (type == VariableType::Real) {
@@ -280,8 +273,10 @@ void Fmi2Instance::set_value(fmi2::ValueReference vr, VariableType type, double 
       os << (value != 0.0 ? "true" : "false");
     else
       os << value;
-    fail(type == VariableType::Real ? "fmi2SetReal" : type == VariableType::Boolean ? "fmi2SetBoolean" : "fmi2SetInteger",
-         status, os.str());
+    const char* call = type == VariableType::Real      ? "fmi2SetReal"
+                       : type == VariableType::Boolean ? "fmi2SetBoolean"
+                                                       : "fmi2SetInteger";
+    fail(call, status, os.str());
   }
 }
 

@@ -140,10 +140,6 @@ struct Fmi2Instance {
   const ScalarVariable& input_variable(const std::string& name) const;
   // The parameter `name` (Real, Integer or Boolean), or InvalidArgument listing the parameters.
   const ScalarVariable& parameter_variable(const std::string& name) const;
-  // InvalidArgument unless `value` is one the parameter `v` takes: finite; for an Integer one a
-  // whole number in its declared [min, max] (and the int32 range), for a Boolean one 0 or 1
-  // (discrete_values.hpp, the rules of the Integer and Boolean inputs).
-  void check_parameter_value(const ScalarVariable& v, double value) const;
   // fmi2SetReal, fmi2SetInteger or fmi2SetBoolean of one variable, by its type (the value checked);
   // a failure is fail(). Allocates nothing unless it fails.
   void set_value(fmi2::ValueReference vr, VariableType type, double value, const std::string& name);

@@ -78,7 +78,7 @@ void FmuModelExchangeSimulator::step(double action, VectorRef next_state) {
 void FmuModelExchangeSimulator::set_parameter(const std::string& name, double value) {
   Impl& d = *impl_;
   const ScalarVariable& v = d.parameter_variable(name);
-  d.check_parameter_value(v, value);
+  detail::check_parameter_value(v, value, d.who());
   d.require_usable();
   if (d.parameter_now(v)) {
     d.log.text[0] = '\0';

@@ -268,14 +268,6 @@ struct Fmi3Simulator::Impl {
                                 (candidates.empty() ? "none" : joined(candidates)) + ")");
   }
 
-  // The rules of the integer and Boolean inputs (discrete_values.hpp), for a parameter's value.
-  void check_parameter_value(const ScalarVariable& v, double value) const {
-    if (!std::isfinite(value)) throw_invalid("value of parameter " + v.name, "a finite number");
-    if (settable(v.type_name) == kFloat64) return;
-    const detail::DiscreteValues values = detail::discrete_values(v, who());
-    if (!values.accepts(value)) values.refuse(value, "value of parameter " + v.name, "parameter " + v.name, who(), "");
-  }
-
   // One variable of a Settable type set to a value it takes; a failure is fail(). Allocates
   // nothing unless it fails.
   void set_value(fmi3::ValueReference vr, Settable type, double value, const std::string& name) {
@@ -481,10 +473,7 @@ void Fmi3Simulator::step(double action, VectorRef next_state) {
     status = d.set_float64(d.instance, &d.input_vr, 1, &action, 1);
     if (failed(status)) d.fail("fmi3SetFloat64", status, "setting " + d.input + " = " + std::to_string(action));
   } else if (d.input_type != kNone) {  // integer or Boolean: the action must be one of its values
-    if (!d.input_values.accepts(action))  // before any FMI call
-      d.input_values.refuse(action, "action", "input " + d.input, d.who(),
-                            d.input_type == kBoolean ? "give the task the discrete action set {0, 1}"
-                                                     : "give the task a discrete action set of whole numbers within them");
+    if (!d.input_values.accepts(action)) d.input_values.refuse_action(action, d.input, d.who());  // before any FMI call
     d.set_value(d.input_vr, d.input_type, action, d.input);
   }
   bool event_handling_needed = false, terminate_simulation = false, early_return = false;
@@ -514,7 +503,7 @@ void Fmi3Simulator::step(double action, VectorRef next_state) {
 void Fmi3Simulator::set_parameter(const std::string& name, double value) {
   Impl& d = *impl_;
   const ScalarVariable& v = d.settable_variable(name, "parameter", "parameter name");
-  d.check_parameter_value(v, value);
+  detail::check_parameter_value(v, value, d.who());
   d.require_usable();
   const Settable type = settable(v.type_name);
   const bool now = !d.needs_reset || (d.initialized && v.variability == "tunable");

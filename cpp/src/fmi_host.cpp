@@ -26,14 +26,6 @@ struct FmuSimulator::Impl : Fmi2Instance {
   Impl(const Impl&) = delete;
   Impl& operator=(const Impl&) = delete;
 
-  // An action that is not one of an Integer or Boolean input's values (discrete_values.hpp).
-  [[noreturn]] void refused_action(double action) const {
-    input_values.refuse(action, "action", "input " + input, who(),
-                        input_type == VariableType::Boolean
-                            ? "give the task the discrete action set {0, 1}"
-                            : "give the task a discrete action set of whole numbers within them");
-  }
-
   void forget_snapshots() noexcept {
     if (snapshots) snapshots->clear(fatal ? nullptr : component, free_fmu_state);
   }
@@ -120,7 +112,7 @@ void FmuSimulator::step(double action, VectorRef next_state) {
   d.log.text[0] = '\0';
   fmi2::Status status = fmi2::Status{};
   if (d.input_type != VariableType::Real) {  // Integer or Boolean: the action must be one of its values
-    if (!d.input_values.accepts(action)) d.refused_action(action);  // before any FMI call
+    if (!d.input_values.accepts(action)) d.input_values.refuse_action(action, d.input, d.who());  // before any FMI call
     d.set_value(d.input_vr, d.input_type, action, d.input);
   } else if (!d.input.empty()) {  // an autonomous plant has no input: the action is ignored
     status = d.set_real(d.component, &d.input_vr, 1, &action);
@@ -144,7 +136,7 @@ void FmuSimulator::step(double action, VectorRef next_state) {
 void FmuSimulator::set_parameter(const std::string& name, double value) {
   Impl& d = *impl_;
   const ScalarVariable& v = d.parameter_variable(name);
-  d.check_parameter_value(v, value);
+  detail::check_parameter_value(v, value, d.who());
   d.require_usable();
   if (d.parameter_now(v)) {
     d.log.text[0] = '\0';
