@@ -15,12 +15,13 @@
  *   PENDULUM_INTEGER_INPUT 1       the voltage u is an Integer input (a discrete level, in volts;
  *                                  default 0: Real);
  *   PENDULUM_BOOLEAN_INPUT 1       the input is a Boolean switch u_positive: the voltage is +u_max
- *                                  when true, -u_max when false (bang-bang; default 0);
+ *                                  when true, -u_max when false (bang-bang; default 0), unless the
+ *                                  fixed Boolean parameter `reversed` (default false) swaps them;
  *   PENDULUM_MODEL_EXCHANGE 1      for fmi2_me.c: the derivatives as locals and the sample period
  *                                  of the time events instead of the sub-step count (default 0).
  *
  * Value references in order: J m g l b K R u_max omega_max, [alpha0 alpha_dot0 | sample_period],
- * [u], alpha alpha_dot, [n_substeps | der(alpha) der(alpha_dot)].
+ * [u | u_positive], alpha alpha_dot, [n_substeps | der(alpha) der(alpha_dot)], [reversed].
  */
 #ifndef LSPI_PENDULUM_MODEL_H
 #define LSPI_PENDULUM_MODEL_H
@@ -28,6 +29,7 @@
 #include <math.h>
 
 #include "pendulum_equations.h"
+#include "pendulum_parameters.h" /* the rows of J ... R, u_max, omega_max */
 #include "plant_model.h"
 
 #if !defined(PENDULUM_MODEL_IDENTIFIER) || !defined(PENDULUM_GUID)
@@ -53,15 +55,8 @@
 #endif
 
 enum {
-    VR_J,
-    VR_M,
-    VR_G,
-    VR_L,
-    VR_B,
-    VR_K,
-    VR_R,
-    VR_U_MAX,
-    VR_OMEGA_MAX,
+    PENDULUM_PHYSICAL_VRS,
+    PENDULUM_LIMIT_VRS,
 #if PENDULUM_START_PARAMETERS
     VR_ALPHA0,
     VR_ALPHA_DOT0,
@@ -80,10 +75,11 @@ enum {
 #else
     VR_N_SUBSTEPS,
 #endif
+#if PENDULUM_HAS_INPUT && PENDULUM_BOOLEAN_INPUT
+    VR_REVERSED,
+#endif
     N_VARIABLES
 };
-
-#define PENDULUM_INF HUGE_VAL
 
 /* With start parameters the outputs start at 0 until initialization; in the start-value style
  * their start values are the initial state (hanging down, at rest) and may be set. */
@@ -97,15 +93,8 @@ enum {
 
 static const PlantVariable variables[N_VARIABLES] = {
     /* name          type          causality        variability       start     min   max  open settable start */
-    {"J",           PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    1.91e-4,  0.0,  PENDULUM_INF, 1, 0},
-    {"m",           PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    0.055,    0.0,  PENDULUM_INF, 0, 0},
-    {"g",           PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    9.81,    -PENDULUM_INF, PENDULUM_INF, 0, 0},
-    {"l",           PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    0.042,    0.0,  PENDULUM_INF, 0, 0},
-    {"b",           PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    3e-6,     0.0,  PENDULUM_INF, 0, 0},
-    {"K",           PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    0.0536,  -PENDULUM_INF, PENDULUM_INF, 0, 0},
-    {"R",           PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    9.5,      0.0,  PENDULUM_INF, 1, 0},
-    {"u_max",       PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    3.0,      0.0,  PENDULUM_INF, 0, 0},
-    {"omega_max",   PLANT_REAL,    PLANT_PARAMETER, PLANT_TUNABLE,    15.0 * PENDULUM_PI, 0.0, PENDULUM_INF, 1, 0},
+    PENDULUM_PHYSICAL_ROWS,
+    PENDULUM_LIMIT_ROWS,
 #if PENDULUM_START_PARAMETERS
     {"alpha0",      PLANT_REAL,    PLANT_PARAMETER, PLANT_FIXED,     -PENDULUM_PI, -PENDULUM_INF, PENDULUM_INF, 0, 0},
     {"alpha_dot0",  PLANT_REAL,    PLANT_PARAMETER, PLANT_FIXED,      0.0,     -PENDULUM_INF, PENDULUM_INF, 0, 0},
@@ -128,6 +117,9 @@ static const PlantVariable variables[N_VARIABLES] = {
 #else
     {"n_substeps",  PLANT_INTEGER, PLANT_PARAMETER, PLANT_FIXED,      1.0,      1.0,  1e6, 0, 0},
 #endif
+#if PENDULUM_HAS_INPUT && PENDULUM_BOOLEAN_INPUT
+    {"reversed",    PLANT_BOOLEAN, PLANT_PARAMETER, PLANT_FIXED,      0.0,      0.0,  1.0, 0, 0},
+#endif
 };
 
 static void derivatives(const double *v, const double *x, int mode, double *dx) {
@@ -135,7 +127,8 @@ static void derivatives(const double *v, const double *x, int mode, double *dx) 
                                   v[VR_K], v[VR_R], v[VR_U_MAX], v[VR_OMEGA_MAX]};
     (void)mode;
 #if PENDULUM_HAS_INPUT && PENDULUM_BOOLEAN_INPUT
-    pendulum_derivatives(&p, v[VR_U] != 0.0 ? v[VR_U_MAX] : -v[VR_U_MAX], x, dx);
+    /* (a Boolean parameter for the hosts' tests of setting one) */
+    pendulum_derivatives(&p, (v[VR_U] != 0.0) != (v[VR_REVERSED] != 0.0) ? v[VR_U_MAX] : -v[VR_U_MAX], x, dx);
 #elif PENDULUM_HAS_INPUT
     pendulum_derivatives(&p, v[VR_U], x, dx);
 #else
