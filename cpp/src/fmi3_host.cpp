@@ -263,7 +263,8 @@ struct Fmi3Simulator::Impl {
     std::vector<std::string> candidates;
     for (const ScalarVariable& c : md.variables)
       if (c.causality == causality && settable(c.type_name) != kNone) candidates.push_back(c.name);
-    throw_invalid(argument, std::string("the name of an ") + causality + " of " + who() + " of type " + kSettableRule +
+    throw_invalid(argument, std::string(causality == std::string("input") ? "the name of an " : "the name of a ") +
+                                causality + " of " + who() + " of type " + kSettableRule +
                                 ", got '" + name + "': " + problem + " (such " + causality + "s: " +
                                 (candidates.empty() ? "none" : joined(candidates)) + ")");
   }

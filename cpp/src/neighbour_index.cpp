@@ -87,7 +87,7 @@ void NeighbourIndex::reserve(Index points) {
   if (slots != slots_.size()) rehash(slots);
 }
 
-void NeighbourIndex::insert(ConstVectorRef point) {
+void NeighbourIndex::require_insertable(ConstVectorRef point) const {
   require_size(point, dimension(), "point");
   require_finite(point, "point");
   // Stored scaled (z_d = x_d / sqrt(sigma_d)): a point whose scaled coordinate overflows would
@@ -96,6 +96,10 @@ void NeighbourIndex::insert(ConstVectorRef point) {
     if (!std::isfinite(point[k] * inverse_scale_[k]))
       throw_invalid("point", "coordinates that stay finite once scaled by 1 / sqrt(sigma); coordinate " +
                                  std::to_string(k) + " overflows");
+}
+
+void NeighbourIndex::insert(ConstVectorRef point) {
+  require_insertable(point);
   if (size() + 1 > static_cast<Index>(next_.capacity())) reserve(grown_capacity(static_cast<Index>(next_.capacity()), size() + 1));
   Cell point_cell[kMaxDimension];
   cell_of(point, point_cell);

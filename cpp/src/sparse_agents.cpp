@@ -111,6 +111,9 @@ void SparseKernelAgent::consider(ConstVectorRef point) {
   active_count_ = kernel_vector(point, active_entries_.data(), active_values_.data());
   const Eigen::Map<const Vector> active(active_values_.data(), active_count_);
   if (!rule_->admits_local(active)) return;  // coherence (18) / Babel on the non-zero similarities
+  // Before anything changes: a point the index cannot hold (a coordinate that overflows once
+  // scaled) is refused here, not after the system, the rule and the dictionary have grown.
+  index_.require_insertable(point);
   // Room for one more entry everywhere first (the only step that can fail, with bad_alloc, and then
   // nothing has changed); the growth below then allocates nothing up to the capacity.
   if (n + 1 > dictionary_.capacity()) {

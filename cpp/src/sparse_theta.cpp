@@ -21,10 +21,17 @@ ThetaSolver theta_solver_from_name(const std::string& name, const char* argument
 }
 
 void require_theta_options(const ThetaOptions& options) {
-  if (!(options.tolerance > 0.0 && options.tolerance < 1.0))
-    throw_invalid("theta_tolerance", "a relative residual in (0, 1), got " + std::to_string(options.tolerance));
-  if (options.max_iterations < 1) throw_invalid("theta_max_iterations", "at least 1 iteration");
-  if (options.updates < 1) throw_invalid("ilstd_updates", "at least 1 coordinate update per step");
+  // Below about 1e-15 no double-precision solve can reach the residual (Eigen squares the
+  // tolerance, which then underflows); the caps keep one call of a step or a solve bounded (a
+  // step cannot be interrupted).
+  if (!(options.tolerance >= kMinThetaTolerance && options.tolerance < 1.0))
+    throw_invalid("theta_tolerance", "a relative residual in [1e-15, 1), got " + std::to_string(options.tolerance));
+  if (options.max_iterations < 1 || options.max_iterations > kMaxThetaIterations)
+    throw_invalid("theta_max_iterations", "an iteration cap in [1, " + std::to_string(kMaxThetaIterations) + "], got " +
+                                              std::to_string(options.max_iterations));
+  if (options.updates < 1 || options.updates > kMaxThetaIterations)
+    throw_invalid("ilstd_updates", "coordinate updates per step in [1, " + std::to_string(kMaxThetaIterations) +
+                                       "], got " + std::to_string(options.updates));
 }
 
 // ---------------------------------------------------------------------------------- BiCGSTAB

@@ -161,18 +161,21 @@ def _system(system: Any, dictionary_config: Dict[str, Any], theta_solver: Any = 
     solver = _text(theta_solver, "theta_solver")
     if solver not in THETA_SOLVERS:
         raise ValueError(f"theta_solver: expected one of {', '.join(map(repr, THETA_SOLVERS))}, got {theta_solver!r}")
+    # Checked whatever the solver (the C++ options check their ranges), so that a wrong value is
+    # never accepted silently; written to the config only for an iterative solver.
+    checked = {"theta_solver": solver, "theta_tolerance": _number(theta_tolerance, "theta_tolerance"),
+               "theta_max_iterations": _number(theta_max_iterations, "theta_max_iterations", integer=True),
+               "ilstd_updates": _number(ilstd_updates, "ilstd_updates", integer=True)}
+    for name in ("theta_max_iterations", "ilstd_updates"):
+        if not 1 <= checked[name] < 2**31:
+            raise ValueError(f"{name}: expected an integer in [1, 100000], got {checked[name]}")
+    options = _core.ThetaOptions(solver, checked["theta_tolerance"], checked["theta_max_iterations"],
+                                 checked["ilstd_updates"])
     theta_config: Dict[str, Any] = {}
     if solver != "exact":
         if kind != "sparse":
             raise ValueError(f"theta_solver: {solver!r} needs system='sparse' (the dense system solves exactly)")
-        theta_config = {"theta_solver": solver, "theta_tolerance": _number(theta_tolerance, "theta_tolerance"),
-                        "theta_max_iterations": _number(theta_max_iterations, "theta_max_iterations", integer=True),
-                        "ilstd_updates": _number(ilstd_updates, "ilstd_updates", integer=True)}
-        for name in ("theta_max_iterations", "ilstd_updates"):
-            if not 1 <= theta_config[name] < 2**31:
-                raise ValueError(f"{name}: expected an integer in [1, 2**31), got {theta_config[name]}")
-    options = _core.ThetaOptions(solver, theta_config.get("theta_tolerance", 1e-6),
-                                 theta_config.get("theta_max_iterations", 50), theta_config.get("ilstd_updates", 2))
+        theta_config = checked
     if kind == "dense":
         return {}, None
     if dictionary_config.get("kernel", "gaussian") == "gaussian":

@@ -53,6 +53,13 @@ class CallableRewardEnvironment(Environment):
     def state_dim(self) -> int:
         return int(self.environment.state_dim())
 
+    def check_actions(self, actions: Any) -> None:
+        """The wrapped plant's up-front check of an agent's actions (an Integer or Boolean input's
+        values, lspi.plants.integer_inputs), so that a callable reward does not drop it."""
+        check = getattr(self.environment, "check_actions", None)
+        if check is not None:
+            check(actions)
+
     def reset(self, seed: int) -> np.ndarray:
         self._state = np.array(self.environment.reset(seed), dtype=np.float64)
         return self._state.copy()

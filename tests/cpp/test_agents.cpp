@@ -468,6 +468,14 @@ TEST(SparseAgents, RefuseWhatTheSparseSystemCannotDoNamingTheArgument) {
   EXPECT_EQ(Vector(agent.system().theta()), theta);
   EXPECT_EQ(agent.steps(), 1);
   EXPECT_THROW(agent.update(vec2(NAN, 0), 0.5, -1.0, vec2(0, 0), false), std::invalid_argument);
+  // A state the neighbour index cannot hold (a coordinate that overflows once scaled) is refused
+  // before the system, the rule and the dictionary grow.
+  const Index entries = agent.dictionary().size(), features = agent.feature_count();
+  EXPECT_THROW(agent.update(vec2(1.7e308, 0), 0.5, -1.0, vec2(0, 0), false), std::invalid_argument);
+  EXPECT_EQ(agent.dictionary().size(), entries);
+  EXPECT_EQ(agent.feature_count(), features);
+  EXPECT_EQ(agent.system().size(), features);
+  EXPECT_EQ(agent.steps(), 1);
 }
 
 // The theta options beside the exact solve (sparse_theta.hpp), against independent expectations:

@@ -125,6 +125,39 @@ def test_the_int32_range_is_the_default_bounds_of_an_integer_input() -> None:
             check_integral("step", ["n"], ["Integer"], np.array([bad]), bounds)
 
 
+def test_declared_integer_bounds_that_are_not_integers_or_leave_no_value_are_refused() -> None:
+    """Review of issue 12: the fmpy host refuses them by the variable's name, as the native host
+    does at construction, instead of a raw float/int error or refusing every action later."""
+    from lspi.plants.integer_inputs import integer_bounds
+
+    class Declared:
+        name = "u"
+
+        def __init__(self, low, high, type_name="Integer"):
+            self.min, self.max, self.type = low, high, type_name
+
+    assert integer_bounds(Declared("-3", " 3 ")) == (-3, 3)
+    assert integer_bounds(Declared(-3.0, 3.0)) == (-3, 3)  # already parsed as numbers
+    for low, high in (("abc", "3"), ("-0x10", "16"), ("-inf", "3"), ("NaN", "3"), ("-2.5", "2.5"), ("-3", "1e400")):
+        with pytest.raises(PlantValueError, match="variable 'u'.*not an integer"):
+            integer_bounds(Declared(low, high))
+    for low, high, type_name in (("5", "2", "Integer"), ("2147483648", None, "Int32")):
+        with pytest.raises(PlantValueError, match="variable 'u': takes no value"):
+            integer_bounds(Declared(low, high, type_name))
+
+
+def test_a_callable_reward_keeps_the_plants_up_front_action_check(integer_fmu: Path) -> None:
+    spec = PlantSpec("", "u", ("alpha", "alpha_dot"), ("alpha0", "alpha_dot0"))
+    task = lspi.tasks.declare_task(([-1.0, -1.0], [1.0, 1.0]), np.zeros((1, 2)), 50, state_weights=[1, 0.1],
+                                   action_weight=0.1, allowed_box=([-10.0, -100.0], [10.0, 100.0]))
+    env = lspi.tasks.fmu_environment(integer_fmu, spec, task, backend="native",
+                                     reward=lambda s, a, n, t: -float(s @ s))
+    agent = lspi.Oklspi([0.5, 20.0, 3.0], actions=[-3.0, 0.5, 3.0], seed=2)
+    with pytest.raises(ValueError, match="'u'"):
+        agent.learn(env, 3, 50)
+    assert agent.steps == 0  # refused before the first step, not at the step that reached 0.5
+
+
 @pytest.fixture(scope="module")
 def switch_fmu(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return build_fmu("pendulum_switch", tmp_path_factory.mktemp("switch"))

@@ -173,3 +173,32 @@ def test_the_documented_sparse_pendulum_study_config_resolves_to_its_three_varia
     assert sparse["system"] == "sparse" and sparse["kernel"] == "wendland" and sparse["solver"] == "direct"
     with pytest.raises(ValueError, match="system"):
         config.resolve("pendulum", {"variants": [{"label": "AOLSPI", "system": "banded"}]})
+
+
+def test_a_refused_growth_changes_nothing_and_the_agent_still_saves(tmp_path):
+    """Review of issue 13: a state whose scaled coordinate overflows is refused before the system,
+    the rule and the dictionary grow (it used to grow them, then refuse, leaving an unloadable agent)."""
+    agent = lspi.Aolspi([0.3, 40.0], system="sparse", **SETTINGS)
+    for i in range(5):
+        agent.update([0.1 * i, 0.0], 1.0, -1.0, [0.1 * i + 0.05, 0.0], False)
+    before = (agent.dictionary_size, agent._agent.feature_count, agent.steps, agent.theta.copy())
+    for _ in range(2):
+        with pytest.raises(ValueError, match="point"):
+            agent.update([1.7e308, 0.0], 1.0, -1.0, [0.0, 0.0], False)
+    assert (agent.dictionary_size, agent._agent.feature_count, agent.steps) == before[:3]
+    np.testing.assert_array_equal(agent.theta, before[3])
+    agent.save(tmp_path / "a.lspi")
+    back = lspi.load(tmp_path / "a.lspi")
+    assert back.dictionary_size == agent.dictionary_size
+    pickle.loads(pickle.dumps(agent))
+
+
+@pytest.mark.parametrize("system", ["dense", "sparse"])
+def test_theta_arguments_are_checked_whatever_the_solver(system):
+    base = dict(SETTINGS, system=system)
+    for bad in ({"theta_tolerance": "abc"}, {"theta_tolerance": float("nan")}, {"theta_tolerance": 1e-160},
+                {"theta_max_iterations": -7}, {"theta_max_iterations": 10**6}, {"ilstd_updates": None},
+                {"ilstd_updates": 2**31 - 1}):
+        name = next(iter(bad))
+        with pytest.raises((ValueError, TypeError), match=name):
+            lspi.Aolspi([0.3, 40.0], **base, **bad)

@@ -42,6 +42,10 @@ class NeighbourIndex {
   void reserve(Index points);
   // Adds a point (dimension() finite coordinates) with index size().
   void insert(ConstVectorRef point);
+  // What insert() checks (size, finite, finite once scaled), without inserting: throws
+  // InvalidArgument naming `point`. A caller that must change other things with the insertion
+  // checks first, so that a refusal changes nothing.
+  void require_insertable(ConstVectorRef point) const;
   void clear() noexcept;
 
   // The indices of the points whose scaled distance to x is below radius(), ascending, written to

@@ -39,11 +39,14 @@ std::string theta_solver_name(ThetaSolver solver);
 // The solver of that name; InvalidArgument naming `argument` otherwise.
 ThetaSolver theta_solver_from_name(const std::string& name, const char* argument = "theta_solver");
 
+inline constexpr double kMinThetaTolerance = 1e-15;  // no double solve reaches a smaller residual
+inline constexpr int kMaxThetaIterations = 100000;    // keeps one solve or one step bounded
+
 struct ThetaOptions {
   ThetaSolver solver = ThetaSolver::Exact;
-  double tolerance = 1e-6;  // BiCGSTAB: relative residual at which it stops, in (0, 1)
-  int max_iterations = 50;  // BiCGSTAB: iteration cap, >= 1
-  int updates = 2;          // iLSTD: greedy coordinate updates after every step, >= 1
+  double tolerance = 1e-6;  // BiCGSTAB: relative residual at which it stops, in [1e-15, 1)
+  int max_iterations = 50;  // BiCGSTAB: iteration cap, in [1, kMaxThetaIterations]
+  int updates = 2;          // iLSTD: greedy coordinate updates after every step, in [1, kMaxThetaIterations]
 };
 // Throws InvalidArgument naming the option unless every field is in its range.
 void require_theta_options(const ThetaOptions& options);

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import ctypes
 import math
+import re
 from typing import Any, Callable, Dict, Optional, Sequence
 
 import numpy as np
@@ -52,20 +53,43 @@ def setter_name(fmi: str, type_name: str) -> str:
 
 
 def _article(type_name: str) -> str:
-    return "an" if type_name[:1] in "AEIOU" else "a"
+    # by the sound: an Int32, an Integer, an Enumeration; a UInt8, a Boolean, a Real
+    return "an" if type_name[:1] in "AEIO" else "a"
 
 
 def integer_bounds(variable: Any) -> tuple[int, int]:
     """The values an integer input or parameter takes: its declared [min, max] within its type's
     range (``variable.type``; default FMI 2.0 Integer's, the int32 range), so that a value out of
-    them is refused before any FMI call."""
+    them is refused before any FMI call. A min or max that is not an integer, or bounds that leave
+    no value, raise :class:`PlantValueError` naming the variable (at construction, as the native
+    host does)."""
     low, high = INTEGER_RANGES.get(getattr(variable, "type", "Integer"), INTEGER_RANGES["Integer"])
-    declared_min, declared_max = getattr(variable, "min", None), getattr(variable, "max", None)
-    if declared_min not in (None, ""):
-        low = max(low, math.ceil(float(declared_min)))
-    if declared_max not in (None, ""):
-        high = min(high, math.floor(float(declared_max)))
+    name = getattr(variable, "name", "?")
+    for attribute in ("min", "max"):
+        declared = getattr(variable, attribute, None)
+        if declared in (None, ""):
+            continue
+        value = _integer_literal(declared)
+        if value is None:
+            raise PlantValueError(f"variable {name!r}: its {attribute} {declared!r} is not an integer")
+        low, high = (max(low, value), high) if attribute == "min" else (low, min(high, value))
+    if low > high:
+        raise PlantValueError(f"variable {name!r}: takes no value: its declared min and max within its type's "
+                              f"range give [{low}, {high}]")
     return low, high
+
+
+def _integer_literal(declared: Any) -> Optional[int]:
+    """An xs:int-like attribute as an int (a decimal integer literal, or a whole number already
+    parsed), or None."""
+    if isinstance(declared, bool):
+        return None
+    if isinstance(declared, int):
+        return declared
+    if isinstance(declared, float):
+        return int(declared) if math.isfinite(declared) and declared.is_integer() else None
+    text = str(declared).strip()
+    return int(text) if re.fullmatch(r"[+-]?[0-9]+", text) else None
 
 
 def check_value(where: str, what: str, type_name: str, value: float, bounds: tuple[int, int],
