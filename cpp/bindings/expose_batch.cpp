@@ -139,7 +139,7 @@ void expose_batch(py::module_& m) {
   // Collection runs with the GIL released; a Python policy or environment takes it back per call.
   auto collect = [](Environment& env, const BehaviourPolicy& policy, Index transitions, Index steps_per_episode,
                     std::uint64_t seed) {
-    InUse use({key(env), simulator_key(env)}, "collect");
+    InUse use({key(env), simulator_key(env)}, "collect", &env);
     InterruptScope interrupts(python_interrupt_check());
     py::gil_scoped_release release;
     return collect_transitions(env, policy, transitions, steps_per_episode, seed);

@@ -20,21 +20,27 @@ class PyEnvironment : public Environment {
 
   Index state_dim() const override {
     py::gil_scoped_acquire gil;
+    const CallbackScope callback(key(*this));
     PYBIND11_OVERRIDE_PURE(Index, Environment, state_dim);
   }
 
+  // Each call into Python is a callback of this environment (CallbackScope): its own methods and
+  // the objects it wraps (companions_of) may be used from there while the loop has them marked.
   void reset(std::uint64_t seed, VectorRef state) override {
     py::gil_scoped_acquire gil;
+    const CallbackScope callback(key(*this));
     copy_state(call("reset", seed), state, "reset");
   }
 
   void reset_to(ConstVectorRef initial_state, VectorRef state) override {
     py::gil_scoped_acquire gil;
+    const CallbackScope callback(key(*this));
     copy_state(call("reset_to", Vector(initial_state)), state, "reset_to");
   }
 
   StepOutcome step(double action, VectorRef next_state) override {
     py::gil_scoped_acquire gil;
+    const CallbackScope callback(key(*this));
     const py::object result = call("step", action);
     const auto items = result.cast<py::tuple>();
     if (items.size() != 4)
@@ -92,14 +98,14 @@ void expose_learning(py::module_& m) {
   // The GIL is released for the loop, after its agent and environment are marked in use (in_use.hpp).
   m.def("learn", [](OnlineAgent& agent, Environment& env, long long trials, long long steps_per_trial,
                     const ExplorationSchedule& schedule) {
-          InUse use({key(agent), key(env), simulator_key(env)}, "learn");
+          InUse use({key(agent), key(env), simulator_key(env)}, "learn", &env);
           InterruptScope interrupts(python_interrupt_check());  // Ctrl-C reaches a long trial
           py::gil_scoped_release release;
           return learn(agent, env, trials, steps_per_trial, schedule);
         }, py::arg("agent"), py::arg("env"), py::arg("trials"), py::arg("steps_per_trial"), py::arg("schedule"));
   m.def("evaluate", [](const OnlineAgent& agent, Environment& env, ConstMatrixRef initial_states, long long steps,
                        double discount, bool discount_first_reward) {
-          InUse use({key(agent), key(env), simulator_key(env)}, "evaluate");
+          InUse use({key(agent), key(env), simulator_key(env)}, "evaluate", &env);
           InterruptScope interrupts(python_interrupt_check());  // Ctrl-C reaches a long evaluation
           py::gil_scoped_release release;
           return evaluate(agent, env, initial_states, steps, discount, discount_first_reward);
@@ -107,7 +113,7 @@ void expose_learning(py::module_& m) {
         py::arg("discount") = 1.0, py::arg("discount_first_reward") = false);
   m.def("greedy_return", [](const OnlineAgent& agent, Environment& env, std::uint64_t seed, long long steps,
                             double discount) {
-          InUse use({key(agent), key(env), simulator_key(env)}, "evaluate");
+          InUse use({key(agent), key(env), simulator_key(env)}, "evaluate", &env);
           InterruptScope interrupts(python_interrupt_check());
           py::gil_scoped_release release;
           return greedy_return(agent, env, seed, steps, discount);

@@ -113,7 +113,7 @@ void expose_population(py::module_& m) {
            py::arg("state"), py::arg("action"), py::arg("reward"), py::arg("next_state"), py::arg("terminal") = false)
       .def("choose", idle([](PyPopulation& p, Index k) { p.choose(k); }), py::arg("k"))
       .def("select", [](PyPopulation& p, Environment& env, long long steps) {
-             InUse use(p.objects(&env), "select");
+             InUse use(p.objects(&env), "select", &env);
              py::gil_scoped_release release;
              return p.select(env, steps);
            }, py::arg("env"), py::arg("steps") = 0)
@@ -134,14 +134,14 @@ void expose_population(py::module_& m) {
 
   m.def("learn", [](PyPopulation& population, Environment& env, long long trials, long long steps_per_trial,
                     const ExplorationSchedule& schedule) {
-          InUse use(population.objects(&env), "learn");
+          InUse use(population.objects(&env), "learn", &env);
           InterruptScope interrupts(python_interrupt_check());  // Ctrl-C reaches a long trial
           py::gil_scoped_release release;
           return learn(population, env, trials, steps_per_trial, schedule);
         }, py::arg("population"), py::arg("env"), py::arg("trials"), py::arg("steps_per_trial"), py::arg("schedule"));
   m.def("learn_trial", [](PyPopulation& population, Environment& env, long long steps_per_trial,
                           const ExplorationSchedule& schedule) {
-          InUse use(population.objects(&env), "learn");
+          InUse use(population.objects(&env), "learn", &env);
           InterruptScope interrupts(python_interrupt_check());  // Ctrl-C reaches a long trial
           py::gil_scoped_release release;
           return learn_trial(population, env, steps_per_trial, schedule);

@@ -88,7 +88,7 @@ void expose_running(py::module_& m) {
       .def_property_readonly("has_baseline", &DeployedController::has_baseline);
   m.def("deployed_return", [](DeployedController& controller, Environment& env, ConstMatrixRef initial_states,
                               long long steps, double discount, bool discount_first_reward) {
-          InUse use({key(controller), key(controller.agent()), key(env), simulator_key(env)}, "deployed_return");
+          InUse use({key(controller), key(controller.agent()), key(env), simulator_key(env)}, "deployed_return", &env);
           InterruptScope interrupts(python_interrupt_check());
           py::gil_scoped_release release;  // Python controllers take the GIL back for each call
           return deployed_return(controller, env, initial_states, steps, discount, discount_first_reward);
@@ -127,12 +127,12 @@ void expose_running(py::module_& m) {
            py::arg("env"), py::arg("noise"), py::arg("safety"), py::arg("baseline") = Controller(),
            py::arg("memory") = 256, py::keep_alive<1, 2>(), py::keep_alive<1, 3>())
       .def("start", [](RunningLearner& r, std::optional<Vector> initial_state) {
-             InUse use({key(r.agent()), key(r.environment()), simulator_key(r.environment())}, "start");
+             InUse use({key(r.agent()), key(r.environment()), simulator_key(r.environment())}, "start", &r.environment());
              if (initial_state) r.start(*initial_state);
              else r.start();
            }, py::arg("initial_state") = std::nullopt)
       .def("run", [](RunningLearner& r, long long steps) {
-             InUse use({key(r.agent()), key(r.environment()), simulator_key(r.environment())}, "run");
+             InUse use({key(r.agent()), key(r.environment()), simulator_key(r.environment())}, "run", &r.environment());
              // Ctrl-C reaches a long run: every RunningLearner::kInterruptInterval steps the loop
              // takes the GIL back for a moment and lets Python deliver a pending signal.
              r.set_interrupt_check([] {

@@ -24,14 +24,18 @@ class PySimulator : public Simulator {
  public:
   Index state_dim() const override {
     py::gil_scoped_acquire gil;
+    const CallbackScope callback(key(*this));
     PYBIND11_OVERRIDE_PURE(Index, Simulator, state_dim);
   }
+  // A callback of this simulator (CallbackScope): Simulator._require_idle passes inside it.
   void set_state(ConstVectorRef state) override {
     py::gil_scoped_acquire gil;
+    const CallbackScope callback(key(*this));
     call("set_state")(Vector(state));
   }
   void step(double action, VectorRef next_state) override {
     py::gil_scoped_acquire gil;
+    const CallbackScope callback(key(*this));
     const auto next = call("step")(action).cast<Vector>();
     require_size(next, next_state.size(), "state returned by Simulator.step");
     require_finite(next, "state returned by Simulator.step");
@@ -58,7 +62,10 @@ void expose_tasks(py::module_& m) {
              Vector next(s.state_dim());
              s.step(action, next);
              return next;
-           }), py::arg("action"));
+           }), py::arg("action"))
+      // For Python subclasses (lspi.tasks.FmuPlantSimulator): their own methods call it first, so
+      // that they refuse a caller other than the loop that is using them (RuntimeError).
+      .def("_require_idle", [](const Simulator& s) { InUse::require_idle(key(s)); });
 
   py::class_<Task>(m, "Task")
       .def_property_readonly("name", &Task::name)
@@ -153,7 +160,7 @@ void expose_tasks(py::module_& m) {
       "Wall-time limit per plant step in seconds (0: none); a later step ends the episode with FmuError.");
 
   m.def("score", [](const OnlineAgent& agent, Environment& env, const Task& task) {
-          InUse use({key(agent), key(env), simulator_key(env)}, "score");
+          InUse use({key(agent), key(env), simulator_key(env)}, "score", &env);
           InterruptScope interrupts(python_interrupt_check());
           py::gil_scoped_release release;
           return score(agent, env, task);

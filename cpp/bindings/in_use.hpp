@@ -47,19 +47,43 @@ inline const void* simulator_key(const Environment& env) noexcept {
   return task_env != nullptr ? key(task_env->simulator()) : nullptr;
 }
 
+// An object a Python environment drives for its owner (the task environment inside an
+// lspi.reward_environment.CallableRewardEnvironment, and its simulator): a loop on the owner marks
+// it too, and it may then be used only from inside one of the owner's own callbacks (its step or
+// reset, on the loop's thread), never from another thread.
+struct Companion {
+  const void* object;
+  const void* owner;
+};
+// The companions of `env`: the objects its Python `_wrapped_environments()` returns (the
+// environments it wraps) and their simulators; none for a C++ environment. Call with the GIL held.
+std::vector<Companion> companions_of(const Environment& env);
+
+// While a C++ loop calls into a Python override of `object` (PySimulator, PyEnvironment): the
+// object and its companions may be used from that call (require_idle passes for them on this
+// thread), as they are the loop's own work.
+class CallbackScope {
+ public:
+  explicit CallbackScope(const void* object);
+  ~CallbackScope();
+  CallbackScope(const CallbackScope&) = delete;
+  CallbackScope& operator=(const CallbackScope&) = delete;
+};
+
 class InUse {
  public:
   // Marks `objects` (nullptr entries are skipped) as used by `loop` ("learn", "evaluate",
-  // "score"). Call with the GIL held. Throws InUseError, marking nothing, if one of them is in use
-  // already.
-  InUse(std::initializer_list<const void*> objects, const char* loop)
-      : InUse(std::vector<const void*>(objects), loop) {}
-  InUse(const std::vector<const void*>& objects, const char* loop);
+  // "score"), and the companions of `env` (companions_of) with it. Call with the GIL held. Throws
+  // InUseError, marking nothing, if one of them is in use already.
+  InUse(std::initializer_list<const void*> objects, const char* loop, const Environment* env = nullptr)
+      : InUse(std::vector<const void*>(objects), loop, env) {}
+  InUse(const std::vector<const void*>& objects, const char* loop, const Environment* env = nullptr);
   ~InUse();
   InUse(const InUse&) = delete;
   InUse& operator=(const InUse&) = delete;
 
-  // Throws InUseError if `object` is in use by a loop. Call with the GIL held.
+  // Throws InUseError if `object` is in use by a loop, unless this call comes from inside a
+  // callback of that object or of its owner (CallbackScope). Call with the GIL held.
   static void require_idle(const void* object);
 
  private:

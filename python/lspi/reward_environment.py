@@ -53,6 +53,11 @@ class CallableRewardEnvironment(Environment):
     def state_dim(self) -> int:
         return int(self.environment.state_dim())
 
+    def _wrapped_environments(self) -> list:
+        """The task environment this one drives: a loop on this environment marks it (and its
+        simulator) in use too, so that only this environment's own calls reach it meanwhile."""
+        return [self.environment]
+
     def check_actions(self, actions: Any) -> None:
         """The wrapped plant's up-front check of an agent's actions (an Integer or Boolean input's
         values, lspi.plants.integer_inputs), so that a callable reward does not drop it."""

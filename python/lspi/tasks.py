@@ -9,6 +9,7 @@ and runs on any simulator of the right plant: the native C++ FMI host (fast, the
 from __future__ import annotations
 
 import os
+import weakref
 from dataclasses import dataclass
 from typing import Any, Dict, Optional, Sequence, Tuple, Union
 
@@ -96,16 +97,28 @@ class FmuPlantSimulator(_core.Simulator):
                     f"{var.causality}, {var.variability}, initial={var.initial!r})")
         self.plant = plant
         self._start = starts
+        # While a loop drives this simulator, the plant refuses other callers (plants/exclusive.py);
+        # through a weak reference, so that the plant does not keep its simulator alive.
+        simulator = weakref.ref(self)
+
+        def guard() -> None:
+            owner = simulator()
+            if owner is not None:
+                owner._require_idle()
+
+        plant._guard = guard
 
     def state_dim(self) -> int:
         return len(self.plant.outputs)
 
     def set_state(self, state: np.ndarray) -> None:
+        self._require_idle()  # a caller other than the loop that uses this simulator: RuntimeError
         if len(state) != len(self._start):
             raise ValueError(f"state: expected {len(self._start)} values ({', '.join(self._start)}), got {len(state)}")
         self.plant.reset({name: float(x) for name, x in zip(self._start, state)})
 
     def step(self, action: Any) -> np.ndarray:
+        self._require_idle()
         # a plant without input (autonomous) ignores the action, as the native host does
         return self.plant.step(float(action) if self.plant.inputs else ())
 

@@ -216,3 +216,87 @@ def test_one_gymnasium_env_serves_one_loop():
                        lambda _: b.learn(env, 2, 150), inside)
     assert outcomes["first"] == "ok" and "in use: learn()" in outcomes["second"], outcomes
     assert all(h["steps"] == 150 for h in a.history)  # no trial cut short by the other agent's steps
+
+
+def _attempts_from_another_thread(calls):
+    """Runs each of `calls` on a new thread (while the caller, a loop's callback, waits) and
+    returns what each raised (None if it returned)."""
+    outcomes = []
+
+    def attempt(call):
+        try:
+            call()
+            outcomes.append(None)
+        except Exception as error:  # noqa: BLE001 - the outcome is the test's subject
+            outcomes.append(error)
+
+    for call in calls:
+        worker = threading.Thread(target=attempt, args=(call,))
+        worker.start()
+        worker.join(30)
+    return outcomes
+
+
+@pytest.mark.parametrize("backend", ["native", "fmpy"])
+def test_a_callable_reward_environment_guards_what_it_wraps(backend):
+    """Review of issue 12 (HIGH): during learn on an environment with a Python reward, another
+    thread could step the wrapped task environment's simulator, reset it or change its plant (on
+    the fmpy host also the FmuPlant itself) and corrupt the trajectory, unrefused. Now the loop
+    marks the wrapped objects too; only the wrapper's own calls (from its callbacks) pass."""
+    from lspi import plants, tasks
+
+    spec = tasks.PlantSpec("", "u", ("alpha", "alpha_dot"), ("alpha0", "alpha_dot0"))
+    task = tasks.declare_task(([-1.0, -1.0], [1.0, 1.0]), np.zeros((1, 2)), 20, state_weights=[1.0, 0.1],
+                              action_weight=0.1, allowed_box=([-10.0, -100.0], [10.0, 100.0]))
+    holder: dict = {}
+
+    def reward(s, a, n, t):
+        if "outcomes" not in holder:  # once, from inside the running loop
+            inner = holder["env"].environment
+            simulator = inner.simulator
+            calls = [lambda: simulator.set_state(np.zeros(2)), lambda: simulator.step(1.0),
+                     lambda: inner.step(1.0), lambda: inner.reset(3)]
+            if backend == "fmpy":
+                calls += [lambda: simulator.plant.step(1.0), lambda: simulator.plant.reset()]
+            holder["outcomes"] = _attempts_from_another_thread(calls)
+        return -float(s @ s)
+
+    env = tasks.fmu_environment(plants.path("dc_motor_pendulum"), spec, task, backend=backend, reward=reward)
+    holder["env"] = env
+    agent = lspi.Oklspi([0.5, 20.0, 3.0], actions=[-3.0, 0.0, 3.0], seed=2)
+    agent.learn(env, 2, 20)  # the loop's own calls (the wrapper's step and reset) pass
+    assert agent.steps > 0
+    outcomes = holder["outcomes"]
+    assert all(isinstance(o, RuntimeError) and "in use" in str(o) for o in outcomes), outcomes
+    # and once the loop has returned, the wrapped objects serve other callers again
+    env.environment.simulator.set_state(np.zeros(2))
+    env.environment.reset(4)
+
+
+def test_two_threads_on_one_fmu_plant_are_refused_not_interleaved():
+    """Review of issue 12 (HIGH, older): an FmuPlant stepped from two threads interleaved its FMU
+    calls ("currentCommunicationPoint differs from the FMU's time"); now the second is refused."""
+    from lspi.plants import FmuPlant, path
+
+    plant = FmuPlant(path("dc_motor_pendulum"), ["u"], ["alpha", "alpha_dot"])
+    plant.reset()
+    inside, release = threading.Event(), threading.Event()
+    original = plant._res  # any attribute read inside step would do; hold the lock from a thread instead
+
+    def hold_the_plant():
+        with plant._exclusive_lock:
+            inside.set()
+            release.wait(20)
+
+    holder = threading.Thread(target=hold_the_plant)
+    holder.start()
+    inside.wait(20)
+    try:
+        for call in (lambda: plant.step(1.0), lambda: plant.reset(), lambda: plant.set_parameters({})):
+            with pytest.raises(RuntimeError, match="another thread"):
+                call()
+    finally:
+        release.set()
+        holder.join(20)
+    assert original is plant._res
+    assert np.all(np.isfinite(plant.step(1.0)))  # and it serves callers again

@@ -56,6 +56,7 @@ import math
 import os
 import pathlib
 import tempfile
+import threading
 import weakref
 import zipfile
 from typing import Any, Dict, Mapping, Optional, Sequence, Tuple, Type, Union
@@ -65,6 +66,7 @@ import numpy as np
 import fmpy
 from fmpy.fmi1 import FMICallException
 
+from .exclusive import exclusive
 from .errors import PlantError, PlantNotFoundError, PlantValueError, status_label as _status_label
 from .fmi2_session import Fmi2Session, Resources as _Resources, read_fmi_version as _read_fmi_version
 from .fmi3_session import Fmi3Session
@@ -160,6 +162,8 @@ class FmuPlant:
         fmu_state_resets: Optional[bool] = None,
     ) -> None:
         self._res = _Resources()
+        self._exclusive_lock = threading.RLock()  # exclusive.py: one caller at a time
+        self._guard: Optional[Any] = None  # set by lspi.tasks.FmuPlantSimulator (exclusive.py)
         self._snapshots: Optional[StartSnapshots] = None
         self._finalizer = weakref.finalize(self, self._res.close)
         self._path = pathlib.Path(os.fspath(path))
@@ -536,6 +540,7 @@ class FmuPlant:
         """Whether :meth:`close` has run."""
         return self._res.closed
 
+    @exclusive
     def step(self, u: Union[float, Sequence[float], np.ndarray] = ()) -> np.ndarray:
         """Apply ``u`` for one step of :attr:`step_size` and return the outputs after it.
 
@@ -602,6 +607,7 @@ class FmuPlant:
         self._time = t + self._step_size
         return self._read_outputs()
 
+    @exclusive
     def reset(self, initial: Optional[Mapping[str, float]] = None) -> np.ndarray:
         """Start a new episode: ``fmi2Reset``, then initialize again.
 
@@ -690,6 +696,7 @@ class FmuPlant:
         """How many starts have a snapshot now."""
         return len(self._snapshots) if self._snapshots is not None else 0
 
+    @exclusive
     def set_parameters(self, values: Mapping[str, float]) -> None:
         """Set parameter values, kept for every later episode.
 
