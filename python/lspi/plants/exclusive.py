@@ -17,6 +17,12 @@ from typing import Any, Callable, TypeVar, cast
 F = TypeVar("F", bound=Callable[..., Any])
 
 
+def busy(plant: Any, method: str) -> RuntimeError:
+    """The refusal of a second thread's call."""
+    return RuntimeError(f"{type(plant).__name__}.{method}(): refused, another thread is inside this plant's FMU "
+                        "calls; a plant serves one caller at a time")
+
+
 def exclusive(method: F) -> F:
     """``method`` of a plant holding ``_exclusive_lock`` (a threading.RLock: a plant's method may
     call another) and, first, its ``_guard`` (if set)."""
@@ -28,8 +34,7 @@ def exclusive(method: F) -> F:
             guard()  # refuses a caller other than the loop that drives the plant
         lock = self._exclusive_lock
         if not lock.acquire(blocking=False):
-            raise RuntimeError(f"{type(self).__name__}.{method.__name__}(): refused, another thread is inside this "
-                               f"plant's FMU calls; a plant serves one caller at a time")
+            raise busy(self, method.__name__)
         try:
             return method(self, *args, **kwargs)
         finally:

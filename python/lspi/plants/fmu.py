@@ -66,7 +66,7 @@ import numpy as np
 import fmpy
 from fmpy.fmi1 import FMICallException
 
-from .exclusive import exclusive
+from .exclusive import busy, exclusive
 from .errors import PlantError, PlantNotFoundError, PlantValueError, status_label as _status_label
 from .fmi2_session import Fmi2Session, Resources as _Resources, read_fmi_version as _read_fmi_version
 from .fmi3_session import Fmi3Session
@@ -540,7 +540,6 @@ class FmuPlant:
         """Whether :meth:`close` has run."""
         return self._res.closed
 
-    @exclusive
     def step(self, u: Union[float, Sequence[float], np.ndarray] = ()) -> np.ndarray:
         """Apply ``u`` for one step of :attr:`step_size` and return the outputs after it.
 
@@ -561,7 +560,24 @@ class FmuPlant:
         PlantError
             An FMU call failed (the message says which and when), or an earlier one did and
             :meth:`reset` has not been called since.
+        RuntimeError
+            Another thread is inside this plant, or a loop drives it through its task simulator
+            and this call is not the loop's (plants/exclusive.py).
         """
+        # exclusive.py's checks, written out here: the per-step path, where a wrapper's call
+        # would cost a tenth of the step
+        guard = self._guard
+        if guard is not None:
+            guard()
+        lock = self._exclusive_lock
+        if not lock.acquire(False):
+            raise busy(self, "step")
+        try:
+            return self._step(u)
+        finally:
+            lock.release()
+
+    def _step(self, u: Union[float, Sequence[float], np.ndarray]) -> np.ndarray:
         res = self._res
         if not res.in_step_mode:
             self._require_step_mode("step()")
