@@ -39,16 +39,13 @@ Usage::
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import pathlib
-import platform
 import shutil
 import statistics
 import sys
 import tempfile
-import time
-from typing import Callable, Dict, List
+from typing import Dict, List
 
 import numpy as np
 
@@ -56,6 +53,9 @@ import lspi
 from lspi import _core
 from lspi.plants import FmuPlant, path
 from lspi.plants.native import native_simulator, pendulum_simulator
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from report import time_per_unit, write_report  # noqa: E402  (bench/report.py)
 
 PENDULUM = "dc_motor_pendulum"
 START = ("alpha0", "alpha_dot0")
@@ -95,16 +95,6 @@ def _inputs(n: int) -> List[float]:
     return [3.0 if (k // 50) % 2 else -3.0 for k in range(n)]
 
 
-def _time_per_step(run: Callable[[], int], repeats: int) -> List[float]:
-    run()  # warm-up: caches, lazy binding, first-call costs
-    out = []
-    for _ in range(repeats):
-        t0 = time.perf_counter_ns()
-        steps = run()
-        out.append((time.perf_counter_ns() - t0) / 1e3 / steps)
-    return out
-
-
 def bench_fmpy(steps: int, repeats: int) -> List[float]:
     import fmpy
     from fmpy.fmi2 import FMU2Slave
@@ -136,7 +126,7 @@ def bench_fmpy(steps: int, repeats: int) -> List[float]:
                 t += h
             return steps
 
-        result = _time_per_step(run, repeats)
+        result = time_per_unit(run, repeats)
         slave.terminate()
         slave.freeInstance()
         slave.freeLibrary()
@@ -174,7 +164,7 @@ def bench_fmi3_fmpy(fmu: pathlib.Path, steps: int, repeats: int) -> List[float]:
                 t += h
             return steps
 
-        result = _time_per_step(run, repeats)
+        result = time_per_unit(run, repeats)
         slave.terminate()
         slave.freeInstance()
         return result
@@ -192,7 +182,7 @@ def bench_fmuplant(steps: int, repeats: int, fmu: pathlib.Path | None = None) ->
                 step(u)
             return steps
 
-        return _time_per_step(run, repeats)
+        return time_per_unit(run, repeats)
 
 
 def _native(fmu: pathlib.Path | None) -> _core.Simulator:
@@ -213,7 +203,7 @@ def bench_native_py(steps: int, repeats: int, fmu: pathlib.Path | None = None) -
                 step(u)
             return steps
 
-        return _time_per_step(run, repeats)
+        return time_per_unit(run, repeats)
 
 
 class _PlantSimulator(_core.Simulator):
@@ -249,7 +239,7 @@ def _loop(simulator: _core.Simulator, total_steps: int, repeats: int) -> List[fl
         _core.evaluate(agent._agent, env, states, per_episode)
         return per_episode * episodes
 
-    return _time_per_step(run, repeats)
+    return time_per_unit(run, repeats)
 
 
 def bench_native_loop(steps: int, repeats: int, fmu: pathlib.Path | None = None) -> List[float]:
@@ -276,7 +266,7 @@ def bench_me_native_py(fmu: pathlib.Path, steps: int, repeats: int, **solver: ob
                 step(u)
             return steps
 
-        return _time_per_step(run, repeats)
+        return time_per_unit(run, repeats)
 
 
 def bench_me_native_loop(fmu: pathlib.Path, steps: int, repeats: int, **solver: object) -> List[float]:
@@ -298,7 +288,7 @@ def bench_me_fmpy(fmu: pathlib.Path, steps: int, repeats: int, **solver: object)
                 step(u)
             return steps
 
-        return _time_per_step(run, repeats)
+        return time_per_unit(run, repeats)
 
 
 def main(argv: List[str] | None = None) -> int:
@@ -382,23 +372,9 @@ def _run(args: argparse.Namespace, fmi3: pathlib.Path) -> int:
         verdict = "met" if results[key]["meets_target"] else "MISSED"
         print(f"target {key:<16} <= {target:g} us/step: {verdict} ({results[key]['us_per_step']:.3f} us)")
 
-    report = {
-        "benchmark": "fmu_step",
-        "plant": PENDULUM,
-        "fmi3_plant": fmi3.stem,
-        "unit": "microseconds per step (median of repeats)",
-        "python": sys.version.split()[0],
-        "platform": platform.platform(),
-        "machine": platform.machine(),
-        "processor": platform.processor(),
-        "lspi": lspi.__version__,
-        "results": results,
-    }
     shutil.rmtree(me_dir, ignore_errors=True)
-    out = pathlib.Path(args.out)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(json.dumps(report, indent=2) + "\n")
-    print(f"written {out}")
+    write_report(args.out, {"benchmark": "fmu_step", "plant": PENDULUM, "fmi3_plant": fmi3.stem,
+                            "unit": "microseconds per step (median of repeats)", "results": results})
     return 0
 
 
