@@ -77,6 +77,7 @@ void IlstdTheta::reserve(Index features) {
 void IlstdTheta::reset(const SparseTdSystem& system) {
   reserve(system.size());
   size_ = system.size();
+  last_ = -1;
   mu_.head(size_) = system.b() - system.sparse_A() * system.theta();
 }
 
@@ -104,8 +105,14 @@ void IlstdTheta::iterate(SparseTdSystem& system, ThetaReport& report) noexcept {
   const Index p = system.block_size();
   auto theta = system.theta_storage();
   for (int k = 0; k < updates_; ++k) {
-    Index j = 0;
-    mu_.head(size_).cwiseAbs().maxCoeff(&j);  // the greedy coordinate
+    Index j = -1;  // the greedy coordinate, the one updated last excepted (see the header)
+    double largest = -1.0;
+    for (Index i = 0; i < size_; ++i)
+      if (i != last_ && std::abs(mu_[i]) > largest) {
+        largest = std::abs(mu_[i]);
+        j = i;
+      }
+    if (j < 0) return;  // one feature, updated last: nothing else to update
     // Column j of A is column s = j % P of the blocks in column entry m = j / P. The step along e_j
     // that minimises ||mu - step A e_j||: (A e_j)^T mu / ||A e_j||^2, so the residual never grows.
     const Index m = j / p, s = j % p;
@@ -121,10 +128,12 @@ void IlstdTheta::iterate(SparseTdSystem& system, ThetaReport& report) noexcept {
     }
     const double step = dot / norm;
     ++report.solves;
-    if (!(norm > 0.0) || !std::isfinite(step) || !std::isfinite(theta[j] + step)) {
-      ++report.failures;  // skipped: theta and mu unchanged
-      return;
+    if (!(norm > 0.0) || !std::isfinite(step) || !std::isfinite(theta[j] + step) || step == 0.0) {
+      ++report.failures;  // skipped (or a step of 0: a stall): theta and mu unchanged
+      last_ = j;
+      continue;
     }
+    last_ = j;
     theta[j] += step;
     for (Index b = system.column_head(m); b >= 0; b = system.next_in_column(b)) {
       const double* values = system.block_data(b);

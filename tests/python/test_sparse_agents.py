@@ -202,3 +202,20 @@ def test_theta_arguments_are_checked_whatever_the_solver(system):
         name = next(iter(bad))
         with pytest.raises((ValueError, TypeError), match=name):
             lspi.Aolspi([0.3, 40.0], **base, **bad)
+
+
+def test_ilstd_does_not_stall_on_the_coordinate_it_just_updated():
+    """Review of issue 13: after a line-minimising step along e_j, (A e_j)^T mu = 0, so choosing j
+    again stepped 0 for ever and the residual stayed at 0.039 whatever the number of updates. Now
+    more updates give a smaller residual ||b - A theta|| / ||b||, computed afresh here."""
+    env = pendulum_environment()
+    residuals = []
+    for updates in (2, 200, 2000):
+        agent = lspi.Aolspi([0.3, 40.0], system="sparse", theta_solver="ilstd", ilstd_updates=updates, **SETTINGS)
+        agent.learn(env, 2, 100)
+        core = agent._agent
+        a, b = np.asarray(core.A), np.asarray(core.b)
+        fresh = float(np.linalg.norm(b - a @ agent.theta) / np.linalg.norm(b))
+        assert fresh == pytest.approx(agent.theta_report["last_residual"], rel=1e-6)
+        residuals.append(fresh)
+    assert residuals[0] > residuals[1] > residuals[2]

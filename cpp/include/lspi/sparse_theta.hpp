@@ -88,13 +88,17 @@ class IlstdTheta {
   void grown(const SparseTdSystem& system);
   // After SparseTdSystem::update(u, v, r): mu += u (r - v^T theta).
   void updated(SparseBlockVector u, SparseBlockVector v, double reward, const SparseTdSystem& system) noexcept;
-  // The `updates` greedy coordinate updates of theta.
+  // The `updates` greedy coordinate updates of theta. The coordinate is the largest |mu_j| other
+  // than the one updated last: a line-minimising step along e_j leaves (A e_j)^T mu = 0, so the
+  // same j again would step 0 for ever (a silent stall, found in review). A step of 0 (mu
+  // orthogonal to the column) counts as a failure.
   void iterate(SparseTdSystem& system, ThetaReport& report) noexcept;
   auto residual() const noexcept { return mu_.head(size_); }
 
  private:
   int updates_;
   Index size_ = 0;
+  Index last_ = -1;  // the coordinate updated last (-1: none since the last reset)
   Vector mu_;
 };
 
