@@ -72,19 +72,28 @@ void InUse::require_idle(const void* object) {
 CallbackScope::CallbackScope(const void* object) { g_callbacks.push_back(object); }
 CallbackScope::~CallbackScope() { g_callbacks.pop_back(); }
 
-std::vector<Companion> companions_of(const Environment& env) {
+namespace {
+void add_companions(const Environment& env, const void* owner, int depth, std::vector<Companion>& out) {
   namespace py = pybind11;
-  std::vector<Companion> out;
-  // The Python object of `env`, if it was made in Python (an existing instance is found by its
-  // address); a C++ environment has no `_wrapped_environments`.
+  // Wrappers of wrappers, a few deep; a wrapper that names itself (or a cycle) ends here.
+  if (depth > 8) throw_invalid("_wrapped_environments", "environments wrapped at most 8 deep, without a cycle");
   const py::object self = py::cast(&env, py::return_value_policy::reference);
-  if (!py::hasattr(self, "_wrapped_environments")) return out;
+  if (!py::hasattr(self, "_wrapped_environments")) return;
   for (const py::handle inner : self.attr("_wrapped_environments")()) {
+    if (!py::isinstance<Environment>(inner))
+      throw_invalid("_wrapped_environments", "lspi._core.Environment objects (the environments this one drives)");
     const Environment& wrapped = inner.cast<const Environment&>();
-    out.push_back({key(wrapped), key(env)});
-    out.push_back({simulator_key(wrapped), key(env)});
-    for (const Companion& c : companions_of(wrapped)) out.push_back({c.object, key(env)});
+    if (&wrapped == &env) continue;
+    out.push_back({key(wrapped), owner});
+    out.push_back({simulator_key(wrapped), owner});
+    add_companions(wrapped, owner, depth + 1, out);
   }
+}
+}  // namespace
+
+std::vector<Companion> companions_of(const Environment& env) {
+  std::vector<Companion> out;
+  add_companions(env, key(env), 0, out);
   return out;
 }
 
