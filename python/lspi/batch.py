@@ -63,6 +63,7 @@ class _BatchAgent:
 
     def __init__(self) -> None:
         self._policy = None
+        self._state_dim: Optional[int] = None  # set by the subclass with its learner
         #: One record per iterate of the last :meth:`learn`: ``iteration`` (1-based), ``changes``
         #: (next-state actions that changed from the policy before), ``validation`` (score, if
         #: selected by one) and ``bellman_error`` (held-out, if selected by it).
@@ -237,8 +238,11 @@ class _BatchAgent:
 
     @property
     def state_dim(self) -> int:
-        """Number of state variables."""
-        return int(self._learner.state_dim)
+        """Number of state variables (kept in Python: readable while a learn() holds the learner,
+        so that a second learn() is refused as such, not by the C++ learner's in-use mark)."""
+        if self._state_dim is None:
+            self._state_dim = int(self._learner.state_dim)
+        return int(self._state_dim)
 
     # ---------------------------------------------------------------------------------- acting
     def greedy(self, state: ArrayLike) -> float:
@@ -345,6 +349,7 @@ class Lspi(_BatchAgent):
                 raise ValueError(f"centers: expected shape (N, {sigma_v.size}), got {centers_v.shape}")
         space = _action_space(action_range, M, actions)
         self._learner = _core.Lspi(centers_v, sigma_v, space, _core.BatchParameters(**c))
+        self._state_dim = int(self._learner.state_dim)
         self._config = {"sigma": sigma_v.tolist(), "centers": np.asarray(centers_v).tolist(),
                         **_action_config(action_range, M, actions), **c}
 
@@ -393,6 +398,7 @@ class Klspi(_BatchAgent):
                 raise ValueError(f"max_dictionary: expected None or a positive integer, got {max_dictionary!r}")
         self._learner = _core.Klspi(sigma_v.size - 1, space, sigma_v, _number(delta0, "delta0"),
                                     _core.BatchParameters(**c), cap)
+        self._state_dim = int(self._learner.state_dim)
         self._config = {"sigma": sigma_v.tolist(), "actions": values.tolist(), "delta0": float(delta0), **c}
         if max_dictionary is not None:  # only when given: files written before it load unchanged
             self._config["max_dictionary"] = cap

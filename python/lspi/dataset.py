@@ -189,7 +189,7 @@ class TransitionDataset:
         policy: Union[str, Any, Callable[[np.ndarray], float]] = "uniform",
         *,
         steps_per_episode: int = 100,
-        epsilon: float = 0.1,
+        epsilon: Optional[float] = None,
         actions: Optional[Sequence[float]] = None,
         action_range: Optional[Tuple[float, float]] = None,
         seed: int = 0,
@@ -213,8 +213,9 @@ class TransitionDataset:
             policy): epsilon-greedy with ``epsilon``. A callable: ``policy(state) -> action``.
         steps_per_episode : int
             Longest episode.
-        epsilon : float
-            Exploration rate of an agent's epsilon-greedy behaviour.
+        epsilon : float, optional
+            Exploration rate of an agent's epsilon-greedy behaviour (default 0.1); only for an
+            agent's behaviour (ValueError otherwise, rather than ignored).
         actions, action_range
             The uniform policy's action set or interval (overriding the env's).
         seed : int
@@ -232,7 +233,10 @@ class TransitionDataset:
         seed_v = _number(seed, "seed", integer=True)
         if not 0 <= seed_v <= 2**64 - 1:
             raise ValueError(f"seed: expected an integer in [0, 2**64 - 1], got {seed!r}")
-        eps = _number(epsilon, "epsilon")
+        if epsilon is not None and (isinstance(policy, str) or not hasattr(policy, "_exclusive")):
+            raise ValueError("epsilon: only an agent's epsilon-greedy behaviour uses it; the 'uniform' policy and a "
+                             "callable choose every action themselves")
+        eps = 0.1 if epsilon is None else _number(epsilon, "epsilon")
         if not 0.0 <= eps <= 1.0:
             raise ValueError(f"epsilon: expected a number in [0, 1], got {epsilon!r}")
         if not isinstance(policy, str) and (actions is not None or action_range is not None):

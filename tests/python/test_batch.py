@@ -378,6 +378,9 @@ def test_counts_and_caps_are_checked_at_the_python_entry_points():
         lspi.TransitionDataset.collect(env, 10, steps_per_episode=1.5)
     with pytest.raises(ValueError, match="seed"):
         lspi.TransitionDataset.collect(env, 10, seed=-1)
+    for policy in ("uniform", lambda s: 4.0):  # epsilon is an agent's behaviour only, not ignored
+        with pytest.raises(ValueError, match="epsilon"):
+            lspi.TransitionDataset.collect(env, 10, policy, epsilon=0.5)
     with pytest.raises(ValueError, match="max_dictionary"):
         lspi.Klspi([0.2, 0.2, 0.2], actions=[-1.0, 1.0], max_dictionary=0)
     # The cap: a learn whose ALD dictionary would pass it is refused, and the learner keeps its policy.
