@@ -229,44 +229,44 @@ struct Fmi3Simulator::Impl {
                              "again: create a new Fmi3Simulator");
   }
 
-  // The variable `name` with the given causality and type Float64, or InvalidArgument.
-  const ScalarVariable& variable(const std::string& name, const char* causality, const char* argument) const {
+  // The variable `name` of `causality` whose type `accepts`, else InvalidArgument: the lookup that
+  // variable() and settable_variable() share. `type_problem` ends the message for a wrong type;
+  // `expected` says what was expected, `label` heads the list of the variables that would do.
+  template <class Accepts>
+  const ScalarVariable& checked_variable(const std::string& name, const char* causality, const char* argument,
+                                         Accepts accepts, const char* type_problem, const std::string& expected,
+                                         const char* label) const {
     const ScalarVariable* v = md.find(name);
     std::string problem;
     if (v == nullptr)
       problem = "there is no variable '" + name + "'";
     else if (v->causality != causality)
       problem = "'" + name + "' has causality " + v->causality;
-    else if (v->type_name != "Float64")
-      problem = "'" + name + "' is of type " + v->type_name;
+    else if (!accepts(v->type_name))
+      problem = "'" + name + "' is of type " + v->type_name + type_problem;
     if (problem.empty()) return *v;
     std::vector<std::string> candidates;
     for (const ScalarVariable& c : md.variables)
-      if (c.causality == causality && c.type_name == "Float64") candidates.push_back(c.name);
-    throw_invalid(argument, std::string("the name of a Float64 ") + causality + " of " + who() + ", got '" + name +
-                                "': " + problem + " (Float64 " + causality + "s: " +
+      if (c.causality == causality && accepts(c.type_name)) candidates.push_back(c.name);
+    throw_invalid(argument, expected + ", got '" + name + "': " + problem + " (" + label + causality + "s: " +
                                 (candidates.empty() ? "none" : joined(candidates)) + ")");
+  }
+
+  // The variable `name` with the given causality and type Float64, or InvalidArgument.
+  const ScalarVariable& variable(const std::string& name, const char* causality, const char* argument) const {
+    return checked_variable(
+        name, causality, argument, [](const std::string& type) { return type == "Float64"; }, "",
+        std::string("the name of a Float64 ") + causality + " of " + who(), "Float64 ");
   }
 
   // A variable the host sets (the input, a parameter): of a type it sets, else InvalidArgument
   // naming the FMU, the variable and the rule.
   const ScalarVariable& settable_variable(const std::string& name, const char* causality, const char* argument) const {
-    const ScalarVariable* v = md.find(name);
-    std::string problem;
-    if (v == nullptr)
-      problem = "there is no variable '" + name + "'";
-    else if (v->causality != causality)
-      problem = "'" + name + "' has causality " + v->causality;
-    else if (settable(v->type_name) == kNone)
-      problem = "'" + name + "' is of type " + v->type_name + ", which the native FMI 3.0 host does not set";
-    if (problem.empty()) return *v;
-    std::vector<std::string> candidates;
-    for (const ScalarVariable& c : md.variables)
-      if (c.causality == causality && settable(c.type_name) != kNone) candidates.push_back(c.name);
-    throw_invalid(argument, std::string(causality == std::string("input") ? "the name of an " : "the name of a ") +
-                                causality + " of " + who() + " of type " + kSettableRule +
-                                ", got '" + name + "': " + problem + " (such " + causality + "s: " +
-                                (candidates.empty() ? "none" : joined(candidates)) + ")");
+    const std::string article = causality == std::string("input") ? "the name of an " : "the name of a ";
+    return checked_variable(
+        name, causality, argument, [](const std::string& type) { return settable(type) != kNone; },
+        ", which the native FMI 3.0 host does not set",
+        article + causality + " of " + who() + " of type " + kSettableRule, "such ");
   }
 
   // One variable of a Settable type set to a value it takes; a failure is fail(). Allocates
