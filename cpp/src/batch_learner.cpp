@@ -45,6 +45,11 @@ void BatchLearner::greedy_next_actions(const TransitionDataset& data, ConstVecto
   require_size(out, data.size(), "out");
   require_size(theta, feature_count(), "theta");
   require_finite(theta, "theta");
+  greedy_next_actions_unchecked(data, theta, out);
+}
+
+void BatchLearner::greedy_next_actions_unchecked(const TransitionDataset& data, ConstVectorRef theta,
+                                                 VectorRef out) const {
   for (Index i = 0; i < data.size(); ++i) {
     poll_interrupt();
     out[i] = greedy_under(data.next_state(i), theta);
@@ -59,6 +64,12 @@ void BatchLearner::evaluate_policy(const TransitionDataset& data, ConstVectorRef
   for (Index i = 0; i < n; ++i) actions_->validate(next_actions[i], "next_actions");
   if (A.rows() != k || A.cols() != k) throw_invalid("A", "a " + std::to_string(k) + " x " + std::to_string(k) + " matrix");
   require_size(b, k, "b");
+  evaluate_policy_unchecked(data, next_actions, A, b);
+}
+
+void BatchLearner::evaluate_policy_unchecked(const TransitionDataset& data, ConstVectorRef next_actions, MatrixRef A,
+                                             VectorRef b) const {
+  const Index n = data.size(), k = feature_count();
   const Index chunk = std::min(parameters_.chunk, n);
   // Columns are transitions: U = [phi_i], W = [phi_i - gamma phi'_i] over one chunk, so that each
   // feature vector is written contiguously and A += U W^T is one blocked (GEMM) product.
@@ -108,7 +119,9 @@ void BatchLearner::learn(const TransitionDataset& data) {
   bool converged = false, solved = true;
   Eigen::PartialPivLU<Matrix> lu(k);
   for (int iteration = 0; iteration <= parameters_.max_iterations; ++iteration) {
-    greedy_next_actions(data, theta, next);  // pi_k on the next states, once per iteration
+    // pi_k on the next states, once per iteration; the data was validated above, and the actions
+    // and theta are the learner's own (greedy actions, finite solves)
+    greedy_next_actions_unchecked(data, theta, next);
     Index changed = 0;
     for (Index i = 0; i < n; ++i)
       if (!data.terminal(i) && (iteration == 0 || std::abs(next[i] - previous[i]) > parameters_.policy_tolerance))
@@ -121,7 +134,7 @@ void BatchLearner::learn(const TransitionDataset& data) {
       }
     }
     if (iteration == parameters_.max_iterations) break;
-    evaluate_policy(data, next, a, b);
+    evaluate_policy_unchecked(data, next, a, b);
     lu.compute(a);
     Vector solution = lu.solve(b);
     if (!solution.allFinite()) {
@@ -169,10 +182,10 @@ void BatchLearner::select(Index iterate, const TransitionDataset& data) {
   // theta_{iterate+1} (0-based `iterate`) evaluates the greedy policy of the iterate before it.
   const Vector before = iterate == 0 ? Vector::Zero(k) : iterates_[static_cast<std::size_t>(iterate - 1)];
   Vector next(data.size());
-  greedy_next_actions(data, before, next);
+  greedy_next_actions_unchecked(data, before, next);  // validated above; `before` is an iterate
   Matrix a(k, k);
   Vector b(k);
-  evaluate_policy(data, next, a, b);
+  evaluate_policy_unchecked(data, next, a, b);
   a_.swap(a);
   b_.swap(b);
   selected_ = iterate;

@@ -106,6 +106,11 @@ class BatchLearner {
 
   void require_learnt(const char* what) const;
   void validate_data(const TransitionDataset& data) const;
+  // The public calls' work without their checks, for learn() and select(), which validate the data
+  // once and pass actions and theta of their own.
+  void greedy_next_actions_unchecked(const TransitionDataset& data, ConstVectorRef theta, VectorRef out) const;
+  void evaluate_policy_unchecked(const TransitionDataset& data, ConstVectorRef next_actions, MatrixRef A,
+                                 VectorRef b) const;
 
   Index state_dim_;
   std::unique_ptr<ActionSpace> actions_;
