@@ -34,6 +34,7 @@ add_library(lspi STATIC
   src/residual.cpp
   src/running.cpp
   src/task.cpp
+  src/vector_environment.cpp
   src/declared_task.cpp
   src/cart_pole_task.cpp
   src/model_description.cpp

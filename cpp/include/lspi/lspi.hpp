@@ -35,6 +35,7 @@
 #include "lspi/solvers.hpp"
 #include "lspi/sparse_td_system.hpp"
 #include "lspi/task.hpp"
+#include "lspi/vector_environment.hpp"
 #include "lspi/td_system.hpp"
 #include "lspi/types.hpp"
 #include "lspi/version.hpp"

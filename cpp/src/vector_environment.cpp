@@ -1,0 +1,46 @@
+#include "lspi/vector_environment.hpp"
+
+#include <string>
+
+namespace lspi {
+
+VectorTaskEnvironment::VectorTaskEnvironment(const VectorTask& task, VectorSimulator& simulator)
+    : task_(task), simulator_(simulator), state_(task.state_dim()), low_(task.action_low()),
+      high_(task.action_high()) {
+  if (simulator.state_dim() != task.state_dim())
+    throw_invalid("simulator", "a plant with " + std::to_string(task.state_dim()) + " states for task " +
+                                   task.name() + ", got " + std::to_string(simulator.state_dim()));
+  if (simulator.action_dim() != task.action_dim())
+    throw_invalid("simulator", "a plant with " + std::to_string(task.action_dim()) + " inputs for task " +
+                                   task.name() + ", got " + std::to_string(simulator.action_dim()));
+  if (low_.size() != task.action_dim() || high_.size() != task.action_dim() || !(low_.array() < high_.array()).all())
+    throw_invalid("task", "an action box of " + std::to_string(task.action_dim()) +
+                              " intervals with action_low < action_high");
+}
+
+void VectorTaskEnvironment::reset(std::uint64_t seed, VectorRef state) {
+  Rng rng(seed);
+  task_.sample_initial_state(rng, state_);
+  reset_to(state_, state);
+}
+
+void VectorTaskEnvironment::reset_to(ConstVectorRef initial_state, VectorRef state) {
+  require_size(initial_state, task_.state_dim(), "initial_state");
+  require_finite(initial_state, "initial_state");
+  state_ = initial_state;
+  simulator_.set_state(state_);
+  state = state_;
+}
+
+StepOutcome VectorTaskEnvironment::step(ConstVectorRef action, VectorRef next_state) {
+  require_size(action, task_.action_dim(), "action");
+  require_finite(action, "action");
+  if (!((action.array() >= low_.array()) && (action.array() <= high_.array())).all())
+    throw_invalid("action", "values inside the task's action box");
+  simulator_.step(action, next_state);
+  const StepOutcome result = task_.outcome(state_, action, next_state);
+  state_ = next_state;
+  return result;
+}
+
+}  // namespace lspi
