@@ -10,6 +10,7 @@ python_add_library(_core MODULE
   expose_tasks.cpp
   expose_fmi.cpp
   expose_batch.cpp
+  expose_vector_env.cpp
   WITH_SOABI)
 target_link_libraries(_core PRIVATE lspi::lspi pybind11::headers)
 target_compile_definitions(_core PRIVATE LSPI_VERSION_INFO="${PROJECT_VERSION}")

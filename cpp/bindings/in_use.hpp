@@ -13,6 +13,7 @@
 #include "lspi/running.hpp"
 #include "lspi/simulator.hpp"
 #include "lspi/task.hpp"
+#include "lspi/vector_environment.hpp"
 
 #include <initializer_list>
 #include <stdexcept>
@@ -32,6 +33,8 @@ class InUseError : public std::runtime_error {
 inline const void* key(const OnlineAgent& agent) noexcept { return &agent; }
 inline const void* key(const Environment& env) noexcept { return &env; }
 inline const void* key(const Simulator& simulator) noexcept { return &simulator; }
+inline const void* key(const VectorEnvironment& env) noexcept { return &env; }
+inline const void* key(const VectorSimulator& simulator) noexcept { return &simulator; }
 // A running learner is busy while its agent is (a run() marks the agent).
 inline const void* key(const RunningLearner& learner) noexcept { return key(learner.agent()); }
 // A deployed controller has state of its own (the safety layer's hysteresis and last input).

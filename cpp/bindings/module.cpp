@@ -11,6 +11,7 @@ PYBIND11_MODULE(_core, m) {
   lspi::bindings::expose_running(m);
   lspi::bindings::expose_population(m);
   lspi::bindings::expose_tasks(m);
+  lspi::bindings::expose_vector_env(m);  // before expose_fmi: the native hosts may derive from it
   lspi::bindings::expose_fmi(m);  // after expose_tasks: FmuSimulator derives from Simulator
   lspi::bindings::expose_batch(m);
 }

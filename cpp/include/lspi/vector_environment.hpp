@@ -72,6 +72,7 @@ class VectorTaskEnvironment final : public VectorEnvironment {
   StepOutcome step(ConstVectorRef action, VectorRef next_state) override;
 
   const VectorTask& task() const noexcept { return task_; }
+  const VectorSimulator& simulator() const noexcept { return simulator_; }
 
  private:
   const VectorTask& task_;
