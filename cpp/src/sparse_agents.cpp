@@ -3,6 +3,7 @@
 #include "lspi/memory_budget.hpp"
 
 #include <algorithm>
+#include <new>
 #include <stdexcept>
 #include <string>
 
@@ -86,6 +87,9 @@ void SparseKernelAgent::ensure_capacity(Index entries) {
 
 ThetaReport SparseKernelAgent::theta_report() const {
   ThetaReport report = report_;
+  // The exact solve's failures are the system's own count (failed_solves() adds report_'s, which
+  // only the iterative options use).
+  if (theta_options_.solver == ThetaSolver::Exact) report.failures = system_.failed_solves();
   if (theta_options_.solver == ThetaSolver::Ilstd) {  // from the kept residual mu = b - A theta
     const double b = system_.b().norm();
     report.last_residual = b > 0.0 ? ilstd_.residual().norm() / b : ilstd_.residual().norm();
@@ -95,11 +99,25 @@ ThetaReport SparseKernelAgent::theta_report() const {
 
 void SparseKernelAgent::reserve(Index entries, Index blocks) {
   if (entries < 0) throw_invalid("entries", "a non-negative number of dictionary entries");
-  system_.reserve(entries, blocks);  // checks both against the machine's memory first
-  ensure_capacity(entries);
-  dictionary_.reserve(entries);
-  index_.reserve(entries);
-  rule_->reserve(entries);
+  // The agent's own per-entry storage beside the system's (which system_.reserve checks): the
+  // step's workspace (ensure_capacity: four index and value pairs, three of P values, iLSTD's P),
+  // the dictionary's point and the index's slot. Counted so that a size the machine cannot hold is
+  // refused by name before any of it is allocated.
+  const double p = static_cast<double>(system_.block_size());
+  const double per_entry = sizeof(double) * (10.0 + 5.0 * p + static_cast<double>(dictionary_.dimension()) + 4.0);
+  require_fits_in_memory(per_entry * static_cast<double>(entries), "entries",
+                         std::to_string(entries) + " dictionary entries' workspace, points and index");
+  try {
+    system_.reserve(entries, blocks);  // checks both against the machine's memory first
+    ensure_capacity(entries);
+    dictionary_.reserve(entries);
+    index_.reserve(entries);
+    rule_->reserve(entries);
+  } catch (const std::bad_alloc&) {
+    // Each reserve above is strong and only adds capacity: the agent is unchanged but for room.
+    throw_invalid("entries", "a reservation the process can allocate: " + std::to_string(entries) +
+                                 " entries and " + std::to_string(blocks) + " blocks failed (the agent is unchanged)");
+  }
 }
 
 Index SparseKernelAgent::kernel_vector(ConstVectorRef x, Index* entries, double* values) const noexcept {
@@ -151,7 +169,11 @@ void SparseKernelAgent::step(ConstVectorRef state, double action, double reward,
   ++steps_;
   switch (theta_options_.solver) {
     case ThetaSolver::Exact:
-      if (steps_ % parameters_.k_theta == 0) system_.solve();  // lines 15-19, theta = A^{-1} b
+      if (steps_ % parameters_.k_theta == 0) {  // lines 15-19, theta = A^{-1} b
+        system_.solve();  // a failure keeps theta and is counted by the system (failed_solves)
+        ++report_.solves;
+        report_.last_residual = system_.relative_residual();  // O(blocks): small beside the LU
+      }
       break;
     case ThetaSolver::BiCgStab:  // deviates from the paper: theta ~ A^{-1} b to the tolerance
       if (steps_ % parameters_.k_theta == 0) bicgstab_.solve(system_, report_);

@@ -342,6 +342,18 @@ Eigen::SparseMatrix<double> SparseTdSystem::sparse_A() const {
 
 Matrix SparseTdSystem::dense_A() const { return Matrix(sparse_A()); }
 
+double SparseTdSystem::relative_residual() const {
+  using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  Vector residual = b();
+  for (Index k = 0; k < blocks(); ++k) {
+    const Eigen::Map<const RowMajor> a(block_data(k), block_, block_);
+    residual.segment(rows_[static_cast<std::size_t>(k)] * block_, block_).noalias() -=
+        a * theta_.segment(cols_[static_cast<std::size_t>(k)] * block_, block_);
+  }
+  const double scale = b().norm();
+  return scale > 0.0 ? residual.norm() / scale : residual.norm();
+}
+
 bool SparseTdSystem::solve() {
   if (entries_ == 0) return true;
   Eigen::SparseMatrix<double> a = sparse_A();

@@ -664,7 +664,20 @@ class _Agent:
 
     def _restore_arrays(self, arrays: Dict[str, np.ndarray]) -> None:
         """Sets the learnt state from :meth:`_arrays` of an agent with the same configuration (a
-        load, or a rollback to a snapshot); a refused restore raises ValueError."""
+        load, or a rollback to a snapshot). All or nothing: a refused restore raises ValueError and
+        leaves the agent as it was (its dictionary, system and generator put back)."""
+        previous = self._arrays()
+        try:
+            self._apply_arrays(arrays)
+        except BaseException:
+            # The C++ restores each change nothing when they refuse, but they come in sequence: a
+            # system refused after its dictionary was set would leave the new dictionary with a
+            # fresh system. Put the previous state back (it was valid, so this does not fail
+            # unless memory runs out, and then the agent is at its start on some dictionary).
+            self._apply_arrays(previous)
+            raise
+
+    def _apply_arrays(self, arrays: Dict[str, np.ndarray]) -> None:
         agent = self._agent
         if "dictionary" in arrays:
             agent.restore_dictionary(real_array(arrays["dictionary"], "dictionary"))
@@ -826,25 +839,48 @@ class _KernelAgentMixin:
     def theta_report(self) -> Dict[str, Any]:
         """What the sparse system's theta option did (``system="sparse"``): ``solves`` (exact or
         BiCGSTAB runs; iLSTD coordinate updates), ``failures`` (runs that did not converge, updates
-        skipped), ``last_iterations`` (BiCGSTAB) and ``last_residual`` (||b - A theta|| / ||b||).
+        skipped; the exact solve's singular factorisations), ``last_iterations`` (BiCGSTAB) and
+        ``last_residual`` (||b - A theta|| / ||b|| after the last solve or update). A diagnostic of
+        this object's run: the counts start at 0 when the agent is made or loaded (they are not
+        saved); iLSTD's residual is recomputed from the learnt state, so it is right after a load.
         ValueError for the dense system."""
         if self._agent.system_kind != "sparse":
             raise ValueError("theta_report: only for system='sparse' (the dense system solves theta = A^{-1} b exactly)")
         return dict(self._agent.theta_report)
 
-    def reserve(self, entries: int) -> None:
+    def reserve(self, entries: int, blocks: Optional[int] = None) -> None:
         """Make room for ``entries`` dictionary entries up front.
 
         Growth up to that size then never reallocates, so a control loop sees no reallocation
         spike when the dictionary grows (capacity otherwise grows by a factor of 1.5 when full).
+
+        ``blocks`` (``system="sparse"`` only): room for that many blocks of A, the pairs of entries
+        active together, every diagonal block included. By default the sparse system reserves
+        ``entries`` times the blocks per entry learnt so far (at least one per entry, the diagonal);
+        pass the number when it is known (about ``entries`` times the entries active at a state).
         """
         count = _number(entries, "entries", integer=True)
         if count < 0:
             raise ValueError(f"entries: expected a non-negative integer, got {entries}")
+        sparse = self._agent.system_kind == "sparse"
+        if blocks is not None and not sparse:
+            raise ValueError("blocks: only for system='sparse' (the dense system holds every pair)")
+        if sparse:
+            if blocks is None:
+                size = self._agent.dictionary_size
+                per_entry = self._agent.blocks / size if size > 0 else 1.0
+                block_count = int(math.ceil(count * max(per_entry, 1.0)))
+            else:
+                block_count = _number(blocks, "blocks", integer=True)
+                if block_count < 0:
+                    raise ValueError(f"blocks: expected a non-negative integer, got {blocks}")
         try:
-            self._agent.reserve(count)
+            if sparse:
+                self._agent.reserve(count, block_count)
+            else:
+                self._agent.reserve(count)
         except TypeError:  # beyond a C++ index
-            raise ValueError(f"entries: expected at most 2**62 entries, got {entries}") from None
+            raise ValueError(f"entries, blocks: expected at most 2**62 each, got {entries}, {blocks}") from None
 
 
 class Oklspi(_KernelAgentMixin, _Agent):

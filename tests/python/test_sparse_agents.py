@@ -219,3 +219,57 @@ def test_ilstd_does_not_stall_on_the_coordinate_it_just_updated():
         assert fresh == pytest.approx(agent.theta_report["last_residual"], rel=1e-6)
         residuals.append(fresh)
     assert residuals[0] > residuals[1] > residuals[2]
+
+
+def test_the_exact_solve_reports_its_solves_and_the_residual_of_the_theta_it_found():
+    env = pendulum_environment()
+    agent = lspi.Aolspi([0.3, 40.0], system="sparse", **SETTINGS)
+    agent.learn(env, 2, 100)
+    report = agent.theta_report
+    # One exact solve every k_theta = 5 updates; the residual is computed here from A, b, theta.
+    assert report["solves"] == agent._agent.steps // 5
+    assert report["failures"] == agent._agent.failed_solves == 0
+    residual = np.linalg.norm(agent.b - agent.A @ agent.theta) / np.linalg.norm(agent.b)
+    assert residual < 1e-9
+    assert report["last_residual"] == pytest.approx(residual, rel=1e-3, abs=1e-14)
+
+
+def test_sparse_reserve_makes_room_for_blocks_and_refuses_what_cannot_fit():
+    env = pendulum_environment()
+    agent = lspi.Aolspi([0.3, 40.0], system="sparse", **SETTINGS)
+    agent.learn(env, 2, 100)
+    blocks_per_entry = agent._agent.blocks / agent.dictionary_size
+    agent.reserve(4 * agent.dictionary_size)  # the default: blocks per entry so far
+    agent.reserve(100, blocks=5000)
+    with pytest.raises(ValueError, match="blocks: only for system='sparse'"):
+        lspi.Aolspi([0.3, 40.0], **SETTINGS).reserve(10, blocks=10)
+    with pytest.raises(ValueError, match="blocks: expected a non-negative"):
+        agent.reserve(10, blocks=-1)
+    before = (agent.dictionary_size, agent._agent.blocks, agent.theta.copy())
+    with pytest.raises(ValueError, match="entries"):
+        agent.reserve(2 ** 40)  # the workspace alone is beyond any machine's memory
+    assert (agent.dictionary_size, agent._agent.blocks) == before[:2]
+    np.testing.assert_array_equal(agent.theta, before[2])
+    agent.learn(env, 1, 50)  # and it goes on learning
+    assert agent._agent.blocks / agent.dictionary_size >= 1.0 and blocks_per_entry >= 1.0
+
+
+@pytest.mark.parametrize("system", ["dense", "sparse"])
+def test_a_refused_restore_leaves_the_agent_as_it_was(system):
+    # A rollback or load whose system is refused after the dictionary was set must not leave the
+    # new dictionary with a fresh system: the whole previous state comes back.
+    env = pendulum_environment()
+    source = lspi.Aolspi([0.3, 40.0], system=system, **{**SETTINGS, "seed": 1})
+    target = lspi.Aolspi([0.3, 40.0], system=system, **{**SETTINGS, "seed": 2})
+    source.learn(env, 2, 100)
+    target.learn(env, 1, 60)
+    arrays = {k: np.array(v) for k, v in source._arrays().items()}
+    arrays["theta"][0] = np.nan
+    before = {k: np.array(v) for k, v in target._arrays().items()}
+    assert target.dictionary_size != source.dictionary_size
+    with pytest.raises(ValueError, match="theta"):
+        target._restore_arrays(arrays)
+    after = target._arrays()
+    assert set(after) == set(before)
+    for key in before:
+        np.testing.assert_array_equal(after[key], before[key], err_msg=key)

@@ -114,6 +114,8 @@ class SparseTdSystem {
   // that fails or a non-finite result keep theta, count in failed_solves() and return false.
   bool solve();
   long long failed_solves() const noexcept { return failed_solves_; }
+  // ||b - A theta||_2 / ||b||_2 (||b - A theta||_2 where b = 0), over the stored blocks.
+  double relative_residual() const;
 
  private:
   // The block of (row entry l, column entry m), inserted (zero) if absent.
