@@ -35,17 +35,29 @@ const TypeRange* integer_type(std::string_view name) noexcept {
   return nullptr;
 }
 
-// The number written in a min or max attribute (surrounding blanks allowed, as XML Schema does).
+// The whole number written in a min or max attribute: an xs:int-style literal, an optional sign
+// and decimal digits with blanks around them (XML Schema's whitespace collapse), as the Python
+// host reads it (integer_inputs._integer_literal). "1.5", "1e3", "0x10" or "inf" are refused, not
+// rounded. A literal beyond 64 bits is beyond every type's range and saturates to +-2^64, which
+// the type's range then cuts.
 double bound(const std::string& text, const char* attribute, const ScalarVariable& v, const std::string& who) {
-  const char* begin = text.c_str();
-  char* end = nullptr;
-  errno = 0;
-  const double x = std::strtod(begin, &end);
-  while (end != nullptr && (*end == ' ' || *end == '\t' || *end == '\n' || *end == '\r')) ++end;
-  if (end == begin || end == nullptr || *end != '\0' || std::isnan(x))
+  const auto blank = [](char c) { return c == ' ' || c == '\t' || c == '\n' || c == '\r'; };
+  std::size_t begin = 0, end = text.size();
+  while (begin < end && blank(text[begin])) ++begin;
+  while (end > begin && blank(text[end - 1])) --end;
+  std::size_t digits = begin;
+  const bool negative = digits < end && text[digits] == '-';
+  if (digits < end && (text[digits] == '-' || text[digits] == '+')) ++digits;
+  bool valid = digits < end;
+  double magnitude = 0.0;
+  for (std::size_t i = digits; i < end && valid; ++i) {
+    if (text[i] < '0' || text[i] > '9') valid = false;
+    else magnitude = std::min(magnitude * 10.0 + (text[i] - '0'), 18446744073709551616.0);
+  }
+  if (!valid)
     throw FmuError(who + ": the " + v.type_name + " variable '" + v.name + "' declares " + attribute + "=\"" + text +
-                   "\", which is not a number");
-  return x;
+                   "\", which is not a whole number (an optional sign and decimal digits)");
+  return negative ? -magnitude : magnitude;
 }
 
 }  // namespace

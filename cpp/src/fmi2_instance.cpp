@@ -228,11 +228,25 @@ const ScalarVariable& Fmi2Instance::variable(const std::string& name, const char
 }
 
 const ScalarVariable& Fmi2Instance::input_variable(const std::string& name) const {
+  // Co-simulation takes Real, Integer and Boolean inputs (discrete_values.hpp); model exchange
+  // Real ones only (its integrator holds a Real input over the step). The error lists them all.
+  const bool discrete_ok = interface == fmi2::CoSimulation;
+  const auto usable = [discrete_ok](const ScalarVariable& c) {
+    return c.causality == "input" &&
+           (c.type == VariableType::Real ||
+            (discrete_ok && (c.type == VariableType::Integer || c.type == VariableType::Boolean)));
+  };
   const ScalarVariable* v = md.find(name);
-  if (v != nullptr && v->causality == "input" && interface == fmi2::CoSimulation &&
-      (v->type == VariableType::Integer || v->type == VariableType::Boolean))
-    return *v;
-  return variable(name, "input", "input");
+  if (v != nullptr && usable(*v)) return *v;
+  const std::string kinds = discrete_ok ? "Real, Integer or Boolean" : "Real (model exchange)";
+  std::string problem = v == nullptr                 ? "there is no variable '" + name + "'"
+                        : v->causality != "input" ? "'" + name + "' has causality " + v->causality
+                                                  : "'" + name + "' is of type " + to_string(v->type);
+  std::vector<std::string> candidates;
+  for (const ScalarVariable& c : md.variables)
+    if (usable(c)) candidates.push_back(c.name + " (" + to_string(c.type) + ")");
+  throw_invalid("input", "the name of a " + kinds + " input of " + who() + ", got '" + name + "': " + problem +
+                             " (its inputs: " + (candidates.empty() ? "none" : joined(candidates)) + ")");
 }
 
 const ScalarVariable& Fmi2Instance::parameter_variable(const std::string& name) const {

@@ -7,6 +7,8 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <optional>
+#include <unordered_map>
 #include <unordered_set>
 #include <utility>
 
@@ -67,6 +69,10 @@ ModelDescription parse_model_description(std::string_view xml, const std::string
   bool in_variable = false, variable_typed = false;
   std::size_t variable_position = 0;
   std::unordered_set<std::string> names;
+  // <TypeDefinitions>: each SimpleType's min and max, which a variable with that declaredType takes
+  // where it declares none itself (FMI 2.0 section 2.2.3).
+  std::unordered_map<std::string, std::pair<std::optional<std::string>, std::optional<std::string>>> types;
+  std::string simple_type;
 
   const auto finish_variable = [&](std::size_t position) {
     if (!variable_typed)
@@ -123,6 +129,14 @@ ModelDescription parse_model_description(std::string_view xml, const std::string
         if (const std::string* step = tag.find("stepSize"))
           md.default_step_size = parse_double(scanner, tag, "stepSize", *step);
       }
+    } else if (depth == 2 && open[1] == "TypeDefinitions" && tag.name == "SimpleType") {
+      simple_type = required(scanner, tag, "name");
+      if (!types.emplace(simple_type, std::make_pair(std::nullopt, std::nullopt)).second)
+        scanner.fail(tag.position, "two SimpleTypes are called '" + simple_type + "'");
+    } else if (depth == 3 && open[1] == "TypeDefinitions" && open[2] == "SimpleType") {
+      auto& bounds = types[simple_type];
+      if (const std::string* min = tag.find("min")) bounds.first = *min;
+      if (const std::string* max = tag.find("max")) bounds.second = *max;
     } else if (depth == 2 && open[1] == "ModelVariables" && tag.name == "ScalarVariable") {
       ScalarVariable v;
       v.name = required(scanner, tag, "name");
@@ -152,6 +166,14 @@ ModelDescription parse_model_description(std::string_view xml, const std::string
         if (const std::string* start = tag.find("start")) md.variables.back().start = *start;
         if (const std::string* min = tag.find("min")) md.variables.back().min = *min;
         if (const std::string* max = tag.find("max")) md.variables.back().max = *max;
+        if (const std::string* declared = tag.find("declaredType")) {
+          const auto found = types.find(*declared);
+          if (found == types.end())
+            scanner.fail(tag.position, "ScalarVariable '" + md.variables.back().name + "' has declaredType '" +
+                                           *declared + "', which no SimpleType in <TypeDefinitions> defines");
+          if (!md.variables.back().min) md.variables.back().min = found->second.first;
+          if (!md.variables.back().max) md.variables.back().max = found->second.second;
+        }
       }
     }
     if (!tag.self_closing) open.push_back(tag.name);

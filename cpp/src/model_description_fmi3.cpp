@@ -6,6 +6,7 @@
 
 #include "xml_scanner.hpp"
 
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <unordered_set>
@@ -43,6 +44,13 @@ ModelDescription parse_model_description_fmi3(std::string_view text, const std::
   bool root_seen = false;
   std::unordered_set<std::string> names;
   std::unordered_map<std::uint64_t, std::string> by_reference;  // value reference -> name
+  // <TypeDefinitions>: each type's element name (Float64Type, Int32Type, ...) and its min and max,
+  // which a variable with that declaredType takes where it declares none itself.
+  struct DeclaredType {
+    std::string element;
+    std::optional<std::string> min, max;
+  };
+  std::unordered_map<std::string, DeclaredType> types;
   const char* const kUnsupported = "; the native FMI 3.0 host runs scalar, unclocked variables only";
 
   Tag tag;
@@ -82,6 +90,13 @@ ModelDescription parse_model_description_fmi3(std::string_view text, const std::
         if (const std::string* step = tag.find("stepSize"))
           md.default_step_size = xml::parse_double(scanner, tag, "stepSize", *step);
       }
+    } else if (depth == 2 && open[1] == "TypeDefinitions") {
+      DeclaredType declared{std::string(tag.name), std::nullopt, std::nullopt};
+      if (const std::string* min = tag.find("min")) declared.min = *min;
+      if (const std::string* max = tag.find("max")) declared.max = *max;
+      const std::string name = xml::required(scanner, tag, "name");
+      if (!types.emplace(name, std::move(declared)).second)
+        scanner.fail(tag.position, "two type definitions are called '" + name + "'");
     } else if (depth == 2 && open[1] == "ModelVariables") {
       VariableType type;
       if (!variable_element(tag.name, type))
@@ -99,6 +114,17 @@ ModelDescription parse_model_description_fmi3(std::string_view text, const std::
       if (const std::string* start = tag.find("start")) v.start = *start;
       if (const std::string* min = tag.find("min")) v.min = *min;
       if (const std::string* max = tag.find("max")) v.max = *max;
+      if (const std::string* declared = tag.find("declaredType")) {
+        const auto found = types.find(*declared);
+        if (found == types.end())
+          scanner.fail(tag.position, "variable '" + v.name + "' has declaredType '" + *declared +
+                                         "', which no type in <TypeDefinitions> defines");
+        if (found->second.element != v.type_name + "Type")
+          scanner.fail(tag.position, "variable '" + v.name + "' (" + v.type_name + ") has declaredType '" + *declared +
+                                         "', which is a <" + found->second.element + ">, not a <" + v.type_name + "Type>");
+        if (!v.min) v.min = found->second.min;
+        if (!v.max) v.max = found->second.max;
+      }
       if (tag.name == "Clock")
         scanner.fail(tag.position, "variable '" + v.name + "' is a Clock: FMI 3.0 clocks are not supported" + kUnsupported);
       if (tag.find("clocks"))

@@ -222,7 +222,7 @@ TEST(FmuModelExchangeHost, BadArgumentsAreInvalidArgumentsNamingTheArgument) {
   EXPECT_NE(m.find("substeps"), std::string::npos) << m;
   m = invalid("v", outs, {}, 0.0, 1);
   EXPECT_NE(m.find("'v'"), std::string::npos) << m;
-  EXPECT_NE(m.find("Real inputs: u"), std::string::npos) << m;
+  EXPECT_NE(m.find("(its inputs: u (Real))"), std::string::npos) << m;
   m = invalid("u", {"alpha", "theta"}, {}, 0.0, 1);
   EXPECT_NE(m.find("state_outputs"), std::string::npos) << m;
   EXPECT_NE(m.find("'theta'"), std::string::npos) << m;

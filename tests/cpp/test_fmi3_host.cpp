@@ -80,6 +80,28 @@ std::string fmi3_xml(const std::string& variables, const std::string& interfaces
 
 // --- model description reader -------------------------------------------------------------
 
+TEST(ModelDescriptionFmi3, AVariableTakesTheBoundsOfItsDeclaredTypeWhereItHasNone) {
+  const std::string types = R"(<CoSimulation modelIdentifier="m"/>
+  <TypeDefinitions><Int8Type name="Gear" min="-2" max="5"/><Float64Type name="Torque" max="1.5"/></TypeDefinitions>)";
+  const ModelDescription md = parse_model_description_fmi3(fmi3_xml(R"(
+    <Int8 name="g" valueReference="1" causality="input" declaredType="Gear" start="0"/>
+    <Int8 name="h" valueReference="2" causality="input" declaredType="Gear" min="0"/>
+    <Float64 name="t" valueReference="3" causality="input" declaredType="Torque" start="0"/>)", types), "t.xml");
+  EXPECT_EQ(md.find("g")->min.value_or("none"), "-2");
+  EXPECT_EQ(md.find("g")->max.value_or("none"), "5");
+  EXPECT_EQ(md.find("h")->min.value_or("none"), "0");  // its own wins
+  EXPECT_EQ(md.find("h")->max.value_or("none"), "5");
+  EXPECT_EQ(md.find("t")->max.value_or("none"), "1.5");
+  const std::string unknown = message_of([&] {
+    parse_model_description_fmi3(fmi3_xml(R"(<Int8 name="u" valueReference="4" declaredType="Nope"/>)", types), "t.xml");
+  });
+  EXPECT_NE(unknown.find("'u' has declaredType 'Nope', which no type"), std::string::npos) << unknown;
+  const std::string mismatch = message_of([&] {
+    parse_model_description_fmi3(fmi3_xml(R"(<Int16 name="w" valueReference="4" declaredType="Gear"/>)", types), "t.xml");
+  });
+  EXPECT_NE(mismatch.find("'w' (Int16) has declaredType 'Gear', which is a <Int8Type>, not a <Int16Type>"), std::string::npos) << mismatch;
+}
+
 TEST(ModelDescriptionFmi3, ReadsVariablesTheirTypesAndTheFmi3Defaults) {
   const ModelDescription md = parse_model_description_fmi3(fmi3_xml(R"(
     <Float64 name="x" valueReference="4" causality="parameter" variability="fixed" start=" -1.5 "/>

@@ -112,6 +112,32 @@ TEST(ModelDescription, ReadsTheElementsTheHostNeedsAndNothingElse) {
   EXPECT_EQ(md.find("no"), nullptr);
 }
 
+// A variable's declaredType gives the min and max it does not declare itself (FMI 2.0 2.2.3):
+// the integer input checks (discrete_values.hpp) then see the type's range.
+TEST(ModelDescription, AVariableTakesTheBoundsOfItsDeclaredTypeWhereItHasNone) {
+  const auto parse = [](const std::string& variables) {
+    return parse_model_description(R"(<fmiModelDescription fmiVersion="2.0" modelName="m" guid="g">
+  <TypeDefinitions>
+    <SimpleType name="Gear"><Integer min="-2" max="5"/></SimpleType>
+    <SimpleType name="Open"><Integer/></SimpleType>
+  </TypeDefinitions>
+  <ModelVariables>)" + variables + "</ModelVariables></fmiModelDescription>", "t.xml");
+  };
+  const ModelDescription md = parse(R"(
+    <ScalarVariable name="g" valueReference="1" causality="input"><Integer declaredType="Gear" start="0"/></ScalarVariable>
+    <ScalarVariable name="h" valueReference="2" causality="input"><Integer declaredType="Gear" max="3"/></ScalarVariable>
+    <ScalarVariable name="o" valueReference="3" causality="input"><Integer declaredType="Open"/></ScalarVariable>)");
+  EXPECT_EQ(md.find("g")->min.value_or("none"), "-2");
+  EXPECT_EQ(md.find("g")->max.value_or("none"), "5");
+  EXPECT_EQ(md.find("h")->min.value_or("none"), "-2");  // the type's
+  EXPECT_EQ(md.find("h")->max.value_or("none"), "3");   // its own wins
+  EXPECT_FALSE(md.find("o")->min.has_value());
+  const std::string unknown = message_of([&] {
+    parse(R"(<ScalarVariable name="u" valueReference="4"><Integer declaredType="Nope"/></ScalarVariable>)");
+  });
+  EXPECT_NE(unknown.find("'u' has declaredType 'Nope', which no SimpleType"), std::string::npos) << unknown;
+}
+
 TEST(ModelDescription, RejectsMalformedDocumentsWithFileAndLine) {
   const auto error = [](const std::string& xml) {
     return message_of([&] { parse_model_description(xml, "bad.xml"); });
@@ -323,7 +349,8 @@ TEST(FmuHost, BadNamesAreInvalidArguments) {
   std::string m = invalid("v", outs, starts);
   EXPECT_NE(m.find("'v'"), std::string::npos) << m;
   EXPECT_NE(m.find("dc_motor_pendulum"), std::string::npos) << m;
-  EXPECT_NE(m.find("Real inputs: u"), std::string::npos) << m;
+  EXPECT_NE(m.find("Real, Integer or Boolean input of"), std::string::npos) << m;
+  EXPECT_NE(m.find("(its inputs: u (Real))"), std::string::npos) << m;
   m = invalid("alpha", outs, starts);
   EXPECT_NE(m.find("'alpha' has causality output"), std::string::npos) << m;
   m = invalid("u", {"alpha", "u"}, starts);

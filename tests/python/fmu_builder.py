@@ -4,10 +4,12 @@ would export them. The C++ tests get the same FMUs from CMake (plants/CMakeLists
 
 from __future__ import annotations
 
+import atexit
 import os
 import platform
 import shutil
 import subprocess
+import tempfile
 import zipfile
 from pathlib import Path
 from typing import Dict, Sequence, Tuple
@@ -22,8 +24,11 @@ WRAPPERS = {"cs": "fmi2_cosim.c", "me": "fmi2_me.c", "fmi3": "fmi3_cosim.c", "no
 
 #: The FMUs built in this test session, by their arguments: a second request copies the first one's
 #: file (the sources do not change during a session; several modules build the same FMU, and a
-#: compile costs about a second in CI).
+#: compile costs about a second in CI). The cache keeps its own copy, in a folder no test is handed,
+#: so that a test that rewrites or truncates the FMU it was given cannot change what the next gets.
 _BUILT: Dict[Tuple[str, str, Tuple[str, ...], str], Path] = {}
+_CACHE = Path(tempfile.mkdtemp(prefix="lspi-test-fmus-"))
+atexit.register(shutil.rmtree, _CACHE, True)
 
 
 def build_fmu(name: str, folder: Path, wrapper: str = "cs", *,
@@ -57,9 +62,8 @@ def build_fmu(name: str, folder: Path, wrapper: str = "cs", *,
     fmu = folder / f"{name}.fmu"
     built = _BUILT.get(key)
     if built is not None and built.is_file():
-        if built != fmu:
-            folder.mkdir(parents=True, exist_ok=True)
-            shutil.copyfile(built, fmu)
+        folder.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(built, fmu)
         return fmu
     source = ROOT / "tests" / "fmus" / name
     headers = Path(fmpy.__file__).resolve().parent / "c-code"
@@ -79,5 +83,7 @@ def build_fmu(name: str, folder: Path, wrapper: str = "cs", *,
     with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as archive:
         archive.write(model_description or source / "modelDescription.xml", "modelDescription.xml")
         archive.write(binary, f"binaries/{platform_dir}/{name}.so")
-    _BUILT[key] = fmu
+    kept = _CACHE / f"{len(_BUILT)}-{name}.fmu"
+    shutil.copyfile(fmu, kept)
+    _BUILT[key] = kept
     return fmu

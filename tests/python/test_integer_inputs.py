@@ -186,3 +186,72 @@ def test_a_boolean_input_takes_zero_and_one_as_the_bang_bang_voltages(switch_fmu
     for bad in (0.5, 3.0, -1.0):
         with pytest.raises(ValueError, match="Boolean input"):
             switch.step(bad)
+
+
+def _with_description(source: Path, out: Path, edit) -> Path:
+    """A copy of the FMU ``source`` at ``out`` whose modelDescription.xml is ``edit(text)``."""
+    import zipfile
+
+    with zipfile.ZipFile(source) as original, zipfile.ZipFile(out, "w") as target:
+        for item in original.infolist():
+            data = original.read(item)
+            if item.filename == "modelDescription.xml":
+                data = edit(data.decode()).encode()
+            target.writestr(item, data)
+    return out
+
+
+_INPUT = '<Integer start="0" min="-1000000" max="1000000"/>'
+
+
+@pytest.fixture(scope="module")
+def declared_type_fmu(integer_fmu: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The integer-input pendulum whose input takes its range from a declaredType (a SimpleType
+    with min -3 and max 3) instead of declaring one itself."""
+    def edit(text: str) -> str:
+        assert _INPUT in text
+        text = text.replace("</UnitDefinitions>", '</UnitDefinitions>\n  <TypeDefinitions><SimpleType '
+                            'name="Level"><Integer min="-3" max="3"/></SimpleType></TypeDefinitions>')
+        return text.replace(_INPUT, '<Integer declaredType="Level" start="0"/>')
+
+    return _with_description(integer_fmu, tmp_path_factory.mktemp("declared_type") / "pendulum_declared_type.fmu", edit)
+
+
+@pytest.mark.parametrize("backend", ["native", "fmpy"])
+@pytest.mark.parametrize("literal", ["1.5", "1e1", "0x10", "inf", "", "- 3"])
+def test_an_integer_bound_that_is_not_a_whole_number_literal_is_refused_by_both_hosts(
+        integer_fmu: Path, tmp_path: Path, backend: str, literal: str) -> None:
+    fmu = _with_description(integer_fmu, tmp_path / "bad_bound.fmu",
+                            lambda text: text.replace(_INPUT, f'<Integer start="0" min="{literal}" max="10"/>'))
+    # The native host names the variable and the attribute; fmpy's schema check the attribute and line.
+    with pytest.raises((lspi._core.FmuError, lspi.plants.PlantError), match="'u' declares min" if backend == "native"
+                       else "attribute 'min'"):
+        env = make_environment("pendulum_swingup", backend=backend, fmu=fmu)
+        lspi.Oklspi([0.5, 20.0, 3.0], actions=[0.0, 3.0], seed=2).learn(env, 1, 5)
+
+
+@pytest.mark.parametrize("backend", ["native", "fmpy"])
+def test_an_integer_input_takes_the_range_of_its_declared_type(declared_type_fmu: Path, backend: str) -> None:
+    from fmpy.validation import validate_fmu
+
+    assert validate_fmu(str(declared_type_fmu)) == []
+    env = make_environment("pendulum_swingup", backend=backend, fmu=declared_type_fmu)
+    agent = lspi.Oklspi([0.5, 20.0, 3.0], actions=[-3.0, 5.0], seed=2)
+    with pytest.raises(ValueError, match=r"input 'u' is an Integer input with values in \[-3, 3\]"):
+        agent.learn(env, 1, 5)
+    assert agent.steps == 0
+    lspi.Oklspi([0.5, 20.0, 3.0], actions=[-3.0, 0.0, 3.0], seed=2).learn(env, 1, 5)  # inside: accepted
+
+
+@pytest.mark.parametrize("backend", ["native", "fmpy"])
+def test_collect_checks_the_actions_against_the_integer_input_before_the_first_step(integer_fmu: Path,
+                                                                                     backend: str) -> None:
+    env = make_environment("pendulum_swingup", backend=backend, fmu=integer_fmu)
+    for kwargs in (dict(action_range=(-3.0, 3.0)), dict(actions=[-3.0, 0.5])):
+        with pytest.raises(ValueError, match=r"input 'u' is an Integer input"):
+            lspi.TransitionDataset.collect(env, transitions=10, **kwargs)
+    agent = lspi.Aolspi([0.2, 50.0], action_range=(-3.0, 3.0), seed=4)
+    with pytest.raises(ValueError, match=r"input 'u' is an Integer input"):
+        lspi.TransitionDataset.collect(env, policy=agent, transitions=10)
+    data = lspi.TransitionDataset.collect(env, transitions=10, actions=[-3.0, 0.0, 3.0])  # whole numbers
+    assert len(data) == 10 and set(np.unique(data.actions)) <= {-3.0, 0.0, 3.0}

@@ -41,7 +41,8 @@ struct ScalarVariable {
   std::string type_name = "Real";          // the type element as written: "Real", "Float64", "Int64", ...
   std::optional<std::string> start;  // the start attribute of the type element, as written
   // The min and max attributes, as written (FMI 2.0: of the type element; FMI 3.0: of the
-  // variable element); the hosts read them for integer variables (discrete_values.hpp).
+  // variable element), or else those of its declaredType's definition in <TypeDefinitions>; the
+  // hosts read them for integer variables (discrete_values.hpp).
   std::optional<std::string> min, max;
 };
 

@@ -67,6 +67,7 @@ import fmpy
 from fmpy.fmi1 import FMICallException
 
 from .exclusive import busy, exclusive
+from .declared_bounds import declared_bound
 from .errors import PlantError, PlantNotFoundError, PlantValueError, status_label as _status_label
 from .fmi2_session import Fmi2Session, Resources as _Resources, read_fmi_version as _read_fmi_version
 from .fmi3_session import Fmi3Session
@@ -393,8 +394,9 @@ class FmuPlant:
                 )
             x = self._finite(value, f"{self._path.name}: {what}[{name!r}]")
             real = var.type == self._kind.REAL  # integer ones: check_value below, with their declared range
-            lo = None if var.min is None or not real else float(var.min)
-            hi = None if var.max is None or not real else float(var.max)
+            low, high = declared_bound(var, "min"), declared_bound(var, "max")
+            lo = None if low is None or not real else float(low)
+            hi = None if high is None or not real else float(high)
             if (lo is not None and x < lo) or (hi is not None and x > hi):
                 raise PlantValueError(
                     f"{self._path.name}: {what}[{name!r}]: {x:g} is outside the range "

@@ -20,6 +20,7 @@ from typing import Any, Callable, Dict, Optional, Sequence
 
 import numpy as np
 
+from .declared_bounds import declared_bound
 from .errors import PlantValueError
 
 __all__ = ["input_setter", "check_integral", "integer_bounds", "action_check", "DISCRETE_TYPES", "setter_name",
@@ -66,8 +67,8 @@ def integer_bounds(variable: Any) -> tuple[int, int]:
     low, high = INTEGER_RANGES.get(getattr(variable, "type", "Integer"), INTEGER_RANGES["Integer"])
     name = getattr(variable, "name", "?")
     for attribute in ("min", "max"):
-        declared = getattr(variable, attribute, None)
-        if declared in (None, ""):
+        declared = declared_bound(variable, attribute)
+        if declared is None:
             continue
         value = _integer_literal(declared)
         if value is None:
