@@ -8,7 +8,12 @@ second table gives the learning step with the theta options of sparse_theta.hpp 
 theta parts timed step by step, separately and together; one BiCGSTAB + incomplete-LU call), with
 NumPy's argmax |mu| (iLSTD's O(n) greedy choice) beside it.
 
-    python bench/sparse.py [--sizes 1000,3000,10000] [--solve-max 1000] [--ilstd-updates 2] [--bench-binary PATH] [--out FILE]
+    python bench/sparse.py [--sizes 1000,3000,10000] [--solve-max 1000] [--ilstd-updates 2]
+                           [--stream random|trajectory|both] [--bench-binary PATH] [--out FILE]
+
+Two streams of transitions are timed (``--stream both``, the default): independent random states,
+each step touching a fresh part of A (the worst case for the caches), and one trajectory,
+s_{t+1} = s'_t, as a running plant gives them (the online case).
 """
 
 from __future__ import annotations
@@ -128,14 +133,32 @@ def main() -> None:
                         help="largest |D| at which SparseLU and BiCGSTAB are called once (each takes a minute or "
                              "more at 10^3 on a loaded 2-core machine)")
     parser.add_argument("--ilstd-updates", type=int, default=2, help="iLSTD coordinate updates per step")
+    parser.add_argument("--stream", choices=("random", "trajectory", "both"), default="both",
+                        help="the transitions timed: independent random states (each step touches a fresh part "
+                             "of A: the worst case), one trajectory (s_{t+1} = s'_t, as a running plant gives "
+                             "them: the online case), or both, one after the other")
     args = parser.parse_args()
     binary = args.bench_binary or build(args.build_dir)
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+    streams = ("random", "trajectory") if args.stream == "both" else (args.stream,)
+    results = {kind: run_stream(binary, args, kind) for kind in streams}
+    result = {"machine": {"platform": platform.platform(), "processor": platform.processor(),
+                          "cpus": os.cpu_count(), "load": os.getloadavg(), "python": sys.version.split()[0],
+                          "numpy": np.__version__},
+              "command": " ".join([Path(sys.argv[0]).name] + sys.argv[1:]), "streams": results}
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    args.out.write_text(json.dumps(result, indent=1))
+    print(f"\nwritten: {args.out}")
+
+
+def run_stream(binary: Path, args: argparse.Namespace, kind: str) -> Dict[str, Any]:
+    """One run of the C++ bench on the `kind` of stream, its tables printed with the NumPy rows."""
     with tempfile.TemporaryDirectory() as tmp:
         raw = Path(tmp) / "cpp.json"
         subprocess.run([str(binary), "--sizes", args.sizes, "--solve-max", str(args.solve_max), "--ilstd-updates",
-                        str(args.ilstd_updates), "--out", str(raw)], check=True)
-        cpp = json.loads(raw.read_text())
-    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+                        str(args.ilstd_updates), "--stream", kind, "--out", str(raw)], check=True)
+        cpp: Dict[str, Any] = json.loads(raw.read_text())
+    print(f"\n== stream: {kind}")
     print()
     print(f"{'|D|':>6} {'k':>5} | {'kernel vec C++ index':>20} {'NumPy full scan':>16} {'ratio':>7} | "
           f"{'TD update p50/p99':>18} | {'SparseLU':>10} | {'step mean, solve/5':>18} | {'growth p99':>10} | {'MB':>7}")
@@ -155,13 +178,7 @@ def main() -> None:
             line += f"; NumPy A += u v^T {ref['dense_rank_one_update']['p50_us']:.0f} us"
         print(line)
     theta_table(cpp["rows"])
-    result = {"machine": {"platform": platform.platform(), "processor": platform.processor(),
-                          "cpus": os.cpu_count(), "load": os.getloadavg(), "python": sys.version.split()[0],
-                          "numpy": np.__version__},
-              "command": " ".join([Path(sys.argv[0]).name] + sys.argv[1:]), **cpp}
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(result, indent=1))
-    print(f"\nwritten: {args.out}")
+    return cpp
 
 
 if __name__ == "__main__":

@@ -126,11 +126,39 @@ std::vector<Transition> stream(std::size_t n, std::uint64_t seed) {
   }
   return out;
 }
+
+// One trajectory, as a running plant gives it (the online case): each transition starts where
+// the last one ended, s_{t+1} = s'_t, with the same steps of 0.02 per coordinate, reflected at
+// the box's faces. Consecutive steps then share most of their active entries, and so most of
+// the blocks of A they touch: the memory a step reads is mostly in cache from the step before,
+// where the independent draws of stream() touch a fresh part of A every step (the worst case).
+std::vector<Transition> trajectory(std::size_t n, std::uint64_t seed) {
+  std::mt19937_64 gen(seed);
+  std::uniform_real_distribution<double> box(-0.9, 0.9), action(-1.0, 1.0);
+  std::normal_distribution<double> step(0.0, 0.02);
+  std::vector<Transition> out(n);
+  Vector s(kDim);
+  for (Index k = 0; k < kDim; ++k) s[k] = box(gen);
+  for (auto& t : out) {
+    t.s = s;
+    t.s2 = s;
+    for (Index k = 0; k < kDim; ++k) {
+      double x = t.s2[k] + step(gen);
+      if (x > 0.9) x = 1.8 - x;
+      if (x < -0.9) x = -1.8 - x;
+      t.s2[k] = x;
+    }
+    t.a = action(gen);
+    t.r = -t.s.squaredNorm() - 0.1 * t.a * t.a;
+    s = t.s2;
+  }
+  return out;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
   std::vector<Index> sizes = {1000, 3000, 10000};
-  std::string out_path;
+  std::string out_path, stream_kind = "random";
   Index solve_max = 3000;
   int ilstd_updates = 2, bicgstab_iterations = 50;
   double bicgstab_tolerance = 1e-6;
@@ -144,10 +172,16 @@ int main(int argc, char** argv) {
       solve_max = std::stol(argv[++i]);
     } else if (arg == "--ilstd-updates" && i + 1 < argc) {
       ilstd_updates = std::stoi(argv[++i]);
+    } else if (arg == "--stream" && i + 1 < argc) {
+      stream_kind = argv[++i];
+      if (stream_kind != "random" && stream_kind != "trajectory") {
+        std::fprintf(stderr, "--stream: expected random or trajectory, got %s\n", stream_kind.c_str());
+        return 2;
+      }
     } else if (arg == "--out" && i + 1 < argc) {
       out_path = argv[++i];
     } else {
-      std::fprintf(stderr, "usage: lspi_sparse_bench [--sizes 1000,3000,10000] [--solve-max 3000] [--ilstd-updates 2] [--out FILE]\n");
+      std::fprintf(stderr, "usage: lspi_sparse_bench [--sizes 1000,3000,10000] [--solve-max 3000] [--ilstd-updates 2] [--stream random|trajectory] [--out FILE]\n");
       return 2;
     }
   }
@@ -187,7 +221,7 @@ int main(int argc, char** argv) {
     const auto warm = stream(static_cast<std::size_t>(3 * entries), 1);
     for (const auto& t : warm) local.td_step(t.s, t.a, t.r, t.s2);
     // theta stays 0 here: the greedy action costs the same whatever its values.
-    const auto timed = stream(20000, 2);
+    const auto timed = stream_kind == "trajectory" ? trajectory(20000, 2) : stream(20000, 2);
     local.active_sum = 0.0;
     local.active_steps = 0;
     const Summary td = timer.run([&](std::size_t i) {
@@ -333,7 +367,7 @@ int main(int argc, char** argv) {
         "unknown"
 #endif
         << "\", \"state_dim\": " << kDim << ", \"P\": " << kP << ", \"k_theta\": " << kTheta
-        << ", \"kernel\": \"wendland\", \"rows\": [\n" << rows.str() << "\n]}\n";
+        << ", \"kernel\": \"wendland\", \"stream\": \"" << stream_kind << "\", \"rows\": [\n" << rows.str() << "\n]}\n";
   }
   return 0;
 }

@@ -46,6 +46,23 @@ void sparse_action_coefficients(SparseBlockVector kernel, ConstVectorRef theta, 
 }
 
 namespace {
+
+// A hint that `address` will be read (or written) soon, so that the cache line is fetched while
+// other work goes on; nothing where the compiler has no such builtin.
+inline void prefetch(const void* address) noexcept {
+#if defined(__GNUC__) || defined(__clang__)
+  __builtin_prefetch(address, 0);
+#else
+  (void)address;
+#endif
+}
+inline void prefetch_for_write(const void* address) noexcept {
+#if defined(__GNUC__) || defined(__clang__)
+  __builtin_prefetch(address, 1);
+#else
+  (void)address;
+#endif
+}
 // Bytes per dictionary entry (b, theta and the two extrapolation workspaces, P values each; the
 // diagonal-block number, the column's head and the ordering workspace) and per block of A (its P x P
 // values, its row, column and column chain, and two slots of the at-most-half-full table): what reserve() and the constructor
@@ -55,7 +72,7 @@ double entry_bytes(Index block) noexcept {
 }
 double block_bytes(Index block) noexcept {
   return sizeof(double) * static_cast<double>(block) * static_cast<double>(block) + 3.0 * sizeof(Index) +
-         2.0 * (sizeof(std::uint64_t) + sizeof(Index));
+         2.0 * (sizeof(std::uint64_t) + sizeof(Index));  // two table slots (a Slot each) per block
 }
 // key() packs an entry number in 32 bits.
 constexpr Index kMaxEntries = Index{1} << 32;
@@ -77,38 +94,38 @@ double SparseTdSystem::bytes() const noexcept {
   const double per_double = sizeof(double), per_index = sizeof(Index);
   return per_double * (static_cast<double>(values_.capacity()) + 2.0 * static_cast<double>(b_.size()) +
                        2.0 * static_cast<double>(near_diagonal_.size())) +
-         per_index * (static_cast<double>(rows_.capacity() + cols_.capacity() + slot_block_.capacity() +
+         per_index * (static_cast<double>(rows_.capacity() + cols_.capacity() +
                                           diagonal_block_.capacity() + order_.capacity() +
                                           column_head_.capacity() + next_in_column_.capacity())) +
-         sizeof(std::uint64_t) * static_cast<double>(keys_.capacity());
+         sizeof(Slot) * static_cast<double>(slots_.capacity());
 }
 
-Index SparseTdSystem::find(std::uint64_t k) const noexcept {
-  const std::size_t mask = keys_.size() - 1;
+std::size_t SparseTdSystem::first_slot(std::uint64_t k) const noexcept {
   // splitmix64's finaliser spreads (l, m) over the table.
   std::uint64_t h = k * 0xBF58476D1CE4E5B9ULL;
   h ^= h >> 31;
-  for (std::size_t s = static_cast<std::size_t>(h) & mask;; s = (s + 1) & mask) {
-    if (keys_[s] == k) return slot_block_[s];
-    if (keys_[s] == kEmpty) return -1;
+  return static_cast<std::size_t>(h) & (slots_.size() - 1);
+}
+
+void SparseTdSystem::place(std::uint64_t k, Index block) noexcept {
+  const std::size_t mask = slots_.size() - 1;
+  std::size_t s = first_slot(k);
+  while (slots_[s].key != kEmpty) s = (s + 1) & mask;
+  slots_[s] = Slot{k, block};
+}
+
+Index SparseTdSystem::find(std::uint64_t k) const noexcept {
+  const std::size_t mask = slots_.size() - 1;
+  for (std::size_t s = first_slot(k);; s = (s + 1) & mask) {
+    if (slots_[s].key == k) return slots_[s].block;
+    if (slots_[s].key == kEmpty) return -1;
   }
 }
 
 void SparseTdSystem::rehash(std::size_t slots) {
-  std::vector<std::uint64_t> keys(slots, kEmpty);
-  std::vector<Index> slot_block(slots, -1);
-  const std::size_t mask = slots - 1;
-  for (std::size_t b = 0; b < rows_.size(); ++b) {
-    const std::uint64_t k = key(rows_[b], cols_[b]);
-    std::uint64_t h = k * 0xBF58476D1CE4E5B9ULL;
-    h ^= h >> 31;
-    std::size_t s = static_cast<std::size_t>(h) & mask;
-    while (keys[s] != kEmpty) s = (s + 1) & mask;
-    keys[s] = k;
-    slot_block[s] = static_cast<Index>(b);
-  }
-  keys_.swap(keys);
-  slot_block_.swap(slot_block);
+  std::vector<Slot> table(slots, Slot{kEmpty, -1});
+  table.swap(slots_);  // allocated first, so a bad_alloc changes nothing; the placing cannot fail
+  for (std::size_t b = 0; b < rows_.size(); ++b) place(key(rows_[b], cols_[b]), static_cast<Index>(b));
 }
 
 void SparseTdSystem::ensure_blocks(Index blocks) {
@@ -125,9 +142,9 @@ void SparseTdSystem::ensure_blocks(Index blocks) {
   rows_.swap(rows);
   cols_.swap(cols);
   next_in_column_.swap(next_in_column);
-  std::size_t slots = keys_.size();
+  std::size_t slots = slots_.size();
   while (slots < 2 * n) slots *= 2;  // at most half full
-  if (slots != keys_.size()) rehash(slots);
+  if (slots != slots_.size()) rehash(slots);
 }
 
 void SparseTdSystem::ensure_entries(Index entries) {
@@ -141,8 +158,10 @@ void SparseTdSystem::ensure_entries(Index entries) {
   order.reserve(static_cast<std::size_t>(capacity));
   b.head(size()) = b_.head(size());
   theta.head(size()) = theta_.head(size());
+  std::vector<Index> pair_blocks(static_cast<std::size_t>(capacity));
   b_.swap(b);
   theta_.swap(theta);
+  pair_blocks_.swap(pair_blocks);
   near_diagonal_.swap(near_diagonal);
   near_b_.swap(near_b);
   diagonal_block_.swap(diagonal_block);
@@ -176,13 +195,7 @@ double* SparseTdSystem::block(Index l, Index m) {
     next_in_column_.push_back(column_head_[static_cast<std::size_t>(m)]);
     column_head_[static_cast<std::size_t>(m)] = found;
     values_.resize(values_.size() + static_cast<std::size_t>(block_ * block_), 0.0);
-    const std::size_t mask = keys_.size() - 1;
-    std::uint64_t h = k * 0xBF58476D1CE4E5B9ULL;
-    h ^= h >> 31;
-    std::size_t s = static_cast<std::size_t>(h) & mask;
-    while (keys_[s] != kEmpty) s = (s + 1) & mask;
-    keys_[s] = k;
-    slot_block_[s] = found;
+    place(k, found);
   }
   return values_.data() + static_cast<std::size_t>(found * block_ * block_);
 }
@@ -249,11 +262,35 @@ void SparseTdSystem::update(SparseBlockVector u, SparseBlockVector v, double rew
   require_block_vector(v, entries_, block_, "v");
   require_finite(reward, "reward");
   const Index p = block_;
+  const std::size_t p2 = static_cast<std::size_t>(p * p);
+  // A row's pairs (l, m) are scattered over a table and a pool of millions of blocks at
+  // |D| = 10^4: looked up one after the other, each costs a cache miss or two in sequence (about
+  // 110 ns a block, measured). The lookups of a row are therefore made in three passes, so that
+  // the misses overlap: the table slots are fetched together, then the blocks' values, then the
+  // arithmetic runs on what is in cache. pair_blocks_ holds the row's block numbers (at most
+  // entries() of them: v's entries are distinct).
+  Index* const found = pair_blocks_.data();
   for (Index i = 0; i < u.count; ++i) {
     const double* ui = u.values + i * p;
     const Index l = u.entries[i];
     for (Index c = 0; c < v.count; ++c) {
-      double* a = block(l, v.entries[c]);
+      const std::size_t slot = first_slot(key(l, v.entries[c]));
+      prefetch(&slots_[slot]);
+    }
+    for (Index c = 0; c < v.count; ++c) {
+      Index b = find(key(l, v.entries[c]));
+      if (b < 0) {  // a new pair: inserted (zero); the pool may move, so numbers are kept, not pointers
+        block(l, v.entries[c]);
+        b = blocks() - 1;
+      }
+      found[c] = b;
+      const double* values = values_.data() + static_cast<std::size_t>(b) * p2;
+      prefetch_for_write(values);
+      prefetch_for_write(values + p2 - 1);
+    }
+    double* const pool = values_.data();
+    for (Index c = 0; c < v.count; ++c) {
+      double* a = pool + static_cast<std::size_t>(found[c]) * p2;
       const double* vc = v.values + c * p;
       for (Index r = 0; r < p; ++r)
         for (Index s = 0; s < p; ++s) a[r * p + s] += ui[r] * vc[s];
@@ -311,14 +348,14 @@ void SparseTdSystem::swap(SparseTdSystem& other) noexcept {
   values_.swap(other.values_);
   rows_.swap(other.rows_);
   cols_.swap(other.cols_);
-  keys_.swap(other.keys_);
-  slot_block_.swap(other.slot_block_);
+  slots_.swap(other.slots_);
   diagonal_block_.swap(other.diagonal_block_);
   column_head_.swap(other.column_head_);
   next_in_column_.swap(other.next_in_column_);
   b_.swap(other.b_);
   theta_.swap(other.theta_);
   order_.swap(other.order_);
+  pair_blocks_.swap(other.pair_blocks_);
   near_diagonal_.swap(other.near_diagonal_);
   near_b_.swap(other.near_b_);
   grow_a_.swap(other.grow_a_);

@@ -105,13 +105,21 @@ void IlstdTheta::iterate(SparseTdSystem& system, ThetaReport& report) noexcept {
   const Index p = system.block_size();
   auto theta = system.theta_storage();
   for (int k = 0; k < updates_; ++k) {
-    Index j = -1;  // the greedy coordinate, the one updated last excepted (see the header)
-    double largest = -1.0;
-    for (Index i = 0; i < size_; ++i)
-      if (i != last_ && std::abs(mu_[i]) > largest) {
-        largest = std::abs(mu_[i]);
-        j = i;
-      }
+    // The greedy coordinate, the one updated last excepted (see the header): the largest |mu_i|
+    // by a vectorised reduction, then the first index that has it (a loop with an index to track
+    // does not vectorise, and this scan is over all |D| P coordinates at every update).
+    const double kept = last_ >= 0 ? mu_[last_] : 0.0;
+    if (last_ >= 0) mu_[last_] = 0.0;
+    const double largest = mu_.head(size_).cwiseAbs().maxCoeff();
+    if (last_ >= 0) mu_[last_] = kept;
+    Index j = 0;
+    while (j < size_ && (j == last_ || !(std::abs(mu_[j]) == largest))) ++j;
+    if (j == size_) {  // not found (a NaN in mu, which the reduction does not order): the plain scan
+      double best = -1.0;
+      j = -1;
+      for (Index i = 0; i < size_; ++i)
+        if (i != last_ && std::abs(mu_[i]) > best) best = std::abs(mu_[i]), j = i;
+    }
     if (j < 0) return;  // one feature, updated last: nothing else to update
     // Column j of A is column s = j % P of the blocks in column entry m = j / P. The step along e_j
     // that minimises ||mu - step A e_j||: (A e_j)^T mu / ||A e_j||^2, so the residual never grows.

@@ -121,6 +121,8 @@ class SparseTdSystem {
   // The block of (row entry l, column entry m), inserted (zero) if absent.
   double* block(Index l, Index m);
   Index find(std::uint64_t key) const noexcept;  // block number or -1
+  std::size_t first_slot(std::uint64_t key) const noexcept;  // where find() starts probing
+  void place(std::uint64_t key, Index block) noexcept;  // into the first free slot (the table has room)
   void rehash(std::size_t slots);
   void ensure_blocks(Index blocks);
   void ensure_entries(Index entries);
@@ -133,13 +135,19 @@ class SparseTdSystem {
   Index entries_ = 0;
   std::vector<double> values_;     // blocks, P x P each, row-major: A[lP + i, mP + j] at i P + j
   std::vector<Index> rows_, cols_; // per block: its row entry l and column entry m
-  std::vector<std::uint64_t> keys_;  // open addressing: key(l, m), or kEmpty
-  std::vector<Index> slot_block_;    // the block number of each used slot
+  // Open addressing, at most half full: key(l, m) (or kEmpty) and its block number side by side,
+  // so that a lookup costs one cache line, not two.
+  struct Slot {
+    std::uint64_t key;
+    Index block;
+  };
+  std::vector<Slot> slots_;
   std::vector<Index> diagonal_block_;  // per entry: the block of (l, l)
   std::vector<Index> column_head_;     // per entry m: its last block (l, m), chained through next_in_column_
   std::vector<Index> next_in_column_;  // per block: the previous block of its column, or -1
   Vector b_, theta_;
   std::vector<Index> order_;       // extrapolation workspace
+  std::vector<Index> pair_blocks_; // update workspace: a row's block numbers (capacity entries)
   Vector near_diagonal_, near_b_, grow_a_, grow_b_;
   Eigen::SparseLU<Eigen::SparseMatrix<double>> lu_;
   Index analysed_blocks_ = -1, analysed_size_ = -1;
