@@ -153,12 +153,12 @@ def main() -> None:
 
 def run_stream(binary: Path, args: argparse.Namespace, kind: str) -> Dict[str, Any]:
     """One run of the C++ bench on the `kind` of stream, its tables printed with the NumPy rows."""
+    print(f"\n== stream: {kind}", flush=True)  # before the C++ output, which goes straight to the terminal
     with tempfile.TemporaryDirectory() as tmp:
         raw = Path(tmp) / "cpp.json"
         subprocess.run([str(binary), "--sizes", args.sizes, "--solve-max", str(args.solve_max), "--ilstd-updates",
                         str(args.ilstd_updates), "--stream", kind, "--out", str(raw)], check=True)
         cpp: Dict[str, Any] = json.loads(raw.read_text())
-    print(f"\n== stream: {kind}")
     print()
     print(f"{'|D|':>6} {'k':>5} | {'kernel vec C++ index':>20} {'NumPy full scan':>16} {'ratio':>7} | "
           f"{'TD update p50/p99':>18} | {'SparseLU':>10} | {'step mean, solve/5':>18} | {'growth p99':>10} | {'MB':>7}")
