@@ -22,7 +22,6 @@ import argparse
 import json
 import math
 import os
-import platform
 import shutil
 import subprocess
 import sys
@@ -32,6 +31,9 @@ from pathlib import Path
 from typing import Any, Dict, List
 
 import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from report import write_report  # noqa: E402  (bench/report.py)
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -142,13 +144,9 @@ def main() -> None:
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     streams = ("random", "trajectory") if args.stream == "both" else (args.stream,)
     results = {kind: run_stream(binary, args, kind) for kind in streams}
-    result = {"machine": {"platform": platform.platform(), "processor": platform.processor(),
-                          "cpus": os.cpu_count(), "load": os.getloadavg(), "python": sys.version.split()[0],
-                          "numpy": np.__version__},
-              "command": " ".join([Path(sys.argv[0]).name] + sys.argv[1:]), "streams": results}
-    args.out.parent.mkdir(parents=True, exist_ok=True)
-    args.out.write_text(json.dumps(result, indent=1))
-    print(f"\nwritten: {args.out}")
+    print()
+    write_report(args.out, {"command": " ".join([Path(sys.argv[0]).name] + sys.argv[1:]), "numpy": np.__version__,
+                            "streams": results})
 
 
 def run_stream(binary: Path, args: argparse.Namespace, kind: str) -> Dict[str, Any]:
