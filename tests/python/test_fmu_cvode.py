@@ -18,7 +18,11 @@ from lspi.tasks import PlantSpec, fmu_simulator, make_environment
 
 from fmu_builder import build_fmu
 
-pytestmark = pytest.mark.skipif(not _core.cvode_available(), reason="lspi built without CVODE (LSPI_WITH_CVODE)")
+# The native host's CVODE is a build option (LSPI_WITH_CVODE); fmpy brings its own SUNDIALS, so the
+# fmpy halves run either way.
+needs_native_cvode = pytest.mark.skipif(not _core.cvode_available(),
+                                        reason="lspi built without CVODE (LSPI_WITH_CVODE)")
+BACKENDS = [pytest.param("native", marks=needs_native_cvode), "fmpy"]
 
 PENDULUM = PlantSpec("", "u", ("alpha", "alpha_dot"))
 STIFF = PlantSpec("", "u", ("alpha", "alpha_dot", "i"))
@@ -56,7 +60,7 @@ def angle_error(a, b):
     return float(d.max())
 
 
-@pytest.mark.parametrize("backend", ["native", "fmpy"])
+@pytest.mark.parametrize("backend", BACKENDS)
 def test_cvode_matches_converged_rk4_on_the_pendulum(fmus, backend):
     # RK4 with 64 sub-steps per 5 ms is converged far below the tolerance; 100 steps of swing-up
     reference = run(fmu_simulator(fmus["pendulum_me"], PENDULUM, "native", interface="me", substeps=64), START, 100)
@@ -70,7 +74,7 @@ def test_cvode_matches_converged_rk4_on_the_pendulum(fmus, backend):
     assert errors[1e-9] < errors[1e-5] / 100
 
 
-@pytest.mark.parametrize("backend", ["native", "fmpy"])
+@pytest.mark.parametrize("backend", BACKENDS)
 def test_cvode_is_stable_on_the_stiff_pendulum_where_rk4_diverges(fmus, backend):
     start = START + [0.0]
     with pytest.raises((_core.FmuError, PlantError)):  # RK4, h R / L = 47.5: the states overflow
@@ -84,6 +88,7 @@ def test_cvode_is_stable_on_the_stiff_pendulum_where_rk4_diverges(fmus, backend)
     assert angle_error(got, reference) < 1e-4
 
 
+@needs_native_cvode
 def test_native_cvode_locates_car_me_state_events_as_bisection_does(fmus):
     spec = PlantSpec("", "u", ("p", "p_dot"))
     ref = fmu_simulator(fmus["car_me"], spec, "native", interface="me", substeps=100)
@@ -95,6 +100,7 @@ def test_native_cvode_locates_car_me_state_events_as_bisection_does(fmus):
     assert abs(sim.last_event_time - ref.last_event_time) < 1e-8
 
 
+@needs_native_cvode
 def test_the_solver_reaches_make_environment_and_its_repr(fmus):
     env = make_environment("pendulum_swingup", fmu=fmus["pendulum_me"], spec=PENDULUM, interface="me",
                            solver="cvode", rtol=1e-7)
@@ -104,6 +110,7 @@ def test_the_solver_reaches_make_environment_and_its_repr(fmus):
     assert default.simulator.solver == "rk4"  # the default is unchanged
 
 
+@needs_native_cvode
 def test_bad_solver_arguments_are_value_errors_naming_them(fmus):
     me = fmus["pendulum_me"]
     with pytest.raises(ValueError, match="solver: expected 'rk4'"):
@@ -124,7 +131,7 @@ def test_bad_solver_arguments_are_value_errors_naming_them(fmus):
         FmuModelExchangePlant(me, inputs=["u"], outputs=["alpha"], solver="CVode")
 
 
-@pytest.mark.parametrize("backend", ["native", "fmpy"])
+@pytest.mark.parametrize("backend", BACKENDS)
 @pytest.mark.parametrize("name, value", [
     ("rtol", 1.0), ("rtol", 10.0), ("rtol", 10**400), ("rtol", True), ("rtol", "1e-6"), ("rtol", float("inf")),
     ("atol", float("inf")), ("atol", True), ("atol", 10**400), ("max_steps", 0), ("max_steps", True),
@@ -138,7 +145,7 @@ def test_cvode_options_out_of_the_rule_are_value_errors_on_both_hosts(fmus, back
         fmu_simulator(fmus["pendulum_me"], PENDULUM, backend, interface="me", solver="cvode", **{name: value})
 
 
-@pytest.mark.parametrize("backend", ["native", "fmpy"])
+@pytest.mark.parametrize("backend", BACKENDS)
 def test_the_rules_edges_are_accepted_and_max_steps_reaches_the_solver(fmus, backend):
     sim = fmu_simulator(fmus["pendulum_me"], PENDULUM, backend, interface="me", solver="cvode", rtol=0.5,
                         atol=1e300)
@@ -156,6 +163,7 @@ def test_the_rules_edges_are_accepted_and_max_steps_reaches_the_solver(fmus, bac
     assert np.isfinite(roomy.simulator.step(1.0)).all()
 
 
+@needs_native_cvode
 def test_the_direct_constructors_refuse_the_other_solvers_options(fmus):
     from lspi.plants.native import NativeFmuModelExchangePlant
 
