@@ -67,12 +67,12 @@ import fmpy
 from fmpy.fmi1 import FMICallException
 
 from .exclusive import busy, exclusive
-from .declared_bounds import declared_bound
 from .errors import PlantError, PlantNotFoundError, PlantValueError, status_label as _status_label
 from .fmi2_session import Fmi2Session, Resources as _Resources, read_fmi_version as _read_fmi_version
 from .fmi3_session import Fmi3Session
-from .integer_inputs import DISCRETE_TYPES, check_integral, check_value, input_setter, integer_bounds, setter_name
+from .integer_inputs import check_integral, input_setter, integer_bounds, setter_name
 from .start_snapshots import StartSnapshots
+from .variable_rules import VariableRules, finite, finite_positive
 
 _Session = Union[Fmi2Session, Fmi3Session]
 
@@ -230,7 +230,8 @@ class FmuPlant:
                 f"(platforms found: {', '.join(found) or 'none'})"
             )
 
-        self._vars: Dict[str, Any] = {v.name: v for v in md.modelVariables}
+        self._rules = VariableRules(self._path, md, kind)
+        self._vars: Dict[str, Any] = self._rules.variables
         self._inputs = self._resolve(inputs, "input", "inputs")
         self._outputs = self._resolve(outputs, "output", "outputs")
 
@@ -310,111 +311,23 @@ class FmuPlant:
     def _enter_step_mode(self) -> None:
         """After fmi2ExitInitializationMode: co-simulation can step at once."""
 
-    def _resolve(
-        self, names: Optional[Sequence[str]], causality: str, what: str
-    ) -> Tuple[str, ...]:
-        if names is None:
-            return tuple(
-                v.name
-                for v in self._md.modelVariables
-                if v.causality == causality and v.type == self._kind.REAL
-            )
-        if isinstance(names, str):
-            names = [names]
-        names = list(names)
-        if len(set(names)) != len(names):
-            raise PlantValueError(f"{self._path}: {what} {names} contain a name twice")
-        for name in names:
-            var = self._variable(name, what)
-            if var.causality != causality:
-                raise PlantValueError(
-                    f"{self._path}: {what}: variable {name!r} has causality {var.causality!r}, "
-                    f"expected {causality!r}"
-                )
-            discrete_input = (causality == "input" and var.type in DISCRETE_TYPES
-                              and self._kind.integer_inputs(self._md))
-            if var.type != self._kind.REAL and not discrete_input:
-                raise PlantValueError(
-                    f"{self._path}: {what}: variable {name!r} is of type {var.type}; only "
-                    f"{self._kind.REAL} {causality}s are supported"
-                    + (" (and integer or Boolean inputs of co-simulation FMUs: FMI 2.0 Integer, FMI 3.0 Int8, "
-                       "UInt8, Int16, UInt16, Int32, UInt32, Int64, UInt64; Boolean)" if causality == "input"
-                       else "")
-                )
-        return tuple(names)
+    # The variables' rules (variable_rules.py), kept as methods for the subclasses and sessions.
+    def _resolve(self, names: Optional[Sequence[str]], causality: str, what: str) -> Tuple[str, ...]:
+        return self._rules.resolve(names, causality, what)
 
     def _variable(self, name: str, what: str) -> Any:
-        try:
-            return self._vars[name]
-        except (KeyError, TypeError):
-            known = ", ".join(sorted(self._vars))
-            raise PlantValueError(
-                f"{self._path}: {what}: the FMU has no variable named {name!r} (variables: {known})"
-            ) from None
+        return self._rules.variable(name, what)
+
+    _finite = staticmethod(finite)
 
     @staticmethod
-    def _finite(value: Any, what: str) -> float:
-        try:
-            x = float(value)
-        except (TypeError, ValueError):
-            raise PlantValueError(f"{what}: expected a number, got {value!r}") from None
-        if not math.isfinite(x):
-            raise PlantValueError(f"{what}: expected a finite number, got {x}")
-        return x
-
-    def _finite_positive(self, value: Any, what: str) -> float:
-        x = self._finite(value, what)
-        if x <= 0.0:
-            raise PlantValueError(f"{what}: expected a positive number, got {x}")
-        return x
+    def _finite_positive(value: Any, what: str) -> float:
+        return finite_positive(value, what)
 
     def _check_settable(
         self, values: Mapping[str, Any], what: str, allow_inputs: bool
     ) -> Dict[str, Union[float, int]]:
-        """Validate names and values for set_parameters / reset; return them converted."""
-        if not isinstance(values, Mapping):
-            raise PlantValueError(
-                f"{what}: expected a mapping of variable names to values, got {type(values).__name__}"
-            )
-        out: Dict[str, Union[float, int]] = {}
-        allowed = ("parameter", "input") if allow_inputs else ("parameter",)
-        for name, value in values.items():
-            var = self._variable(name, what)
-            # Before initialization (a reset) FMI 2.0 also lets an importer set any non-constant
-            # variable with initial="exact" or "approx": states exported as outputs with start values.
-            start_value = allow_inputs and var.variability != "constant" and var.initial in ("exact", "approx")
-            if var.variability == "constant":
-                raise PlantValueError(f"{self._path}: {what}: variable {name!r} is a constant and cannot be set")
-            if var.causality not in allowed and not start_value:
-                raise PlantValueError(
-                    f"{self._path}: {what}: variable {name!r} has causality {var.causality!r}"
-                    + (f" and initial={var.initial!r}; only parameter or input variables, or variables with "
-                       "initial='exact' or 'approx' (their start values), can be set here" if allow_inputs
-                       else f"; only {' or '.join(allowed)} variables can be set here")
-                )
-            x = self._finite(value, f"{self._path.name}: {what}[{name!r}]")
-            real = var.type == self._kind.REAL  # integer ones: check_value below, with their declared range
-            low, high = declared_bound(var, "min"), declared_bound(var, "max")
-            lo = None if low is None or not real else float(low)
-            hi = None if high is None or not real else float(high)
-            if (lo is not None and x < lo) or (hi is not None and x > hi):
-                raise PlantValueError(
-                    f"{self._path.name}: {what}[{name!r}]: {x:g} is outside the range "
-                    f"[{'-inf' if lo is None else f'{lo:g}'}, {'inf' if hi is None else f'{hi:g}'}] "
-                    "declared in the model description"
-                )
-            if var.type == self._kind.REAL:
-                out[name] = x
-            elif var.type in DISCRETE_TYPES:  # the rules of the integer and Boolean inputs
-                check_value(f"{self._path.name}: {what}[{name!r}]", f"{var.causality} {name!r}", var.type, x,
-                            integer_bounds(var) if var.type != "Boolean" else (0, 1))
-                out[name] = int(x)
-            else:
-                raise PlantValueError(
-                    f"{self._path}: {what}: variable {name!r} is of type {var.type}; only "
-                    f"{self._kind.REAL}, integer and Boolean variables can be set"
-                )
-        return out
+        return self._rules.settable(values, what, allow_inputs)
 
     # ------------------------------------------------------------------------------------------
     # FMU calls
