@@ -40,6 +40,7 @@ add_library(lspi STATIC
   src/model_description.cpp
   src/fmu_library.cpp
   src/discrete_values.cpp
+  src/real_bounds.cpp
   src/fmi2_instance.cpp
   src/fmi_host.cpp
   src/fmi2_me_model.cpp

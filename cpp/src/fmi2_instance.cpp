@@ -101,7 +101,10 @@ void Fmi2Instance::open(const std::string& extracted_dir, const std::string& inp
     for (std::size_t j = 0; j < i; ++j)
       if (state_start_parameters[j] == state_start_parameters[i])
         throw_invalid("state_start_parameters", "distinct names, got '" + state_start_parameters[i] + "' twice");
-    start_vrs.push_back(start_variable(state_start_parameters[i], "state_start_parameters").value_reference);
+    const ScalarVariable& start = start_variable(state_start_parameters[i], "state_start_parameters");
+    start_vrs.push_back(start.value_reference);
+    start_variables.push_back(&start);
+    start_bounds.push_back(detail::real_bounds(start, who()));
   }
   input = input_name;
   outputs = std::move(state_outputs);
@@ -339,6 +342,9 @@ void Fmi2Instance::set_reals(const std::vector<fmi2::ValueReference>& vrs, const
   }
 }
 void Fmi2Instance::initialize(ConstVectorRef state) {
+  for (std::size_t i = 0; i < start_bounds.size(); ++i)  // before any FMI call: a refusal changes nothing
+    if (!start_bounds[i].contains(state[static_cast<Index>(i)]))
+      detail::refuse_outside(*start_variables[i], start_bounds[i], state[static_cast<Index>(i)], "state", who());
   log.text[0] = '\0';
   initialized = false;
   time = 0.0;

@@ -7,6 +7,7 @@
 #pragma once
 
 #include "discrete_values.hpp"
+#include "real_bounds.hpp"
 #include "fmu_library.hpp"
 #include "lspi/fmi_host.hpp"
 #include "lspi/model_description.hpp"
@@ -193,6 +194,8 @@ struct Fmi2Instance {
   VariableType input_type = VariableType::Real;
   detail::DiscreteValues input_values;  // what an Integer or Boolean input takes
   std::vector<fmi2::ValueReference> output_vrs, start_vrs;
+  std::vector<const ScalarVariable*> start_variables;  // in md, one per start_vrs
+  std::vector<detail::RealBounds> start_bounds;         // their declared ranges, checked by initialize
   // Parameters kept across fmi2Reset, set again by every set_state (Integer and Boolean values as
   // doubles: exact, they were checked by check_parameter_value).
   struct KeptParameter {

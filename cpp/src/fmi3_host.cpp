@@ -1,6 +1,7 @@
 #include "lspi/fmi3_host.hpp"
 
 #include "discrete_values.hpp"
+#include "real_bounds.hpp"
 #include "fmu_library.hpp"
 
 #include <cmath>
@@ -152,6 +153,8 @@ struct Fmi3Simulator::Impl {
   Settable input_type = kNone;          // kNone: no input
   detail::DiscreteValues input_values;  // what an integer or Boolean input takes
   std::vector<fmi3::ValueReference> output_vrs, start_vrs;
+  std::vector<const ScalarVariable*> start_variables;  // in md, one per start_vrs
+  std::vector<detail::RealBounds> start_bounds;         // their declared ranges, checked by set_state
   // Parameters kept across fmi3Reset, set again by every set_state (integer and Boolean values as
   // doubles: exact, they were checked by check_parameter_value).
   struct KeptParameter {
@@ -247,7 +250,7 @@ struct Fmi3Simulator::Impl {
     if (problem.empty()) return *v;
     std::vector<std::string> candidates;
     for (const ScalarVariable& c : md.variables)
-      if (c.causality == causality && accepts(c.type_name)) candidates.push_back(c.name);
+      if (c.causality == causality && accepts(c.type_name)) candidates.push_back(c.name + " (" + c.type_name + ")");
     throw_invalid(argument, expected + ", got '" + name + "': " + problem + " (" + label + causality + "s: " +
                                 (candidates.empty() ? "none" : joined(candidates)) + ")");
   }
@@ -387,7 +390,10 @@ Fmi3Simulator::Fmi3Simulator(const std::string& extracted_dir, const std::string
     for (std::size_t j = 0; j < i; ++j)
       if (state_start_parameters[j] == state_start_parameters[i])
         throw_invalid("state_start_parameters", "distinct names, got '" + state_start_parameters[i] + "' twice");
-    d.start_vrs.push_back(d.start_variable(state_start_parameters[i], "state_start_parameters").value_reference);
+    const ScalarVariable& start = d.start_variable(state_start_parameters[i], "state_start_parameters");
+    d.start_vrs.push_back(start.value_reference);
+    d.start_variables.push_back(&start);
+    d.start_bounds.push_back(detail::real_bounds(start, d.who()));
   }
   d.input = input;
   d.outputs = std::move(state_outputs);
@@ -446,6 +452,9 @@ void Fmi3Simulator::set_state(ConstVectorRef state) {
   require_size(state, state_dim(), "state");
   require_finite(state, "state");
   d.require_usable();
+  for (std::size_t i = 0; i < d.start_bounds.size(); ++i)  // before any FMI call: a refusal changes nothing
+    if (!d.start_bounds[i].contains(state[static_cast<Index>(i)]))
+      detail::refuse_outside(*d.start_variables[i], d.start_bounds[i], state[static_cast<Index>(i)], "state", d.who());
   d.log.text[0] = '\0';
   d.initialized = false;
   d.time = 0.0;

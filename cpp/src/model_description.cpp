@@ -71,7 +71,11 @@ ModelDescription parse_model_description(std::string_view xml, const std::string
   std::unordered_set<std::string> names;
   // <TypeDefinitions>: each SimpleType's min and max, which a variable with that declaredType takes
   // where it declares none itself (FMI 2.0 section 2.2.3).
-  std::unordered_map<std::string, std::pair<std::optional<std::string>, std::optional<std::string>>> types;
+  struct SimpleType {
+    std::string element;  // its type element: "Real", "Integer", ...; "" until read
+    std::optional<std::string> min, max;
+  };
+  std::unordered_map<std::string, SimpleType> types;
   std::string simple_type;
 
   const auto finish_variable = [&](std::size_t position) {
@@ -131,12 +135,15 @@ ModelDescription parse_model_description(std::string_view xml, const std::string
       }
     } else if (depth == 2 && open[1] == "TypeDefinitions" && tag.name == "SimpleType") {
       simple_type = required(scanner, tag, "name");
-      if (!types.emplace(simple_type, std::make_pair(std::nullopt, std::nullopt)).second)
+      if (!types.emplace(simple_type, SimpleType{}).second)
         scanner.fail(tag.position, "two SimpleTypes are called '" + simple_type + "'");
     } else if (depth == 3 && open[1] == "TypeDefinitions" && open[2] == "SimpleType") {
-      auto& bounds = types[simple_type];
-      if (const std::string* min = tag.find("min")) bounds.first = *min;
-      if (const std::string* max = tag.find("max")) bounds.second = *max;
+      SimpleType& type = types[simple_type];
+      if (!type.element.empty())
+        scanner.fail(tag.position, "SimpleType '" + simple_type + "' has two type elements");
+      type.element = std::string(tag.name);
+      if (const std::string* min = tag.find("min")) type.min = *min;
+      if (const std::string* max = tag.find("max")) type.max = *max;
     } else if (depth == 2 && open[1] == "ModelVariables" && tag.name == "ScalarVariable") {
       ScalarVariable v;
       v.name = required(scanner, tag, "name");
@@ -167,12 +174,18 @@ ModelDescription parse_model_description(std::string_view xml, const std::string
         if (const std::string* min = tag.find("min")) md.variables.back().min = *min;
         if (const std::string* max = tag.find("max")) md.variables.back().max = *max;
         if (const std::string* declared = tag.find("declaredType")) {
+          ScalarVariable& v = md.variables.back();
           const auto found = types.find(*declared);
           if (found == types.end())
-            scanner.fail(tag.position, "ScalarVariable '" + md.variables.back().name + "' has declaredType '" +
-                                           *declared + "', which no SimpleType in <TypeDefinitions> defines");
-          if (!md.variables.back().min) md.variables.back().min = found->second.first;
-          if (!md.variables.back().max) md.variables.back().max = found->second.second;
+            scanner.fail(tag.position, "ScalarVariable '" + v.name + "' has declaredType '" + *declared +
+                                           "', which no SimpleType in <TypeDefinitions> defines");
+          if (found->second.element != tag.name)
+            scanner.fail(tag.position, "ScalarVariable '" + v.name + "' (" + std::string(tag.name) +
+                                           ") has declaredType '" + *declared + "', a SimpleType of " +
+                                           (found->second.element.empty() ? "no type" : "type " + found->second.element));
+          v.declared_type = *declared;
+          if (!v.min && found->second.min) v.min = found->second.min, v.min_inherited = true;
+          if (!v.max && found->second.max) v.max = found->second.max, v.max_inherited = true;
         }
       }
     }

@@ -122,8 +122,9 @@ ModelDescription parse_model_description_fmi3(std::string_view text, const std::
         if (found->second.element != v.type_name + "Type")
           scanner.fail(tag.position, "variable '" + v.name + "' (" + v.type_name + ") has declaredType '" + *declared +
                                          "', which is a <" + found->second.element + ">, not a <" + v.type_name + "Type>");
-        if (!v.min) v.min = found->second.min;
-        if (!v.max) v.max = found->second.max;
+        v.declared_type = *declared;
+        if (!v.min && found->second.min) v.min = found->second.min, v.min_inherited = true;
+        if (!v.max && found->second.max) v.max = found->second.max, v.max_inherited = true;
       }
       if (tag.name == "Clock")
         scanner.fail(tag.position, "variable '" + v.name + "' is a Clock: FMI 3.0 clocks are not supported" + kUnsupported);

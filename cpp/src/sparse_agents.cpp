@@ -107,6 +107,13 @@ void SparseKernelAgent::reserve(Index entries, Index blocks) {
   const double per_entry = sizeof(double) * (10.0 + 5.0 * p + static_cast<double>(dictionary_.dimension()) + 4.0);
   require_fits_in_memory(per_entry * static_cast<double>(entries), "entries",
                          std::to_string(entries) + " dictionary entries' workspace, points and index");
+  // All of it at once: each part may fit where the sum does not.
+  if (blocks >= 0)
+    require_fits_in_memory(per_entry * static_cast<double>(entries) +
+                               SparseTdSystem::reservation_bytes(system_.block_size(), entries, blocks),
+                           blocks > entries ? "blocks" : "entries",
+                           std::to_string(entries) + " dictionary entries and " + std::to_string(blocks) +
+                               " blocks of A, with the agent's workspace");
   try {
     system_.reserve(entries, blocks);  // checks both against the machine's memory first
     ensure_capacity(entries);
@@ -115,7 +122,7 @@ void SparseKernelAgent::reserve(Index entries, Index blocks) {
     rule_->reserve(entries);
   } catch (const std::bad_alloc&) {
     // Each reserve above is strong and only adds capacity: the agent is unchanged but for room.
-    throw_invalid("entries", "a reservation the process can allocate: " + std::to_string(entries) +
+    throw_invalid("entries, blocks", "a reservation the process can allocate: " + std::to_string(entries) +
                                  " entries and " + std::to_string(blocks) + " blocks failed (the agent is unchanged)");
   }
 }

@@ -67,12 +67,16 @@ inline void prefetch_for_write(const void* address) noexcept {
 // diagonal-block number, the column's head and the ordering workspace) and per block of A (its P x P
 // values, its row, column and column chain, and two slots of the at-most-half-full table): what reserve() and the constructor
 // check against the machine's memory before asking for it.
+// Per entry: b, theta and the extrapolation's two vectors (P values each); the diagonal block's
+// number, the column head, the extrapolation order and the update's pair_blocks_ (an Index each).
 double entry_bytes(Index block) noexcept {
-  return 4.0 * sizeof(double) * static_cast<double>(block) + 3.0 * sizeof(Index);
+  return 4.0 * sizeof(double) * static_cast<double>(block) + 4.0 * sizeof(Index);
 }
+// Per block: its P x P values, its row, column and next-in-column numbers, and up to four table
+// slots (the table is a power of two at least twice the blocks: between 2 and 4 slots a block).
 double block_bytes(Index block) noexcept {
   return sizeof(double) * static_cast<double>(block) * static_cast<double>(block) + 3.0 * sizeof(Index) +
-         2.0 * (sizeof(std::uint64_t) + sizeof(Index));  // two table slots (a Slot each) per block
+         4.0 * (sizeof(std::uint64_t) + sizeof(Index));
 }
 // key() packs an entry number in 32 bits.
 constexpr Index kMaxEntries = Index{1} << 32;
@@ -90,12 +94,16 @@ SparseTdSystem::SparseTdSystem(Index block, double beta) : block_(block), beta_(
   rehash(64);
 }
 
+double SparseTdSystem::reservation_bytes(Index block, Index entries, Index blocks) noexcept {
+  return entry_bytes(block) * static_cast<double>(entries) + block_bytes(block) * static_cast<double>(blocks);
+}
+
 double SparseTdSystem::bytes() const noexcept {
   const double per_double = sizeof(double), per_index = sizeof(Index);
   return per_double * (static_cast<double>(values_.capacity()) + 2.0 * static_cast<double>(b_.size()) +
                        2.0 * static_cast<double>(near_diagonal_.size())) +
          per_index * (static_cast<double>(rows_.capacity() + cols_.capacity() +
-                                          diagonal_block_.capacity() + order_.capacity() +
+                                          diagonal_block_.capacity() + order_.capacity() + pair_blocks_.capacity() +
                                           column_head_.capacity() + next_in_column_.capacity())) +
          sizeof(Slot) * static_cast<double>(slots_.capacity());
 }
@@ -180,6 +188,8 @@ void SparseTdSystem::reserve(Index entries, Index blocks) {
   require_fits_in_memory(block_bytes(block_) * static_cast<double>(blocks), "blocks",
                          std::to_string(blocks) + " blocks of A, " + std::to_string(block_) + " x " +
                              std::to_string(block_) + " each");
+  require_fits_in_memory(reservation_bytes(block_, entries, blocks), blocks > entries ? "blocks" : "entries",
+                         std::to_string(entries) + " entries and " + std::to_string(blocks) + " blocks together");
   ensure_entries(entries);
   ensure_blocks(blocks);
 }

@@ -665,7 +665,12 @@ class _Agent:
     def _restore_arrays(self, arrays: Dict[str, np.ndarray]) -> None:
         """Sets the learnt state from :meth:`_arrays` of an agent with the same configuration (a
         load, or a rollback to a snapshot). All or nothing: a refused restore raises ValueError and
-        leaves the agent as it was (its dictionary, system and generator put back)."""
+        leaves the agent as it was (its dictionary, system and generator put back). What can be
+        seen in the arrays themselves (a value that is not finite, a size that does not fit) is
+        refused before anything changes; a refusal only the C++ restore finds puts the previous
+        state back, which restarts iLSTD's residual from b - A theta (``theta_solver="ilstd"``:
+        the same to rounding, not bit for bit)."""
+        self._precheck_arrays(arrays)
         previous = self._arrays()
         try:
             self._apply_arrays(arrays)
@@ -676,6 +681,33 @@ class _Agent:
             # unless memory runs out, and then the agent is at its start on some dictionary).
             self._apply_arrays(previous)
             raise
+
+    def _precheck_arrays(self, arrays: Dict[str, np.ndarray]) -> None:
+        """ValueError naming the array unless every value is finite and the sizes are those a
+        restore of this agent takes (the dictionary's entries times the action terms)."""
+        for key, value in arrays.items():
+            array = np.asarray(value)
+            if array.dtype.kind == "f" and not np.all(np.isfinite(array)):
+                raise ValueError(f"{key}: expected finite values (no NaN or Inf)")
+        agent = self._agent
+        size, count = int(getattr(agent, "dictionary_size", 0)), int(agent.feature_count)  # OLSPI: no dictionary
+        terms = count // size if size > 0 else None
+        if "dictionary" in arrays and terms is not None:
+            count = np.asarray(arrays["dictionary"]).shape[0] * terms
+        if terms is not None or "dictionary" not in arrays:
+            for key in ("A", "A_stored"):
+                if key in arrays and np.asarray(arrays[key]).shape != (count, count):
+                    raise ValueError(f"{key[0]}: expected a {count} x {count} matrix, got shape "
+                                     f"{np.asarray(arrays[key]).shape}")
+            for key in ("b", "theta"):
+                if np.asarray(arrays[key]).shape != (count,):
+                    raise ValueError(f"{key}: expected {count} values, got shape {np.asarray(arrays[key]).shape}")
+        rng = np.asarray(arrays["rng_state"])
+        if rng.shape != (len(agent.rng_state),):
+            raise ValueError(f"rng_state: expected {len(agent.rng_state)} words, got shape {rng.shape}")
+        for key in ("steps", "sm_d", "sm_pending"):
+            if key in arrays and np.asarray(arrays[key]).shape != ():
+                raise ValueError(f"{key}: expected one value, got shape {np.asarray(arrays[key]).shape}")
 
     def _apply_arrays(self, arrays: Dict[str, np.ndarray]) -> None:
         agent = self._agent

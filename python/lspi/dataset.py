@@ -248,11 +248,12 @@ class TransitionDataset:
             space = _action_space(env, actions, action_range)
             # An Integer or Boolean input's values are checked up front, as learn does (a
             # continuous range or a non-whole action would otherwise fail only at its first step).
-            _check_actions(environment, space)
+            _check_actions(environment, space, "actions" if actions is not None
+                           else "action_range" if action_range is not None else "env")
             data = _core.collect_uniform(environment, space, n, steps, seed_v)
         elif hasattr(policy, "_exclusive"):
             with policy._exclusive("collect") as core:
-                _check_actions(environment, core.actions)
+                _check_actions(environment, core.actions, "agent")
                 data = _core.collect_epsilon_greedy(environment, core, eps, n, steps, seed_v)
         elif callable(policy):
             data = _core.collect_with(environment, lambda s: float(policy(s)), n, steps, seed_v)
@@ -364,9 +365,9 @@ def _action_space(env: Any, actions: Optional[Sequence[float]], action_range: Op
     return _core.ChebyshevActions(float(action_range[0]), float(action_range[1]), 0)
 
 
-def _check_actions(environment: Any, actions: Any) -> None:
+def _check_actions(environment: Any, actions: Any, argument: str) -> None:
     """The environment's up-front check of an action set (an FMU's Integer or Boolean input,
-    lspi.plants.integer_inputs), where it has one."""
+    lspi.plants.integer_inputs), where it has one; its message names ``argument``."""
     check = getattr(environment, "check_actions", None)
     if check is not None:
-        check(actions)
+        check(actions, argument=argument)

@@ -89,22 +89,25 @@ class GymEnvironment(Environment):
     def state_dim(self) -> int:
         return self._dim
 
-    def check_actions(self, actions: Any) -> None:
+    def check_actions(self, actions: Any, argument: str = "agent") -> None:
         """Refuse an agent whose actions do not fit the env's action space (instead of silently
         rounding or clipping them): a ``Discrete(n)`` env needs a discrete agent with actions in
-        0..n-1; a ``Box`` env an action interval (or set) inside its bounds."""
+        0..n-1; a ``Box`` env an action interval (or set) inside its bounds. ``argument`` names
+        where the actions came from in the message ("agent": the env's fault; else that argument)."""
         space = self._env.action_space
+        prefix, whose = ("env: its", "the agent's") if argument == "agent" else (f"{argument}: the env's", "the")
         if self._discrete:
             n = int(space.n)
             values = list(actions.values) if actions.is_discrete else None
             if values is None or any(not float(v).is_integer() or not 0 <= v < n for v in values):
-                raise ValueError(f"env: its action space is Discrete({n}); give the agent actions=range({n}) "
+                raise ValueError(f"{prefix} action space is Discrete({n}); give "
+                                 f"{'the agent' if argument == 'agent' else argument} actions=range({n}) "
                                  f"(got {'values ' + str(values) if values is not None else 'a continuous range'})")
             return
         low = float(np.min(space.low))
         high = float(np.max(space.high))
         if actions.low < low - 1e-12 or actions.high > high + 1e-12:
-            raise ValueError(f"env: its action space is [{low:g}, {high:g}]; the agent's actions span "
+            raise ValueError(f"{prefix} action space is [{low:g}, {high:g}]; {whose} actions span "
                              f"[{actions.low:g}, {actions.high:g}]")
 
     def _action(self, action: float) -> Any:

@@ -58,12 +58,12 @@ class CallableRewardEnvironment(Environment):
         simulator) in use too, so that only this environment's own calls reach it meanwhile."""
         return [self.environment]
 
-    def check_actions(self, actions: Any) -> None:
+    def check_actions(self, actions: Any, argument: str = "agent") -> None:
         """The wrapped plant's up-front check of an agent's actions (an Integer or Boolean input's
         values, lspi.plants.integer_inputs), so that a callable reward does not drop it."""
         check = getattr(self.environment, "check_actions", None)
         if check is not None:
-            check(actions)
+            check(actions, argument=argument)
 
     def reset(self, seed: int) -> np.ndarray:
         self._state = np.array(self.environment.reset(seed), dtype=np.float64)

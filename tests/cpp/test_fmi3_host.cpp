@@ -211,7 +211,7 @@ TEST(Fmi3Host, BadNamesAreInvalidArgumentsNamingTheVariableAndTheRule) {
   };
   const std::string input = make("v", {"alpha", "alpha_dot"}, {"alpha0", "alpha_dot0"});
   EXPECT_NE(input.find("there is no variable 'v'"), std::string::npos) << input;
-  EXPECT_NE(input.find("(such inputs: u)"), std::string::npos) << input;
+  EXPECT_NE(input.find("(such inputs: u (Float64))"), std::string::npos) << input;
   const std::string output = make("u", {"alpha", "J"}, {"alpha0", "alpha_dot0"});
   EXPECT_NE(output.find("'J' has causality parameter"), std::string::npos) << output;
   const std::string int32 = make("u", {"alpha", "alpha_dot"}, {"alpha0", "n_substeps"});
@@ -472,7 +472,7 @@ TEST(Fmi3HostDiscreteInputs, StringBinaryAndFloat32InputsAreRefusedNamingTheVari
     EXPECT_NE(m.find("FMU 'm'"), std::string::npos) << m;
     EXPECT_NE(m.find(std::string("'") + input + "' is of type"), std::string::npos) << m;
     EXPECT_NE(m.find("which the native FMI 3.0 host does not set"), std::string::npos) << m;
-    EXPECT_NE(m.find("(such inputs: level)"), std::string::npos) << m;  // Int16 is one it sets
+    EXPECT_NE(m.find("(such inputs: level (Int16))"), std::string::npos) << m;  // Int16 is one it sets
   }
   fs::remove_all(dir);
 }
@@ -541,7 +541,9 @@ TEST(Fmi3HostCalls, EveryIntegerTypeTakesTheWholeNumbersOfItsRangeThroughItsSett
   fs::copy_file(LSPI_TEST_FAKE_FMU3, library);
   for (const Case& c : cases) {
     for (const bool declared : {false, true}) {
-      const std::string range = declared ? R"( min="-3" max="7")" : "";
+      // a declared min inside the type's range (an unsigned type's min of -3 is refused: see below)
+      const double declared_low = c.low < 0.0 ? -3.0 : 1.0;
+      const std::string range = declared ? std::string(R"( min=")") + (c.low < 0.0 ? "-3" : "1") + R"(" max="7")" : "";
       write(dir / "modelDescription.xml", fmi3_xml(std::string(R"(<)") + c.type +
                                                        R"( name="u" valueReference="0" causality="input" variability="discrete" start="0")" +
                                                        range + R"(/>
@@ -549,7 +551,7 @@ TEST(Fmi3HostCalls, EveryIntegerTypeTakesTheWholeNumbersOfItsRangeThroughItsSett
     <Float64 name="x0" valueReference="2" causality="parameter" variability="fixed" start="0"/>)",
                                                    R"(<CoSimulation modelIdentifier="fake_fmu3"/><DefaultExperiment stepSize="0.5"/>)"));
       Fmi3Simulator sim(dir.string(), "u", Names{"x"}, Names{"x0"});
-      const double low = declared ? std::max(c.low, -3.0) : c.low, high = declared ? 7.0 : c.high;
+      const double low = declared ? declared_low : c.low, high = declared ? 7.0 : c.high;
       Vector x(1);
       for (const double u : {low, high}) {
         sim.set_state(Vector::Zero(1));
@@ -570,6 +572,14 @@ TEST(Fmi3HostCalls, EveryIntegerTypeTakesTheWholeNumbersOfItsRangeThroughItsSett
       }
       EXPECT_TRUE(sim.initialized()) << c.type;
     }
+    // A bound outside the type's range is refused, as the schema (and so fmpy) refuses it.
+    write(dir / "modelDescription.xml", fmi3_xml(std::string(R"(<)") + c.type +
+                                                     R"( name="u" valueReference="0" causality="input" variability="discrete" start="0" min="-129" max="18446744073709551616"/>
+    <Float64 name="x" valueReference="1" causality="output"/>
+    <Float64 name="x0" valueReference="2" causality="parameter" variability="fixed" start="0"/>)",
+                                                 R"(<CoSimulation modelIdentifier="fake_fmu3"/><DefaultExperiment stepSize="0.5"/>)"));
+    const std::string m = message_of([&] { Fmi3Simulator sim(dir.string(), "u", Names{"x"}, Names{"x0"}); });
+    EXPECT_NE(m.find(std::string("outside the ") + c.type + " range ["), std::string::npos) << m;
   }
   fs::remove_all(dir);
 }

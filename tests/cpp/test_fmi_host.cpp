@@ -136,6 +136,18 @@ TEST(ModelDescription, AVariableTakesTheBoundsOfItsDeclaredTypeWhereItHasNone) {
     parse(R"(<ScalarVariable name="u" valueReference="4"><Integer declaredType="Nope"/></ScalarVariable>)");
   });
   EXPECT_NE(unknown.find("'u' has declaredType 'Nope', which no SimpleType"), std::string::npos) << unknown;
+  // A SimpleType of another type is refused (its min and max would mean another thing).
+  const std::string mismatch = message_of([&] {
+    parse(R"(<ScalarVariable name="r" valueReference="4"><Real declaredType="Gear"/></ScalarVariable>)");
+  });
+  EXPECT_NE(mismatch.find("'r' (Real) has declaredType 'Gear', a SimpleType of type Integer"), std::string::npos)
+      << mismatch;
+  const std::string twice = message_of([&] {
+    parse_model_description(R"(<fmiModelDescription fmiVersion="2.0" modelName="m" guid="g"><TypeDefinitions>
+      <SimpleType name="T"><Real/><Integer/></SimpleType></TypeDefinitions><ModelVariables/></fmiModelDescription>)",
+                            "t.xml");
+  });
+  EXPECT_NE(twice.find("SimpleType 'T' has two type elements"), std::string::npos) << twice;
 }
 
 TEST(ModelDescription, RejectsMalformedDocumentsWithFileAndLine) {

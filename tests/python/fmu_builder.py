@@ -5,6 +5,7 @@ would export them. The C++ tests get the same FMUs from CMake (plants/CMakeLists
 from __future__ import annotations
 
 import atexit
+import itertools
 import os
 import platform
 import shutil
@@ -28,6 +29,7 @@ WRAPPERS = {"cs": "fmi2_cosim.c", "me": "fmi2_me.c", "fmi3": "fmi3_cosim.c", "no
 #: so that a test that rewrites or truncates the FMU it was given cannot change what the next gets.
 _BUILT: Dict[Tuple[str, str, Tuple[str, ...], str], Path] = {}
 _CACHE = Path(tempfile.mkdtemp(prefix="lspi-test-fmus-"))
+_SERIAL = itertools.count()
 atexit.register(shutil.rmtree, _CACHE, True)
 
 
@@ -83,7 +85,7 @@ def build_fmu(name: str, folder: Path, wrapper: str = "cs", *,
     with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as archive:
         archive.write(model_description or source / "modelDescription.xml", "modelDescription.xml")
         archive.write(binary, f"binaries/{platform_dir}/{name}.so")
-    kept = _CACHE / f"{len(_BUILT)}-{name}.fmu"
+    kept = _CACHE / f"{next(_SERIAL)}-{name}.fmu"  # a name of its own, whatever was built before
     shutil.copyfile(fmu, kept)
     _BUILT[key] = kept
     return fmu

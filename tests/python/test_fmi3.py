@@ -162,7 +162,7 @@ def test_model_exchange_only_is_refused_by_both_paths(fmi3_fmu, tmp_path):
 
 
 def test_wrong_names_are_value_errors_naming_the_variable(fmi3_fmu: pathlib.Path) -> None:
-    with pytest.raises(ValueError, match=r"there is no variable 'v' \(such inputs: u\)"):
+    with pytest.raises(ValueError, match=r"there is no variable 'v' \(such inputs: u \(Float64\)\)"):
         native_simulator(fmi3_fmu, "v", NAMES[1], NAMES[2])
     with pytest.raises(ValueError, match=r"'n_substeps' is of type Int32"):
         native_simulator(fmi3_fmu, "u", NAMES[1], ("alpha0", "n_substeps"))

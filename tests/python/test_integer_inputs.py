@@ -141,9 +141,16 @@ def test_declared_integer_bounds_that_are_not_integers_or_leave_no_value_are_ref
     for low, high in (("abc", "3"), ("-0x10", "16"), ("-inf", "3"), ("NaN", "3"), ("-2.5", "2.5"), ("-3", "1e400")):
         with pytest.raises(PlantValueError, match="variable 'u'.*not an integer"):
             integer_bounds(Declared(low, high))
-    for low, high, type_name in (("5", "2", "Integer"), ("2147483648", None, "Int32")):
-        with pytest.raises(PlantValueError, match="variable 'u': takes no value"):
+    with pytest.raises(PlantValueError, match="variable 'u': takes no value"):
+        integer_bounds(Declared("5", "2", "Integer"))
+    # outside the type's whole range: refused as the schema (and the native host) refuse it
+    for low, high, type_name in (("2147483648", None, "Int32"), ("-3", "7", "UInt8"), (None, "200", "Int8"),
+                                 (None, "18446744073709551616", "UInt64"), ("-9223372036854775809", None, "Int64")):
+        with pytest.raises(PlantValueError, match=f"variable 'u': its (min|max) .*outside the {type_name} range"):
             integer_bounds(Declared(low, high, type_name))
+    assert integer_bounds(Declared("-9223372036854775808", "18", "Int64")) == (-2**53, 18)  # the type's edge: cut
+    with pytest.raises(PlantValueError, match="not an integer"):  # XML's blanks only, as the native host
+        integer_bounds(Declared("-3", "5\u00a0"))
 
 
 def test_a_callable_reward_keeps_the_plants_up_front_action_check(integer_fmu: Path) -> None:
@@ -248,10 +255,49 @@ def test_collect_checks_the_actions_against_the_integer_input_before_the_first_s
                                                                                      backend: str) -> None:
     env = make_environment("pendulum_swingup", backend=backend, fmu=integer_fmu)
     for kwargs in (dict(action_range=(-3.0, 3.0)), dict(actions=[-3.0, 0.5])):
-        with pytest.raises(ValueError, match=r"input 'u' is an Integer input"):
+        with pytest.raises(ValueError, match=rf"^{next(iter(kwargs))}: the FMU's input 'u' is an Integer input"):
             lspi.TransitionDataset.collect(env, transitions=10, **kwargs)
     agent = lspi.Aolspi([0.2, 50.0], action_range=(-3.0, 3.0), seed=4)
     with pytest.raises(ValueError, match=r"input 'u' is an Integer input"):
         lspi.TransitionDataset.collect(env, policy=agent, transitions=10)
     data = lspi.TransitionDataset.collect(env, transitions=10, actions=[-3.0, 0.0, 3.0])  # whole numbers
     assert len(data) == 10 and set(np.unique(data.actions)) <= {-3.0, 0.0, 3.0}
+
+
+_ALPHA0 = '<Real unit="rad" start="-3.14159265358979323846"/>'
+
+
+@pytest.mark.parametrize("backend", ["native", "fmpy"])
+@pytest.mark.parametrize("declared", ["own", "type"])
+def test_both_hosts_refuse_a_start_value_outside_its_declared_range(integer_fmu: Path, tmp_path: Path,
+                                                                    backend: str, declared: str) -> None:
+    def edit(text: str) -> str:
+        if declared == "own":
+            return text.replace(_ALPHA0, '<Real unit="rad" start="-1" min="-2" max="2"/>')
+        text = text.replace("</UnitDefinitions>", '</UnitDefinitions>\n  <TypeDefinitions><SimpleType '
+                            'name="Angle"><Real min="-2" max="2"/></SimpleType></TypeDefinitions>')
+        return text.replace(_ALPHA0, '<Real declaredType="Angle" unit="rad" start="-1"/>')
+
+    fmu = _with_description(integer_fmu, tmp_path / "bounded_start.fmu", edit)
+    env = make_environment("pendulum_swingup", backend=backend, fmu=fmu)
+    assert np.allclose(env.reset_to(np.array([1.5, 0.0])), [1.5, 0.0])  # inside: accepted
+    with pytest.raises(ValueError, match="alpha0"):
+        env.reset_to(np.array([-3.0, 0.0]))
+    assert np.allclose(env.reset_to(np.array([0.5, 1.0])), [0.5, 1.0])  # and the plant goes on
+
+
+@pytest.mark.parametrize("backend", ["native", "fmpy"])
+@pytest.mark.parametrize("types, input_type, message", [
+    ('<SimpleType name="Level"><Real min="-3" max="3"/></SimpleType>', '<Integer declaredType="Level" start="0"/>',
+     "declaredType 'Level'"),
+    ('<SimpleType name="Level"><Integer min="-3" max="3"/></SimpleType>'
+     '<SimpleType name="Level"><Integer min="-1" max="1"/></SimpleType>', '<Integer declaredType="Level" start="0"/>',
+     "two .*called 'Level'"),
+])
+def test_both_hosts_refuse_a_declared_type_of_another_kind_or_defined_twice(
+        integer_fmu: Path, tmp_path: Path, backend: str, types: str, input_type: str, message: str) -> None:
+    fmu = _with_description(integer_fmu, tmp_path / "typed.fmu", lambda text: text.replace(
+        "</UnitDefinitions>", f"</UnitDefinitions>\n  <TypeDefinitions>{types}</TypeDefinitions>").replace(
+        _INPUT, input_type))
+    with pytest.raises((lspi._core.FmuError, lspi.plants.PlantError), match=message):
+        make_environment("pendulum_swingup", backend=backend, fmu=fmu)

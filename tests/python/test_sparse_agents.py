@@ -4,6 +4,7 @@ and load with their own records, and refuse what the sparse system cannot do, na
 
 from __future__ import annotations
 
+import os
 import pickle
 
 import numpy as np
@@ -246,8 +247,13 @@ def test_sparse_reserve_makes_room_for_blocks_and_refuses_what_cannot_fit():
     with pytest.raises(ValueError, match="blocks: expected a non-negative"):
         agent.reserve(10, blocks=-1)
     before = (agent.dictionary_size, agent._agent.blocks, agent.theta.copy())
-    with pytest.raises(ValueError, match="entries"):
-        agent.reserve(2 ** 40)  # the workspace alone is beyond any machine's memory
+    memory = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    # The agent's workspace alone (about 250 bytes an entry at P = 3) beyond the machine's memory.
+    with pytest.raises(ValueError, match="entries: .*workspace, points and index"):
+        agent.reserve(memory // 200, blocks=0)
+    # Each part fits (entries ~0.4, blocks ~0.8 of the memory), their sum does not.
+    with pytest.raises(ValueError, match=f"blocks: .*{memory // 200} blocks of A, with the agent's workspace"):
+        agent.reserve(memory // 1000, blocks=memory // 200)
     assert (agent.dictionary_size, agent._agent.blocks) == before[:2]
     np.testing.assert_array_equal(agent.theta, before[2])
     agent.learn(env, 1, 50)  # and it goes on learning
@@ -273,3 +279,18 @@ def test_a_refused_restore_leaves_the_agent_as_it_was(system):
     assert set(after) == set(before)
     for key in before:
         np.testing.assert_array_equal(after[key], before[key], err_msg=key)
+
+
+def test_a_refused_restore_of_an_ilstd_agent_goes_on_learning_bit_for_bit():
+    # A NaN is seen in the arrays before anything changes: iLSTD's residual is not recomputed.
+    env = pendulum_environment()
+    twins = [lspi.Aolspi([0.3, 40.0], system="sparse", theta_solver="ilstd", **SETTINGS) for _ in range(2)]
+    for agent in twins:
+        agent.learn(env, 1, 60)
+    bad = {k: np.array(v) for k, v in twins[0]._arrays().items()}
+    bad["b"][3] = np.nan
+    with pytest.raises(ValueError, match="b: expected finite"):
+        twins[0]._restore_arrays(bad)
+    for agent in twins:
+        agent.learn(env, 1, 60)
+    np.testing.assert_array_equal(twins[0].theta, twins[1].theta)

@@ -44,6 +44,8 @@ struct ScalarVariable {
   // variable element), or else those of its declaredType's definition in <TypeDefinitions>; the
   // hosts read them for integer variables (discrete_values.hpp).
   std::optional<std::string> min, max;
+  std::string declared_type;  // the declaredType attribute ("" for none)
+  bool min_inherited = false, max_inherited = false;  // min / max taken from the declaredType
 };
 
 struct ModelDescription {

@@ -99,6 +99,8 @@ class SparseTdSystem {
   // Room for `entries` dictionary entries and `blocks` blocks of A without reallocating (strong
   // guarantee).
   void reserve(Index entries, Index blocks);
+  // The bytes reserve(entries, blocks) may hold at most (the block table at its largest).
+  static double reservation_bytes(Index block, Index entries, Index blocks) noexcept;
 
   // Appends one entry: `near` holds the existing entries within the kernel's support of the new
   // point (ascending) with their similarities (P = 1 value each, `near.values`); p_e counts over

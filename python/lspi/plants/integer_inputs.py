@@ -36,6 +36,13 @@ INTEGER_RANGES: Dict[str, tuple[int, int]] = {
     "Int8": (-2**7, 2**7 - 1), "UInt8": (0, 2**8 - 1), "Int16": (-2**15, 2**15 - 1), "UInt16": (0, 2**16 - 1),
     "UInt32": (0, 2**32 - 1), "Int64": (-_EXACT, _EXACT), "UInt64": (0, _EXACT),
 }
+#: Each integer type's whole range (the 64-bit ones uncut): a declared min or max outside it is
+#: refused, as the schema refuses it (the native host: discrete_values.cpp).
+TYPE_RANGES: Dict[str, tuple[int, int]] = {
+    "Integer": (_INT32_MIN, _INT32_MAX), "Int32": (_INT32_MIN, _INT32_MAX),
+    "Int8": (-2**7, 2**7 - 1), "UInt8": (0, 2**8 - 1), "Int16": (-2**15, 2**15 - 1), "UInt16": (0, 2**16 - 1),
+    "UInt32": (0, 2**32 - 1), "Int64": (-2**63, 2**63 - 1), "UInt64": (0, 2**64 - 1),
+}
 #: The types whose inputs take whole-number actions.
 DISCRETE_TYPES = frozenset(INTEGER_RANGES) | {"Boolean"}
 
@@ -64,15 +71,23 @@ def integer_bounds(variable: Any) -> tuple[int, int]:
     them is refused before any FMI call. A min or max that is not an integer, or bounds that leave
     no value, raise :class:`PlantValueError` naming the variable (at construction, as the native
     host does)."""
-    low, high = INTEGER_RANGES.get(getattr(variable, "type", "Integer"), INTEGER_RANGES["Integer"])
+    type_name = getattr(variable, "type", "Integer")
+    low, high = INTEGER_RANGES.get(type_name, INTEGER_RANGES["Integer"])
+    type_low, type_high = TYPE_RANGES.get(type_name, TYPE_RANGES["Integer"])
     name = getattr(variable, "name", "?")
     for attribute in ("min", "max"):
         declared = declared_bound(variable, attribute)
         if declared is None:
             continue
+        inherited = getattr(variable, attribute, None) in (None, "")
+        where = (f"variable {name!r}: its declaredType {variable.declaredType.name!r} declares" if inherited
+                 else f"variable {name!r}: its")
         value = _integer_literal(declared)
         if value is None:
-            raise PlantValueError(f"variable {name!r}: its {attribute} {declared!r} is not an integer")
+            raise PlantValueError(f"{where} {attribute} {declared!r}, which is not an integer")
+        if not type_low <= value <= type_high:
+            raise PlantValueError(f"{where} {attribute} {declared!r}, outside the {type_name} range "
+                                  f"[{type_low}, {type_high}]")
         low, high = (max(low, value), high) if attribute == "min" else (low, min(high, value))
     if low > high:
         raise PlantValueError(f"variable {name!r}: takes no value: its declared min and max within its type's "
@@ -89,7 +104,7 @@ def _integer_literal(declared: Any) -> Optional[int]:
         return declared
     if isinstance(declared, float):
         return int(declared) if math.isfinite(declared) and declared.is_integer() else None
-    text = str(declared).strip()
+    text = str(declared).strip(" \t\n\r")  # XML's blanks only, as the native host (not all of Unicode's)
     return int(text) if re.fullmatch(r"[+-]?[0-9]+", text) else None
 
 
@@ -170,12 +185,13 @@ def action_check(fmu_path: str, name: str) -> Optional[Callable[[Any], None]]:
     kind = variable.type
     low, high = integer_bounds(variable) if kind != "Boolean" else (0, 1)
 
-    def check_actions(actions: Any) -> None:
+    def check_actions(actions: Any, argument: str = "agent") -> None:
         values = list(actions.values) if actions.is_discrete else None
         if values is None or any(not float(v).is_integer() or not low <= v <= high for v in values):
+            whose = "the agent" if argument == "agent" else f"`{argument}`"
             raise ValueError(
-                f"agent: the FMU's input {name!r} is {_article(kind)} {kind} input with values in [{low}, {high}]; "
-                f"give the agent a discrete action set of whole numbers in it (got "
+                f"{argument}: the FMU's input {name!r} is {_article(kind)} {kind} input with values in [{low}, {high}]; "
+                f"give {whose} a discrete action set of whole numbers in it (got "
                 f"{'the values ' + str(values) if values is not None else 'a continuous action range'})")
 
     return check_actions

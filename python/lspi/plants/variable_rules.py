@@ -41,6 +41,17 @@ class VariableRules:
     def __init__(self, path: pathlib.Path, md: Any, kind: Any) -> None:
         self._path, self._md, self._kind = path, md, kind
         self.variables: Dict[str, Any] = {v.name: v for v in md.modelVariables}
+        # The type definitions as the native host reads them (model_description*.cpp): fmpy keeps
+        # the last of two types of one name, and lets a variable declare a type of another kind.
+        names = [t.name for t in getattr(md, "typeDefinitions", [])]
+        twice = sorted({n for n in names if names.count(n) > 1})
+        if twice:
+            raise PlantValueError(f"{path}: two type definitions are called {twice[0]!r}")
+        for v in md.modelVariables:
+            declared = getattr(v, "declaredType", None)
+            if declared is not None and declared.type != v.type:
+                raise PlantValueError(f"{path}: variable {v.name!r} ({v.type}) has declaredType {declared.name!r}, "
+                                      f"a type of {declared.type}")
 
     def resolve(self, names: Optional[Sequence[str]], causality: str, what: str) -> Tuple[str, ...]:
         """The names of ``causality`` ("input" or "output") variables: ``names`` checked, or, for
