@@ -105,7 +105,7 @@ else()
 endif()
 
 # --- one FMU per plant ----------------------------------------------------------------------
-set(LSPI_PLANT_NAMES dc_motor_pendulum car_on_hill cart_pole)
+set(LSPI_PLANT_NAMES dc_motor_pendulum car_on_hill cart_pole two_link_arm)
 # Test FMUs (tests/fmus/<name>): the same wrapper and equations in the export styles of other
 # tools, for the hosts' tests; built beside the plants, never installed.
 set(_lspi_test_fmu_dir "${CMAKE_CURRENT_SOURCE_DIR}/../tests/fmus")

@@ -15,6 +15,12 @@ this package:
     (N, saturated to [-10, 10]), outputs ``x``, ``x_dot``, ``theta`` (0 upright, wrapped to
     [-pi, pi)), ``theta_dot``; initial state from ``x0``, ``x_dot0``, ``theta0``, ``theta_dot0``;
     step 0.1 s in 10 RK4 sub-steps.
+``two_link_arm``
+    Two-link planar manipulator after Busoniu et al. (2010), horizontal plane; two inputs ``tau1``,
+    ``tau2`` (N m, saturated to [-1.5, 1.5] and [-1, 1]), outputs ``alpha1``, ``alpha1_dot``,
+    ``alpha2``, ``alpha2_dot`` (angles wrapped to [-pi, pi), velocities clipped to [-2 pi, 2 pi]);
+    initial state from ``alpha1_0``, ``alpha1_dot0``, ``alpha2_0``, ``alpha2_dot0``; step 0.05 s in
+    10 RK4 sub-steps. See ``docs/two_link_arm.md`` for the constants' sources.
 
 Rewards, termination and initial-state distributions are the tasks' business, not the FMUs'.
 
@@ -37,7 +43,7 @@ if TYPE_CHECKING:  # pragma: no cover
 __all__ = ["FmuPlant", "PlantError", "PlantNotFoundError", "PlantValueError", "NAMES", "path"]
 
 #: Names of the FMUs that ship with lspi.
-NAMES: Tuple[str, ...] = ("dc_motor_pendulum", "car_on_hill", "cart_pole")
+NAMES: Tuple[str, ...] = ("dc_motor_pendulum", "car_on_hill", "cart_pole", "two_link_arm")
 
 _FMU_DIR = pathlib.Path(__file__).resolve().parent / "fmus"
 
@@ -48,7 +54,8 @@ def path(name: str) -> pathlib.Path:
     Parameters
     ----------
     name : str
-        One of :data:`NAMES` (``"dc_motor_pendulum"``, ``"car_on_hill"``, ``"cart_pole"``).
+        One of :data:`NAMES` (``"dc_motor_pendulum"``, ``"car_on_hill"``, ``"cart_pole"``,
+        ``"two_link_arm"``).
 
     Returns
     -------
