@@ -37,11 +37,13 @@ add_library(lspi STATIC
   src/vector_environment.cpp
   src/declared_task.cpp
   src/cart_pole_task.cpp
+  src/two_link_arm_task.cpp
   src/model_description.cpp
   src/fmu_library.cpp
   src/discrete_values.cpp
   src/fmi2_instance.cpp
   src/fmi_host.cpp
+  src/fmi_vector_host.cpp
   src/fmi2_me_model.cpp
   src/fmi2_start_snapshots.cpp
   src/fmi2_me_host.cpp

@@ -14,9 +14,10 @@ void expose_learning(pybind11::module_& m);  // Environment, exploration, learn,
 void expose_running(pybind11::module_& m);   // learning on a running plant: noise, safety, RunningLearner
 void expose_population(pybind11::module_& m);  // widths that set themselves: AgentPopulation, relative_sigma
 void expose_tasks(pybind11::module_& m);     // Simulator, tasks, TaskEnvironment, score
-void expose_fmi(pybind11::module_& m);       // FmuSimulator, Fmi3Simulator (native FMI 2.0 / 3.0 hosts), FmuError
+void expose_fmi(pybind11::module_& m);       // FmuSimulator, FmuVectorSimulator, Fmi3Simulator (native hosts), FmuError
 void expose_batch(pybind11::module_& m);     // TransitionDataset, Lspi, Klspi (batch baselines)
 void expose_vector_env(pybind11::module_& m);  // VectorSimulator, VectorTask, VectorEnvironment (several inputs)
+void expose_vector_tasks(pybind11::module_& m);  // TwoLinkArmTask (a VectorTask)
 
 // The check of an InterruptScope (interrupt.hpp) for a loop run with the GIL released: it takes the
 // GIL back and lets Python deliver a pending signal (Ctrl-C: KeyboardInterrupt). Only on the main

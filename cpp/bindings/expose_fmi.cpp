@@ -4,6 +4,7 @@
 #include "lspi/fmi2_me_host.hpp"
 #include "lspi/fmi3_host.hpp"
 #include "lspi/fmi_host.hpp"
+#include "lspi/fmi_vector_host.hpp"
 #include "lspi/me_solver.hpp"
 
 #include <pybind11/eigen.h>
@@ -110,6 +111,41 @@ void expose_model_exchange_host(py::module_& m) {
       .def_property_readonly("events", when_idle(&Host::events));
 }
 
+// The FMI 2.0 co-simulation host of an FMU with several Real inputs: a VectorSimulator
+// (expose_vector_env.cpp) whose step takes one value per input.
+void expose_vector_host(py::module_& m) {
+  using Host = FmuVectorSimulator;
+  py::class_<Host, VectorSimulator>(m, "FmuVectorSimulator")
+      .def(py::init([](const std::filesystem::path& extracted_dir, std::vector<std::string> inputs,
+                       std::vector<std::string> state_outputs, std::vector<std::string> state_start_parameters,
+                       std::optional<double> step_size) {
+             py::gil_scoped_release release;
+             return std::make_unique<Host>(extracted_dir.string(), std::move(inputs), std::move(state_outputs),
+                                           std::move(state_start_parameters), step_size.value_or(0.0));
+           }),
+           py::arg("extracted_dir"), py::arg("inputs"), py::arg("state_outputs"), py::arg("state_start_parameters"),
+           py::arg("step_size") = py::none())
+      .def("set_parameter", when_idle(&Host::set_parameter), py::arg("name"), py::arg("value"))
+      .def_property_readonly("time", when_idle(&Host::time))
+      .def_property_readonly("step_size", &Host::step_size)
+      .def_property_readonly("model_name", &Host::model_name)
+      .def_property_readonly("inputs", &Host::inputs)
+      .def_property_readonly("state_outputs", &Host::state_outputs)
+      .def_property_readonly("state_start_parameters", &Host::state_start_parameters)
+      .def_property_readonly("extracted_dir", &Host::extracted_dir)
+      .def_property_readonly("fmi_version", [](const Host& s) { return s.model_description().fmi_version; })
+      .def_property_readonly("initialized", when_idle(&Host::initialized))
+      .def("__repr__", [](const Host& s) {
+        std::ostringstream os;
+        os << "<FmuVectorSimulator " << s.model_name() << " inputs=[";
+        for (std::size_t i = 0; i < s.inputs().size(); ++i) os << (i ? ", " : "") << s.inputs()[i];
+        os << "] outputs=[";
+        for (std::size_t i = 0; i < s.state_outputs().size(); ++i) os << (i ? ", " : "") << s.state_outputs()[i];
+        os << "] step_size=" << s.step_size() << " t=" << s.time() << ">";
+        return os.str();
+      });
+}
+
 }  // namespace
 
 void expose_fmi(py::module_& m) {
@@ -123,6 +159,7 @@ void expose_fmi(py::module_& m) {
       .def_property_readonly("fmu_state_snapshots", when_idle(&FmuSimulator::fmu_state_snapshots));
   expose_model_exchange_host(m);
   expose_cosim_host<Fmi3Simulator>(m, "Fmi3Simulator");
+  expose_vector_host(m);
 }
 
 }  // namespace lspi::bindings

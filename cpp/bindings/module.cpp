@@ -12,6 +12,7 @@ PYBIND11_MODULE(_core, m) {
   lspi::bindings::expose_population(m);
   lspi::bindings::expose_tasks(m);
   lspi::bindings::expose_vector_env(m);  // before expose_fmi: the native hosts may derive from it
+  lspi::bindings::expose_vector_tasks(m);  // after expose_vector_env: the tasks derive from VectorTask
   lspi::bindings::expose_fmi(m);  // after expose_tasks: FmuSimulator derives from Simulator
   lspi::bindings::expose_batch(m);
 }

@@ -9,7 +9,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['ActionNoise', 'ActionSpace', 'AgentPopulation', 'Aolspi', 'BatchLearner', 'BatchParameters', 'CarOnHill', 'CartPoleBalance', 'CartPoleSwingup', 'ChebyshevActions', 'DeclaredTask', 'DeployedController', 'DictionaryParameters', 'DiscreteActions', 'Environment', 'ExplorationClock', 'ExplorationSchedule', 'Fmi3Simulator', 'FmuError', 'FmuModelExchangeSimulator', 'FmuSimulator', 'GaussianKernel', 'KernelAgent', 'Klspi', 'LearningParameters', 'Lspi', 'MAX_CHEBYSHEV_DEGREE', 'Oklspi', 'Olspi', 'OnlineAgent', 'PendulumSwingup', 'PopulationParameters', 'ResidualEnvironment', 'RunningLearner', 'SafetyLayer', 'SegmentRecord', 'Simulator', 'SparseAolspi', 'SparseKernelAgent', 'SparseOklspi', 'SparsificationRule', 'StateEnvelope', 'TaperedGaussianKernel', 'Task', 'TaskEnvironment', 'ThetaOptions', 'TransitionDataset', 'TrialRecord', 'VectorEnvironment', 'VectorSimulator', 'VectorTask', 'VectorTaskEnvironment', 'WendlandKernel', 'chebyshev_argmax', 'chebyshev_values', 'collect_epsilon_greedy', 'collect_uniform', 'collect_with', 'cvode_available', 'deployed_return', 'evaluate', 'extrapolate_new_entry', 'greedy_return', 'learn', 'learn_trial', 'load_agent', 'make_sparsification_rule', 'rbf_grid', 'relative_sigma', 'require_fits_in_memory', 'same_configuration', 'save_agent', 'score']
+__all__: list[str] = ['ActionNoise', 'ActionSpace', 'AgentPopulation', 'Aolspi', 'BatchLearner', 'BatchParameters', 'CarOnHill', 'CartPoleBalance', 'CartPoleSwingup', 'ChebyshevActions', 'DeclaredTask', 'DeployedController', 'DictionaryParameters', 'DiscreteActions', 'Environment', 'ExplorationClock', 'ExplorationSchedule', 'Fmi3Simulator', 'FmuError', 'FmuModelExchangeSimulator', 'FmuSimulator', 'FmuVectorSimulator', 'GaussianKernel', 'KernelAgent', 'Klspi', 'LearningParameters', 'Lspi', 'MAX_CHEBYSHEV_DEGREE', 'Oklspi', 'Olspi', 'OnlineAgent', 'PendulumSwingup', 'PopulationParameters', 'ResidualEnvironment', 'RunningLearner', 'SafetyLayer', 'SegmentRecord', 'Simulator', 'SparseAolspi', 'SparseKernelAgent', 'SparseOklspi', 'SparsificationRule', 'StateEnvelope', 'TaperedGaussianKernel', 'Task', 'TaskEnvironment', 'ThetaOptions', 'TransitionDataset', 'TrialRecord', 'TwoLinkArmTask', 'VectorEnvironment', 'VectorSimulator', 'VectorTask', 'VectorTaskEnvironment', 'WendlandKernel', 'chebyshev_argmax', 'chebyshev_values', 'collect_epsilon_greedy', 'collect_uniform', 'collect_with', 'cvode_available', 'deployed_return', 'evaluate', 'extrapolate_new_entry', 'greedy_return', 'learn', 'learn_trial', 'load_agent', 'make_sparsification_rule', 'rbf_grid', 'relative_sigma', 'require_fits_in_memory', 'same_configuration', 'save_agent', 'score', 'two_link_arm_reward']
 class WendlandKernel:
     def __call__(self, x: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], y: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> float:
         ...
@@ -748,6 +748,14 @@ class VectorTaskEnvironment(VectorEnvironment):
         ...
     def step(self, action: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], float, bool, bool]:
         ...
+class TwoLinkArmTask(VectorTask):
+    def __init__(self, gamma: typing.SupportsFloat | typing.SupportsIndex = 0.98) -> None:
+        ...
+    def sample_initial_state(self, seed: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
+        ...
+    @property
+    def gamma(self) -> float:
+        ...
 class FmuError(RuntimeError):
     pass
 class FmuSimulator(Simulator):
@@ -867,6 +875,40 @@ class Fmi3Simulator(Simulator):
         ...
     @property
     def input(self) -> str:
+        ...
+    @property
+    def model_name(self) -> str:
+        ...
+    @property
+    def state_outputs(self) -> list[str]:
+        ...
+    @property
+    def state_start_parameters(self) -> list[str]:
+        ...
+    @property
+    def step_size(self) -> float:
+        ...
+    @property
+    def time(self) -> float:
+        ...
+class FmuVectorSimulator(VectorSimulator):
+    def __init__(self, extracted_dir: os.PathLike | str | bytes, inputs: collections.abc.Sequence[str], state_outputs: collections.abc.Sequence[str], state_start_parameters: collections.abc.Sequence[str], step_size: typing.SupportsFloat | typing.SupportsIndex | None = None) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def set_parameter(self, name: str, value: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def extracted_dir(self) -> str:
+        ...
+    @property
+    def fmi_version(self) -> str:
+        ...
+    @property
+    def initialized(self) -> bool:
+        ...
+    @property
+    def inputs(self) -> list[str]:
         ...
     @property
     def model_name(self) -> str:
@@ -1047,5 +1089,9 @@ def save_agent(agent: OnlineAgent, path: str, extra: collections.abc.Mapping[str
     ...
 def score(agent: OnlineAgent, env: Environment, task: Task) -> float:
     ...
+def two_link_arm_reward(state: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> float:
+    """
+    -x^T diag(1, 0.05, 1, 0.05) x for x = (alpha1, alpha1_dot, alpha2, alpha2_dot).
+    """
 MAX_CHEBYSHEV_DEGREE: int = 12
 __version__: str = '0.1.0'

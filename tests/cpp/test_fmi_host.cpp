@@ -3,9 +3,12 @@
 // of the pendulum written here from eq. (36). Without the plants the FMU tests skip themselves.
 #include "lspi/agents.hpp"
 #include "lspi/fmi_host.hpp"
+#include "lspi/fmi_vector_host.hpp"
 #include "lspi/learning.hpp"
 #include "lspi/model_description.hpp"
 #include "lspi/task.hpp"
+#include "lspi/two_link_arm_task.hpp"
+#include "lspi/vector_environment.hpp"
 
 #include <gtest/gtest.h>
 
@@ -601,4 +604,160 @@ TEST(FmuHost, AolspiLearnsThroughTaskEnvironment) {
   EXPECT_NEAR(sim->time(), 150 * 0.005, 1e-9);  // the last trial ran its 150 steps
   const double s = score(agent, env, task);
   EXPECT_GT(s, zero_policy + 100.0) << "learnt " << s << ", u = 0 " << zero_policy;
+}
+
+// ---------------------------------------------------------------------------------------------
+// Several inputs: FmuVectorSimulator on the two-link arm (plants/two_link_arm), against the rigid
+// two-link equations written here in matrix form, and the arm's task on it.
+
+namespace {
+
+std::unique_ptr<FmuVectorSimulator> arm(const std::string& dir) {
+  return std::make_unique<FmuVectorSimulator>(
+      dir, std::vector<std::string>{"tau1", "tau2"},
+      std::vector<std::string>{"alpha1", "alpha1_dot", "alpha2", "alpha2_dot"},
+      std::vector<std::string>{"alpha1_0", "alpha1_dot0", "alpha2_0", "alpha2_dot0"});
+}
+
+// M(a) a'' + C(a, a') a' = tau (docs/two_link_arm.md) with the FMU's default constants, solved with
+// Eigen's LU; x = (a1, a1', a2, a2').
+Eigen::Vector4d arm_derivative(const Eigen::Vector4d& x, const Eigen::Vector2d& tau) {
+  const double l1 = 0.4, m1 = 1.25, m2 = 0.8, I1 = 0.066, I2 = 0.043, c1 = 0.2, c2 = 0.2, b1 = 0.08, b2 = 0.02;
+  const double p1 = m1 * c1 * c1 + m2 * l1 * l1 + I1, p2 = m2 * c2 * c2 + I2, p3 = m2 * l1 * c2;
+  const double ca = std::cos(x[2]), sa = std::sin(x[2]);
+  Eigen::Matrix2d M, C;
+  M << p1 + p2 + 2.0 * p3 * ca, p2 + p3 * ca, p2 + p3 * ca, p2;
+  C << b1 - p3 * x[3] * sa, -p3 * (x[1] + x[3]) * sa, p3 * x[1] * sa, b2;
+  const Eigen::Vector2d w(x[1], x[3]);
+  const Eigen::Vector2d acc = M.partialPivLu().solve(tau - C * w);
+  return Eigen::Vector4d(x[1], acc[0], x[3], acc[1]);
+}
+
+// One sampling period (0.05 s) in 10 RK4 sub-steps, torques saturated, then wrap and clip.
+Eigen::Vector4d arm_rk4(Eigen::Vector4d x, Eigen::Vector2d tau) {
+  tau[0] = std::clamp(tau[0], -1.5, 1.5);
+  tau[1] = std::clamp(tau[1], -1.0, 1.0);
+  const double h = 0.005;
+  for (int k = 0; k < 10; ++k) {
+    const Eigen::Vector4d k1 = arm_derivative(x, tau);
+    const Eigen::Vector4d k2 = arm_derivative(x + 0.5 * h * k1, tau);
+    const Eigen::Vector4d k3 = arm_derivative(x + 0.5 * h * k2, tau);
+    const Eigen::Vector4d k4 = arm_derivative(x + h * k3, tau);
+    x += h / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
+  }
+  for (int i : {0, 2}) {
+    x[i] = std::fmod(x[i] + kPi, 2.0 * kPi);
+    if (x[i] < 0.0) x[i] += 2.0 * kPi;
+    x[i] -= kPi;
+  }
+  for (int i : {1, 3}) x[i] = std::clamp(x[i], -2.0 * kPi, 2.0 * kPi);
+  return x;
+}
+
+}  // namespace
+
+TEST(FmuVectorHost, OneArmStepMatchesRk4OfTheTwoLinkEquations) {
+  REQUIRE_FMU(dir, "two_link_arm");
+  auto sim = arm(dir);
+  EXPECT_EQ(sim->state_dim(), 4);
+  EXPECT_EQ(sim->action_dim(), 2);
+  EXPECT_DOUBLE_EQ(sim->step_size(), 0.05);
+  Vector next(4);
+  const Eigen::Vector4d starts[] = {{0.0, 0.0, 0.0, 0.0}, {1.0, -2.0, -0.5, 3.0}, {-3.0, 6.0, 2.5, -6.0},
+                                    {0.3, 0.1, 3.1, 0.0}};
+  const Eigen::Vector2d torques[] = {{0.0, 0.0}, {1.5, -1.0}, {-0.7, 0.4}, {5.0, -9.0}};
+  for (const Eigen::Vector4d& x : starts)
+    for (const Eigen::Vector2d& tau : torques) {
+      sim->set_state(x);
+      sim->step(tau, next);
+      const Eigen::Vector4d expected = arm_rk4(x, tau);
+      for (int i = 0; i < 4; ++i)
+        EXPECT_NEAR(next[i], expected[i], 1e-12 * (1.0 + std::abs(expected[i])))
+            << "x " << x.transpose() << " tau " << tau.transpose() << " i " << i;
+    }
+  // Saturation: torques beyond the bounds act as the bounds.
+  Vector at_bound(4), beyond(4);
+  sim->set_state(Eigen::Vector4d(0.2, 0.0, -0.2, 0.0));
+  sim->step(Eigen::Vector2d(1.5, -1.0), at_bound);
+  sim->set_state(Eigen::Vector4d(0.2, 0.0, -0.2, 0.0));
+  sim->step(Eigen::Vector2d(7.0, -4.0), beyond);
+  EXPECT_EQ(at_bound, beyond);
+  // Rest with no torque is an equilibrium in the horizontal plane, exactly.
+  sim->set_state(Eigen::Vector4d(1.0, 0.0, -2.0, 0.0));
+  for (int i = 0; i < 50; ++i) sim->step(Eigen::Vector2d(0.0, 0.0), next);
+  EXPECT_EQ(next, Vector(Eigen::Vector4d(1.0, 0.0, -2.0, 0.0)));
+  EXPECT_NEAR(sim->time(), 2.5, 1e-12);
+}
+
+TEST(FmuVectorHost, StepAllocatesNothingAndBadActionsAreRefusedBeforeTheFmu) {
+  REQUIRE_FMU(dir, "two_link_arm");
+  auto sim = arm(dir);
+  sim->set_state(Eigen::Vector4d(1.0, 0.0, 0.5, 0.0));
+  Vector next(4);
+  const Vector tau = Eigen::Vector2d(0.3, -0.2);
+  const long long before = lspi_test::heap_allocations();
+  for (int i = 0; i < 500; ++i) sim->step(tau, next);
+  EXPECT_EQ(lspi_test::heap_allocations() - before, 0);
+  const double t = sim->time();
+  EXPECT_THROW(sim->step(Vector::Zero(3), next), InvalidArgument);
+  EXPECT_THROW(sim->step(Eigen::Vector2d(0.0, std::nan("")), next), InvalidArgument);
+  EXPECT_THROW(sim->step(Eigen::Vector2d(INFINITY, 0.0), next), InvalidArgument);
+  EXPECT_EQ(sim->time(), t);  // nothing reached the FMU
+  EXPECT_NE(message_of([&] { sim->step(Vector::Zero(1), next); }).find("action"), std::string::npos);
+  sim->step(tau, next);  // still usable
+}
+
+TEST(FmuVectorHost, NamesThatAreNotRealInputsAreRefusedWithTheInputsListed) {
+  REQUIRE_FMU(dir, "two_link_arm");
+  const std::vector<std::string> outs{"alpha1", "alpha1_dot", "alpha2", "alpha2_dot"};
+  const std::vector<std::string> starts{"alpha1_0", "alpha1_dot0", "alpha2_0", "alpha2_dot0"};
+  const auto make = [&](std::vector<std::string> inputs) { FmuVectorSimulator s(dir, std::move(inputs), outs, starts); };
+  const std::string wrong = message_of([&] { make({"tau1", "alpha1"}); });
+  EXPECT_NE(wrong.find("inputs"), std::string::npos) << wrong;
+  EXPECT_NE(wrong.find("tau2"), std::string::npos) << wrong;  // the list of the FMU's Real inputs
+  EXPECT_THROW(make({"tau1", "tau1"}), InvalidArgument);
+  EXPECT_THROW(make({}), InvalidArgument);
+  EXPECT_THROW(make({"torque"}), InvalidArgument);
+  // One input of two is allowed (the other keeps its start value 0).
+  FmuVectorSimulator one(dir, {"tau2"}, outs, starts);
+  EXPECT_EQ(one.action_dim(), 1);
+}
+
+TEST(TwoLinkArmTask, RewardBoxAndScoreStates) {
+  const TwoLinkArmTask task;
+  EXPECT_EQ(task.action_low(), Vector(Eigen::Vector2d(-1.5, -1.0)));
+  EXPECT_EQ(task.action_high(), Vector(Eigen::Vector2d(1.5, 1.0)));
+  const Eigen::Vector4d x(0.5, -2.0, 1.5, 3.0);
+  // -x^T diag(1, 0.05, 1, 0.05) x of the current state; the next state and the torque do not count.
+  const double expected = -(0.25 + 0.05 * 4.0 + 2.25 + 0.05 * 9.0);
+  const StepOutcome o = task.outcome(x, Eigen::Vector2d(1.0, 1.0), Eigen::Vector4d::Zero());
+  EXPECT_DOUBLE_EQ(o.reward, expected);
+  EXPECT_FALSE(o.terminal);
+  const Matrix s = task.score_states();
+  ASSERT_EQ(s.rows(), 15);
+  ASSERT_EQ(s.cols(), 4);
+  EXPECT_TRUE(s.col(1).isZero() && s.col(3).isZero());
+  for (Index i = 0; i < s.rows(); ++i) EXPECT_FALSE(s(i, 0) == 0.0 && s(i, 2) == 0.0);
+  Rng rng(3);
+  Vector start(4);
+  const Vector lo = task.state_low(), hi = task.state_high();
+  for (int i = 0; i < 200; ++i) {
+    task.sample_initial_state(rng, start);
+    EXPECT_TRUE((start.array() >= lo.array()).all() && (start.array() <= hi.array()).all());
+  }
+  EXPECT_THROW(TwoLinkArmTask(1.5), InvalidArgument);
+}
+
+TEST(TwoLinkArmTask, TaskEnvironmentOnTheNativeArm) {
+  REQUIRE_FMU(dir, "two_link_arm");
+  auto sim = arm(dir);
+  const TwoLinkArmTask task;
+  VectorTaskEnvironment env(task, *sim);
+  Vector s(4), next(4);
+  env.reset_to(Eigen::Vector4d(0.5, 0.0, -0.5, 0.0), s);
+  const StepOutcome o = env.step(Eigen::Vector2d(-1.0, 0.5), next);
+  EXPECT_DOUBLE_EQ(o.reward, two_link_arm_reward(s));
+  const Eigen::Vector4d expected = arm_rk4(Eigen::Vector4d(0.5, 0.0, -0.5, 0.0), Eigen::Vector2d(-1.0, 0.5));
+  for (int i = 0; i < 4; ++i) EXPECT_NEAR(next[i], expected[i], 1e-12 * (1.0 + std::abs(expected[i])));
+  EXPECT_THROW(env.step(Eigen::Vector2d(2.0, 0.0), next), InvalidArgument);  // outside the task's box
 }

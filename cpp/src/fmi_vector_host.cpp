@@ -1,0 +1,108 @@
+#include "lspi/fmi_vector_host.hpp"
+
+#include "fmi2_instance.hpp"
+
+#include <cmath>
+#include <sstream>
+#include <string>
+#include <utility>
+
+namespace lspi {
+
+// The shared part (fmi2_instance.hpp) opened with no single input; the inputs are resolved here.
+struct FmuVectorSimulator::Impl : Fmi2Instance {
+  fmi2::DoStepFn* do_step = nullptr;
+  std::vector<std::string> inputs;
+  std::vector<fmi2::ValueReference> input_vrs;
+
+  Impl() noexcept : Fmi2Instance("FmuVectorSimulator", fmi2::CoSimulation) {}
+  Impl(const Impl&) = delete;
+  Impl& operator=(const Impl&) = delete;
+
+  // For a failed fmi2SetReal: the inputs and the values they were asked to take.
+  std::string setting(ConstVectorRef action) const {
+    std::ostringstream os;
+    os.precision(17);
+    os << "setting ";
+    for (std::size_t i = 0; i < inputs.size(); ++i)
+      os << (i ? ", " : "") << inputs[i] << " = " << action[static_cast<Index>(i)];
+    return os.str();
+  }
+};
+
+FmuVectorSimulator::FmuVectorSimulator(const std::string& extracted_dir, std::vector<std::string> inputs,
+                                       std::vector<std::string> state_outputs,
+                                       std::vector<std::string> state_start_parameters, double step_size)
+    : impl_(std::make_unique<Impl>()) {
+  Impl& d = *impl_;
+  // open() reads and checks the model description before it loads the library; the inputs are
+  // checked against it right after, before fmi2Instantiate.
+  d.open(extracted_dir, "", std::move(state_outputs), std::move(state_start_parameters), step_size);
+  if (inputs.empty()) throw_invalid("inputs", "at least one Real input name of " + d.who());
+  d.input_vrs = d.references(inputs, "input", "inputs");
+  d.inputs = std::move(inputs);
+  d.do_step = d.symbol<fmi2::DoStepFn>("fmi2DoStep");
+  d.instantiate();
+}
+
+FmuVectorSimulator::~FmuVectorSimulator() = default;
+
+Index FmuVectorSimulator::state_dim() const { return static_cast<Index>(impl_->outputs.size()); }
+Index FmuVectorSimulator::action_dim() const { return static_cast<Index>(impl_->inputs.size()); }
+
+void FmuVectorSimulator::set_state(ConstVectorRef state) {
+  Impl& d = *impl_;
+  require_size(state, state_dim(), "state");
+  require_finite(state, "state");
+  d.require_usable();
+  d.initialize(state);
+  d.initialized = true;
+}
+
+void FmuVectorSimulator::step(ConstVectorRef action, VectorRef next_state) {
+  Impl& d = *impl_;
+  if (!d.initialized) d.not_initialized("step");
+  if (action.size() != action_dim()) require_size(action, action_dim(), "action");
+  if (next_state.size() != state_dim()) require_size(next_state, state_dim(), "next_state");
+  if (!action.allFinite()) require_finite(action, "action");
+  d.log.text[0] = '\0';
+  // ConstVectorRef has unit inner stride: action.data() is the contiguous array fmi2SetReal reads.
+  fmi2::Status status = d.set_real(d.component, d.input_vrs.data(), d.input_vrs.size(), action.data());
+  if (failed(status)) d.fail("fmi2SetReal", status, d.setting(action));
+  status = d.do_step(d.component, d.time, d.h, fmi2::kTrue);
+  if (failed(status)) {
+    std::ostringstream os;
+    os.precision(9);
+    os << "step size " << d.h << " s";
+    d.fail("fmi2DoStep", status, os.str());
+  }
+  d.time += d.h;
+  status = d.get_real(d.component, d.output_vrs.data(), d.output_vrs.size(), next_state.data());
+  if (failed(status)) d.fail("fmi2GetReal", status, "reading " + joined(d.outputs));
+  for (Index i = 0; i < next_state.size(); ++i)
+    if (!std::isfinite(next_state[i])) d.non_finite_output(static_cast<std::size_t>(i), next_state[i]);
+}
+
+void FmuVectorSimulator::set_parameter(const std::string& name, double value) {
+  Impl& d = *impl_;
+  const ScalarVariable& v = d.parameter_variable(name);
+  detail::check_parameter_value(v, value, d.who());
+  d.require_usable();
+  if (d.parameter_now(v)) {
+    d.log.text[0] = '\0';
+    d.set_value(v.value_reference, v.type, value, name);
+  }
+  d.keep_parameter(v, value);
+}
+
+double FmuVectorSimulator::time() const noexcept { return impl_->time; }
+double FmuVectorSimulator::step_size() const noexcept { return impl_->h; }
+const std::string& FmuVectorSimulator::model_name() const noexcept { return impl_->md.model_name; }
+const std::vector<std::string>& FmuVectorSimulator::inputs() const noexcept { return impl_->inputs; }
+const std::vector<std::string>& FmuVectorSimulator::state_outputs() const noexcept { return impl_->outputs; }
+const std::vector<std::string>& FmuVectorSimulator::state_start_parameters() const noexcept { return impl_->starts; }
+const std::string& FmuVectorSimulator::extracted_dir() const noexcept { return impl_->dir; }
+const ModelDescription& FmuVectorSimulator::model_description() const noexcept { return impl_->md; }
+bool FmuVectorSimulator::initialized() const noexcept { return impl_->initialized; }
+
+}  // namespace lspi
