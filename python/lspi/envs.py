@@ -3,7 +3,9 @@
 Importing this module registers ``lspi/DcMotorPendulum-v0`` (continuous torque, 150-step episodes,
 the paper's learning trials), ``lspi/CarOnHill-v0`` (two actions, -4 and +4, 100-step episodes) and the
 cart-pole's ``lspi/CartPoleBalance-v0`` (force in [-10, 10] N, 500-step episodes) and
-``lspi/CartPoleSwingup-v0`` (the same force, 100-step episodes; docs/cart_pole.md)::
+``lspi/CartPoleSwingup-v0`` (the same force, 100-step episodes; docs/cart_pole.md) and the two-link
+arm's ``lspi/TwoLinkArm-v0`` (two torques, a ``Box`` of shape (2,), 100-step episodes;
+docs/two_link_arm.md)::
 
     import gymnasium as gym
     import lspi.envs
@@ -26,7 +28,7 @@ from gymnasium import spaces
 
 from . import tasks as _tasks
 
-__all__ = ["FmuEnv"]
+__all__ = ["FmuEnv", "TwoLinkArmEnv"]
 
 _PI = float(np.pi)
 _PENDULUM_U = _tasks.PROBLEMS["pendulum_swingup"]["action_range"]
@@ -103,6 +105,57 @@ class FmuEnv(gym.Env):
         return real_array(obs, "obs"), float(reward), bool(terminated), bool(truncated), {}
 
 
+class TwoLinkArmEnv(gym.Env):
+    """The two-link arm's task (:class:`lspi._core.TwoLinkArmTask`) as a gymnasium environment with
+    a ``Box`` action of shape (2,): the torques (tau1, tau2), clipped to [-1.5, 1.5] x [-1, 1] N m.
+
+    Parameters
+    ----------
+    backend : {"native", "fmpy"}
+        The host (:func:`lspi.two_link_arm.make_arm_environment`).
+    fmu : path, optional
+        A user's FMU of the arm with the same variable names instead of the shipped one.
+    """
+
+    metadata: Dict[str, Any] = {"render_modes": []}
+
+    def __init__(self, backend: str = "native", fmu: Optional[str] = None) -> None:
+        super().__init__()
+        from .two_link_arm import make_arm_environment
+
+        self._env = make_arm_environment(backend, fmu=fmu)
+        self.task = self._env.task
+        low, high = np.asarray(self.task.state_low()), np.asarray(self.task.state_high())
+        self.observation_space = spaces.Box(low, high, dtype=np.float64)
+        self.action_space = spaces.Box(np.asarray(self.task.action_low()), np.asarray(self.task.action_high()),
+                                       dtype=np.float64)
+
+    @property
+    def environment(self) -> Any:
+        """The underlying environment (``lspi._core.VectorTaskEnvironment`` on the native host)."""
+        return self._env
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None
+              ) -> Tuple[np.ndarray, Dict[str, Any]]:
+        super().reset(seed=seed)
+        if options and "initial_state" in options:
+            state = real_array(options["initial_state"], "initial_state")
+            if state.shape != (4,) or not np.all(np.isfinite(state)):
+                raise ValueError("options['initial_state']: expected (4,) finite values")
+            obs = self._env.reset_to(state)
+        else:
+            obs = self._env.reset(int(self.np_random.integers(0, 2**63 - 1)))
+        return real_array(obs, "obs"), {}
+
+    def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
+        a = real_array(action, "action").reshape(-1)
+        if a.shape != (2,):
+            raise ValueError(f"action: expected 2 torques (tau1, tau2), got shape {np.shape(action)}")
+        box = self.action_space
+        obs, reward, terminated, truncated = self._env.step(np.clip(a, box.low, box.high))  # type: ignore[attr-defined]
+        return real_array(obs, "obs"), float(reward), bool(terminated), bool(truncated), {}
+
+
 def _register() -> None:
     for env_id, task, steps in (("lspi/DcMotorPendulum-v0", "pendulum_swingup", 150),
                                 ("lspi/CarOnHill-v0", "car_on_hill", 100),
@@ -110,6 +163,8 @@ def _register() -> None:
                                 ("lspi/CartPoleSwingup-v0", "cart_pole_swingup", 100)):
         if env_id not in gym.registry:
             gym.register(env_id, entry_point="lspi.envs:FmuEnv", kwargs={"task": task}, max_episode_steps=steps)
+    if "lspi/TwoLinkArm-v0" not in gym.registry:
+        gym.register("lspi/TwoLinkArm-v0", entry_point="lspi.envs:TwoLinkArmEnv", max_episode_steps=100)
 
 
 _register()

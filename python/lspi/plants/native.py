@@ -35,8 +35,8 @@ from typing import Any, Mapping, Optional, Sequence, Union
 
 from .. import _core
 
-__all__ = ["NativeFmuPlant", "NativeFmuModelExchangePlant", "NativeFmi3Plant", "native_simulator", "me_solver_options",
-           "pendulum_simulator", "car_simulator", "choose_interface", "FmuError"]
+__all__ = ["NativeFmuPlant", "NativeFmuVectorPlant", "NativeFmuModelExchangePlant", "NativeFmi3Plant", "native_simulator",
+           "me_solver_options", "pendulum_simulator", "car_simulator", "arm_simulator", "choose_interface", "FmuError"]
 
 PathLike = Union[str, "os.PathLike[str]"]
 
@@ -301,6 +301,64 @@ class NativeFmuPlant(_NativeFiles, _core.FmuSimulator):
         return self
 
 
+class NativeFmuVectorPlant(_NativeFiles, _core.FmuVectorSimulator):
+    """An FMI 2.0 co-simulation FMU with several Real inputs run by the native host; a
+    :class:`lspi._core.VectorSimulator` for a :class:`lspi._core.VectorTask`.
+
+    As :class:`NativeFmuPlant`, with ``inputs`` (the Real inputs, in the order of the action vector)
+    in place of the single ``input``; :meth:`step` takes one value per input.
+
+    Parameters
+    ----------
+    fmu_path : path
+        An FMI 2.0 co-simulation ``.fmu`` with a binary for this platform.
+    inputs : sequence of str
+        The Real inputs that carry the action, in the action vector's order (at least one).
+    outputs : sequence of str
+        The Real outputs that make up the state, in the agent's order.
+    start_parameters : sequence of str
+        The Real variables whose start values set the initial state, one per output (empty: the
+        outputs' own start values).
+    step_size : float, optional
+        Sampling period in seconds; default the FMU's ``DefaultExperiment/stepSize``.
+    parameters : mapping of str to float, optional
+        Parameters to set, kept for every episode.
+
+    Raises
+    ------
+    FileNotFoundError
+        ``fmu_path`` does not exist (:class:`lspi.plants.PlantNotFoundError`).
+    lspi._core.FmuError
+        The file is not an FMI 2.0 co-simulation FMU for this platform, or an FMI call failed.
+    ValueError
+        A name is not a Real input (the message lists the FMU's), an output or a start variable of
+        the FMU; ``step`` with the wrong number of values or a NaN or infinite one.
+    """
+
+    def __init__(
+        self,
+        fmu_path: PathLike,
+        inputs: Sequence[str],
+        outputs: Sequence[str],
+        start_parameters: Sequence[str],
+        step_size: Optional[float] = None,
+        *,
+        parameters: Optional[Mapping[str, float]] = None,
+    ) -> None:
+        if isinstance(inputs, str):
+            raise ValueError(f"inputs: expected a sequence of input names, got the string {inputs!r}")
+        self._open(fmu_path, list(inputs), outputs, start_parameters, step_size, parameters)  # type: ignore[arg-type]
+
+    def __enter__(self) -> "NativeFmuVectorPlant":
+        return self
+
+    def __repr__(self) -> str:
+        if not hasattr(self, "_finalizer"):
+            return "<NativeFmuVectorPlant (not opened)>"
+        return (f"<NativeFmuVectorPlant {self.model_name} inputs={list(self.inputs)} outputs={list(self.state_outputs)} "
+                f"step_size={self.step_size:g} t={self.time:g}{' closed' if self.closed else ''}>")
+
+
 class NativeFmuModelExchangePlant(_NativeFiles, _core.FmuModelExchangeSimulator):
     """A Model Exchange FMU file run by the native host (:class:`lspi._core.FmuModelExchangeSimulator`:
     fixed-step RK4 in ``substeps`` sub-steps per sampling period, or CVODE, input held, FMI 2.0 events).
@@ -461,3 +519,16 @@ def car_simulator(step_size: Optional[float] = None, **kwargs: Any) -> NativeFmu
     from . import path
 
     return NativeFmuPlant(path("car_on_hill"), "u", ("p", "p_dot"), ("p0", "p_dot0"), step_size, **kwargs)
+
+
+def arm_simulator(step_size: Optional[float] = None, **kwargs: Any) -> NativeFmuVectorPlant:
+    """The shipped two-link arm: inputs ``tau1``, ``tau2``, state (``alpha1``, ``alpha1_dot``,
+    ``alpha2``, ``alpha2_dot``), step 0.05 s (docs/two_link_arm.md)."""
+    from . import path
+
+    return NativeFmuVectorPlant(path("two_link_arm"), ("tau1", "tau2"), ARM_OUTPUTS, ARM_STARTS, step_size, **kwargs)
+
+
+#: The arm's state outputs in the task's order, and their start parameters.
+ARM_OUTPUTS = ("alpha1", "alpha1_dot", "alpha2", "alpha2_dot")
+ARM_STARTS = ("alpha1_0", "alpha1_dot0", "alpha2_0", "alpha2_dot0")
