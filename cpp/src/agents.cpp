@@ -1,13 +1,13 @@
 #include "lspi/agents.hpp"
 #include "lspi/compact_kernel.hpp"
+#include "lspi/dictionary_growth.hpp"
 #include "lspi/memory_budget.hpp"
 
 #include <algorithm>
 
 namespace lspi {
 
-namespace {
-const LearningParameters& checked(const LearningParameters& p) {
+const LearningParameters& checked_learning_parameters(const LearningParameters& p) {
   require_in_range(p.gamma, 0.0, 1.0, false, true, "gamma");
   if (!std::isfinite(p.beta) || p.beta <= 0.0 || !std::isfinite(1.0 / p.beta))
     throw_invalid("beta", "a positive, finite beta whose inverse is finite");
@@ -17,16 +17,17 @@ const LearningParameters& checked(const LearningParameters& p) {
   return p;
 }
 
-std::unique_ptr<ActionSpace> checked(std::unique_ptr<ActionSpace> actions) {
-  if (!actions) throw_invalid("actions", "an action space");
-  return actions;
-}
-
 Vector checked_sigma(ConstVectorRef sigma, Index point_dim) {
   if (sigma.size() != point_dim)
     throw_invalid("sigma", "one variance per kernel input (" + std::to_string(point_dim) + "), got " +
                                std::to_string(sigma.size()));
   return sigma;
+}
+
+namespace {
+std::unique_ptr<ActionSpace> checked(std::unique_ptr<ActionSpace> actions) {
+  if (!actions) throw_invalid("actions", "an action space");
+  return actions;
 }
 }  // namespace
 
@@ -36,7 +37,7 @@ OnlineAgent::OnlineAgent(Index state_dim, std::unique_ptr<ActionSpace> actions,
                          const LearningParameters& parameters, Index block)
     : state_dim_(state_dim),
       actions_(checked(std::move(actions))),
-      parameters_(checked(parameters)),
+      parameters_(checked_learning_parameters(parameters)),
       td_(block > 0 ? block : actions_->basis_size(), parameters.beta, parameters.solver, parameters.zero_start),
       rng_(parameters.seed) {
   if (state_dim < 1) throw_invalid("state_dim", "a positive state dimension");
@@ -251,18 +252,8 @@ KernelAgent::KernelAgent(Index state_dim, Index point_dim, std::unique_ptr<Actio
 }
 
 void KernelAgent::consider(ConstVectorRef point) {
-  const Index n = dictionary_.size();
-  kernel_->similarities(dictionary_.points(), point, similarities_.head(n));
-  if (!rule_->admits(similarities_.head(n))) return;
-  // Room for one more entry everywhere first (the only step that can fail, with bad_alloc, and then
-  // nothing has changed); the growth below then allocates nothing. reserve_unchecked() may move the
-  // similarities (kept), so no view of them is held across it.
-  if (n + 1 > dictionary_.capacity()) reserve_unchecked(grown_capacity(dictionary_.capacity(), n + 1));
-  const auto w = similarities_.head(n);
-  td_.grow(w, dictionary_parameters_.trust_radius);  // (20)/(25)-(28) with (29)-(32)
-  rule_->added(w);
-  dictionary_.append(point);
-  similarities_[n] = 1.0;  // kappa(x, x) of a unit-norm kernel: the new entry's own similarity
+  detail::consider_point(*kernel_, dictionary_, *rule_, td_, similarities_, dictionary_parameters_.trust_radius, point,
+                         [this](Index entries) { reserve_unchecked(entries); });
 }
 
 void KernelAgent::reserve(Index entries) {
@@ -288,14 +279,7 @@ void KernelAgent::reserve_unchecked(Index entries) {
   // consistent agent; the workspace comes first so that it is never shorter than what it serves.
   resize_workspace(entries);
   ensure_workspace(entries * td_.block_size());
-  if (similarities_.size() < entries + 1) {
-    Vector grown(entries + 1);
-    grown.head(similarities_.size()) = similarities_;
-    similarities_.swap(grown);
-  }
-  dictionary_.reserve(entries);
-  rule_->reserve(entries);
-  td_.reserve(entries * td_.block_size());
+  detail::reserve_dictionary(entries, similarities_, dictionary_, *rule_, td_);
 }
 
 void KernelAgent::fit(Vector& scratch, Index entries) {

@@ -51,6 +51,12 @@ struct DictionaryParameters {
   double kernel_radius = 3.0;      // kDefaultKernelRadius; ignored by the Gaussian
 };
 
+// The parameter checks of the agents' constructors, shared with the vector-action agents
+// (vector_agents.hpp): InvalidArgument naming the parameter. Return their argument.
+const LearningParameters& checked_learning_parameters(const LearningParameters& parameters);
+// One positive variance per kernel input (`point_dim`), else InvalidArgument naming `sigma`.
+Vector checked_sigma(ConstVectorRef sigma, Index point_dim);
+
 class OnlineAgent {
  public:
   virtual ~OnlineAgent() = default;
