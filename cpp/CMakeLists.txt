@@ -18,6 +18,9 @@ add_library(lspi STATIC
   src/td_system.cpp
   src/exploration.cpp
   src/agents.cpp
+  src/vector_actions.cpp
+  src/vector_agents.cpp
+  src/vector_learning.cpp
   src/sparse_agents.cpp
   src/sparse_theta.cpp
   src/transition_dataset.cpp src/collect.cpp src/batch_learner.cpp src/batch_lspi.cpp src/batch_klspi.cpp

@@ -10,11 +10,12 @@
 
 namespace lspi::detail {
 
-// One episode of `policy` (a callable state -> action) from `state`, the environment just reset
+// One episode of `policy` (a callable state -> action: a double for an Environment, a vector for a
+// VectorEnvironment) from `state`, the environment just reset
 // there: adds weight * R_j to `total` for j = 1..steps, the weight multiplied by `discount` after
 // each reward, stopping at a terminal or truncated state.
-template <class Policy>
-void run_episode(Policy&& policy, Environment& env, Vector& state, Vector& next_state, long long steps,
+template <class Policy, class Env>
+void run_episode(Policy&& policy, Env& env, Vector& state, Vector& next_state, long long steps,
                  double weight, double discount, double& total) {
   for (long long j = 0; j < steps; ++j) {
     poll_interrupt();
@@ -27,12 +28,14 @@ void run_episode(Policy&& policy, Environment& env, Vector& state, Vector& next_
 }
 
 // The checks every scoring entry point makes, with the messages users know from evaluate().
-inline void check_environment(Index state_dim, const Environment& env) {
+template <class Env>
+void check_environment(Index state_dim, const Env& env) {
   if (env.state_dim() != state_dim)
     throw_invalid("env", "an environment with state dimension " + std::to_string(state_dim) + ", got " +
                              std::to_string(env.state_dim()));
 }
-inline void check_scoring(Index state_dim, const Environment& env, ConstMatrixRef initial_states, long long steps,
+template <class Env>
+void check_scoring(Index state_dim, const Env& env, ConstMatrixRef initial_states, long long steps,
                           double discount) {
   require_positive_count(steps, "steps");
   require_in_range(discount, 0.0, 1.0, false, false, "discount");
@@ -43,8 +46,8 @@ inline void check_scoring(Index state_dim, const Environment& env, ConstMatrixRe
 
 // The mean over the rows of `initial_states` of one episode each; `start(state)` is called after
 // each reset (a stateful controller begins its episode there). Arguments checked by the caller.
-template <class Policy, class Start>
-double mean_episode_return(Policy&& policy, Start&& start, Environment& env, ConstMatrixRef initial_states,
+template <class Policy, class Start, class Env>
+double mean_episode_return(Policy&& policy, Start&& start, Env& env, ConstMatrixRef initial_states,
                            long long steps, double discount, bool discount_first_reward) {
   const Index d = initial_states.cols();
   Vector state(d), next_state(d), initial(d);

@@ -1,7 +1,8 @@
 // One trial of the interaction loop of Tables 2-3 (lines 5-7), written once for every learner that
 // acts and learns online: an OnlineAgent (learning.cpp) or an AgentPopulation (population.cpp).
 // A Learner has rng(), act(state, epsilon), steps(), update(s, a, r, s', terminal) and
-// dictionary_size().
+// dictionary_size(); an Env is an Environment (scalar actions) or a VectorEnvironment (vector
+// actions, vector_learning.cpp: act() then returns a reference to the agent's action vector).
 #pragma once
 
 #include "lspi/interrupt.hpp"
@@ -9,14 +10,14 @@
 
 namespace lspi::detail {
 
-template <typename Learner>
-TrialRecord run_trial(Learner& learner, Environment& env, long long steps_per_trial,
+template <typename Learner, typename Env>
+TrialRecord run_trial(Learner& learner, Env& env, long long steps_per_trial,
                       const ExplorationSchedule& schedule, Vector& state, Vector& next_state) {
   TrialRecord record;
   env.reset(learner.rng().next_u64(), state);
   for (long long t = 0; t < steps_per_trial; ++t) {
     poll_interrupt();  // a long trial can be stopped (Ctrl-C); the steps before stay learnt
-    const double action = learner.act(state, schedule.at(t, learner.steps()));
+    const auto& action = learner.act(state, schedule.at(t, learner.steps()));
     const StepOutcome outcome = env.step(action, next_state);
     learner.update(state, action, outcome.reward, next_state, outcome.terminal);
     record.total_reward += outcome.reward;

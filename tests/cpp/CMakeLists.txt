@@ -60,6 +60,7 @@ add_executable(lspi_tests
   test_sparsification.cpp
   test_td_system.cpp
   test_agents.cpp
+  test_vector_agents.cpp
   test_learning.cpp
   test_running.cpp
   test_declared_task.cpp

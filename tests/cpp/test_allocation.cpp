@@ -4,6 +4,7 @@
 #include "lspi/agents.hpp"
 #include "lspi/population.hpp"
 #include "lspi/sparse_agents.hpp"
+#include "lspi/vector_agents.hpp"
 
 #include <gtest/gtest.h>
 
@@ -103,6 +104,42 @@ TEST(Allocation, AolspiStepWithoutGrowthDoesNotAllocate) {
   }
   EXPECT_EQ(agent.dictionary().size(), size);
   EXPECT_EQ(guard.news(), 0);
+}
+
+// The vector-action agents' step and greedy action (d_a = 2, both bases with a closed-form
+// argmax) allocate nothing once the dictionary stops growing; OLSPI's never grows. Wider kernels
+// than above keep A below about 400 features: past that, Eigen's blocked LU in TdSystem::solve
+// takes its panel buffers from the heap (measured: 564 features do, for the scalar agents too).
+TEST(Allocation, VectorAgentStepsWithoutGrowthDoNotAllocate) {
+  for (const ActionBasisKind kind : {ActionBasisKind::TotalDegree, ActionBasisKind::Tensor}) {
+    const VectorActions actions(vec2(-3.0, -1.0), vec2(3.0, 1.0), 2, kind);
+    LearningParameters p;
+    VectorAolspi aolspi(2, actions, vec2(0.8, 200.0), p, {"coherence", 0.5, 1.0});
+    VectorOlspi olspi(RbfFeatures(rbf_grid(vec2(-3.14, -47.0), vec2(3.14, 47.0), {5, 5}), vec2(0.2, 50.0)), actions,
+                      p);
+    Rng rng(2);
+    Vector s(2), s2(2), greedy(2);
+    for (VectorOnlineAgent* agent : {static_cast<VectorOnlineAgent*>(&aolspi), static_cast<VectorOnlineAgent*>(&olspi)})
+      for (int i = 0; i < 600; ++i) {  // past the first solves (LU workspace) and most growth
+        s << rng.uniform(-3.1, 3.1), rng.uniform(-47.0, 47.0);
+        s2 = s;
+        s2[0] += 0.01;
+        const Vector a = agent->act(s, 0.3);
+        agent->update(s, a, -s[0] * s[0], s2, false);
+      }
+    const auto size = aolspi.dictionary().size();
+    const Vector probe = aolspi.dictionary().points().row(0).transpose();
+    s2 = probe;
+    NoAllocation guard;
+    for (VectorOnlineAgent* agent : {static_cast<VectorOnlineAgent*>(&aolspi), static_cast<VectorOnlineAgent*>(&olspi)})
+      for (int i = 0; i < 25; ++i) {
+        const Vector& a = agent->act(probe, 0.3);
+        agent->update(probe, a, -1.0, s2, false);  // a dictionary point never re-enters
+        (void)agent->greedy(probe, greedy);
+      }
+    EXPECT_EQ(aolspi.dictionary().size(), size);
+    EXPECT_EQ(guard.news(), 0);
+  }
 }
 
 TEST(Allocation, OklspiStepWithoutGrowthDoesNotAllocate) {
