@@ -11,6 +11,7 @@ python_add_library(_core MODULE
   expose_fmi.cpp
   expose_batch.cpp
   expose_vector_env.cpp
+  expose_vector_agents.cpp
   WITH_SOABI)
 target_link_libraries(_core PRIVATE lspi::lspi pybind11::headers)
 target_compile_definitions(_core PRIVATE LSPI_VERSION_INFO="${PROJECT_VERSION}")

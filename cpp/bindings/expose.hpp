@@ -17,6 +17,7 @@ void expose_tasks(pybind11::module_& m);     // Simulator, tasks, TaskEnvironmen
 void expose_fmi(pybind11::module_& m);       // FmuSimulator, Fmi3Simulator (native FMI 2.0 / 3.0 hosts), FmuError
 void expose_batch(pybind11::module_& m);     // TransitionDataset, Lspi, Klspi (batch baselines)
 void expose_vector_env(pybind11::module_& m);  // VectorSimulator, VectorTask, VectorEnvironment (several inputs)
+void expose_vector_agents(pybind11::module_& m);  // VectorActions, VectorOlspi, VectorAolspi, learn_vector
 
 // The check of an InterruptScope (interrupt.hpp) for a loop run with the GIL released: it takes the
 // GIL back and lets Python deliver a pending signal (Ctrl-C: KeyboardInterrupt). Only on the main

@@ -8,9 +8,79 @@
 #include <pybind11/eigen.h>
 #include <pybind11/stl.h>
 
+#include <stdexcept>
+#include <string>
+#include <utility>
+
 namespace py = pybind11;
 
 namespace lspi::bindings {
+
+namespace {
+
+// Lets a Python object be the VectorEnvironment of the C++ loop (learn_vector, evaluate_vector),
+// as PyEnvironment (expose_learning.cpp) does for scalar actions: the loop runs with the GIL
+// released, each call into Python takes it back, and is a callback of this environment
+// (CallbackScope), so that its own methods may be used from there while the loop has it marked.
+class PyVectorEnvironment : public VectorEnvironment {
+ public:
+  using VectorEnvironment::VectorEnvironment;
+
+  Index state_dim() const override {
+    py::gil_scoped_acquire gil;
+    const CallbackScope callback(key(*this));
+    PYBIND11_OVERRIDE_PURE(Index, VectorEnvironment, state_dim);
+  }
+
+  Index action_dim() const override {
+    py::gil_scoped_acquire gil;
+    const CallbackScope callback(key(*this));
+    PYBIND11_OVERRIDE_PURE(Index, VectorEnvironment, action_dim);
+  }
+
+  void reset(std::uint64_t seed, VectorRef state) override {
+    py::gil_scoped_acquire gil;
+    const CallbackScope callback(key(*this));
+    copy_state(call("reset", seed), state, "reset");
+  }
+
+  void reset_to(ConstVectorRef initial_state, VectorRef state) override {
+    py::gil_scoped_acquire gil;
+    const CallbackScope callback(key(*this));
+    copy_state(call("reset_to", Vector(initial_state)), state, "reset_to");
+  }
+
+  StepOutcome step(ConstVectorRef action, VectorRef next_state) override {
+    py::gil_scoped_acquire gil;
+    const CallbackScope callback(key(*this));
+    const py::object result = call("step", Vector(action));
+    const auto items = result.cast<py::tuple>();
+    if (items.size() != 4)
+      throw_invalid("VectorEnvironment.step", "a tuple (next_state, reward, terminated, truncated)");
+    copy_state(items[0], next_state, "step");
+    StepOutcome outcome{items[1].cast<double>(), items[2].cast<bool>(), items[3].cast<bool>()};
+    require_finite(outcome.reward, "reward returned by VectorEnvironment.step");
+    return outcome;
+  }
+
+ private:
+  template <typename... Args>
+  py::object call(const char* method, Args&&... args) const {
+    const py::function override = py::get_override(static_cast<const VectorEnvironment*>(this), method);
+    if (!override) throw std::runtime_error(std::string("VectorEnvironment subclass must implement ") + method + "()");
+    return override(std::forward<Args>(args)...);
+  }
+
+  static void copy_state(const py::object& value, VectorRef out, const char* method) {
+    const auto state = value.cast<Vector>();
+    const std::string what = std::string("state returned by VectorEnvironment.") + method;
+    require_size(state, out.size(), what.c_str());
+    require_finite(state, what.c_str());
+    out = state;
+  }
+};
+
+}  // namespace
 
 void expose_vector_env(py::module_& m) {
   py::class_<VectorSimulator>(m, "VectorSimulator")
@@ -45,7 +115,8 @@ void expose_vector_env(py::module_& m) {
              return py::make_tuple(o.reward, o.terminal, o.truncated);
            }, py::arg("state"), py::arg("action"), py::arg("next_state"));
 
-  py::class_<VectorEnvironment>(m, "VectorEnvironment")
+  py::class_<VectorEnvironment, PyVectorEnvironment>(m, "VectorEnvironment")
+      .def(py::init<>())
       .def("state_dim", &VectorEnvironment::state_dim)
       .def("action_dim", &VectorEnvironment::action_dim);
 

@@ -13,6 +13,7 @@
 #include "lspi/running.hpp"
 #include "lspi/simulator.hpp"
 #include "lspi/task.hpp"
+#include "lspi/vector_agents.hpp"
 #include "lspi/vector_environment.hpp"
 
 #include <initializer_list>
@@ -33,6 +34,7 @@ class InUseError : public std::runtime_error {
 inline const void* key(const OnlineAgent& agent) noexcept { return &agent; }
 inline const void* key(const Environment& env) noexcept { return &env; }
 inline const void* key(const Simulator& simulator) noexcept { return &simulator; }
+inline const void* key(const VectorOnlineAgent& agent) noexcept { return &agent; }
 inline const void* key(const VectorEnvironment& env) noexcept { return &env; }
 inline const void* key(const VectorSimulator& simulator) noexcept { return &simulator; }
 // A running learner is busy while its agent is (a run() marks the agent).
@@ -47,6 +49,11 @@ inline const void* simulator_key(const Environment& env) noexcept {
     return inner != nullptr ? inner : key(residual->plant());
   }
   const auto* task_env = dynamic_cast<const TaskEnvironment*>(&env);
+  return task_env != nullptr ? key(task_env->simulator()) : nullptr;
+}
+// The simulator inside a VectorTaskEnvironment, or nullptr.
+inline const void* simulator_key(const VectorEnvironment& env) noexcept {
+  const auto* task_env = dynamic_cast<const VectorTaskEnvironment*>(&env);
   return task_env != nullptr ? key(task_env->simulator()) : nullptr;
 }
 

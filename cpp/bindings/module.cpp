@@ -14,4 +14,5 @@ PYBIND11_MODULE(_core, m) {
   lspi::bindings::expose_vector_env(m);  // before expose_fmi: the native hosts may derive from it
   lspi::bindings::expose_fmi(m);  // after expose_tasks: FmuSimulator derives from Simulator
   lspi::bindings::expose_batch(m);
+  lspi::bindings::expose_vector_agents(m);  // after expose_agents and expose_learning (parameters, schedule)
 }

@@ -7,6 +7,10 @@ continuous, and automatic":
 - :class:`Oklspi` -- online kernel LSPI (Table 2), kernel over (s, a), discrete actions;
 - :class:`Aolspi` -- automated online LSPI (Table 3), state-kernel dictionary x Chebyshev actions.
 
+With vector-valued actions (d_a = 1..3, :mod:`lspi.vector_agents`): :class:`VectorOlspi`,
+:class:`VectorAolspi`, and the paper's baseline of one scalar agent per action variable,
+:class:`ParallelInstances`.
+
 The numerics live in a C++17/Eigen core (:mod:`lspi._core`); this package is its Python face.
 :mod:`lspi.tasks` holds the paper's tasks on its plant FMUs (:mod:`lspi.plants`), :mod:`lspi.envs`
 their gymnasium environments.
@@ -23,6 +27,8 @@ from .batch import Klspi, Lspi
 from .batch_selection import select_learner
 from .dataset import TransitionDataset
 from .environments import Environment, FunctionEnvironment, GymEnvironment, as_environment
+from .vector_agents import ParallelInstances, VectorAolspi, VectorOlspi
+from .vector_environments import VectorEnvironment, VectorGymEnvironment
 
 __version__: str = _core.__version__
 
@@ -30,6 +36,11 @@ __all__ = [
     "Olspi",
     "Oklspi",
     "Aolspi",
+    "VectorOlspi",
+    "VectorAolspi",
+    "ParallelInstances",
+    "VectorEnvironment",
+    "VectorGymEnvironment",
     "Lspi",
     "Klspi",
     "select_learner",

@@ -36,6 +36,7 @@ __all__ = [
     "extrapolate_new_entries",
     "ChebyshevActions",
     "DiscreteActions",
+    "VectorChebyshevActions",
     "OracleOlspi",
     "OracleAolspi",
     "OracleOklspi",
@@ -236,6 +237,80 @@ class DiscreteActions:
         """coeffs (P,) are Q(s, u_j); argmax over the set in its order, ties to the first."""
         q = np.asarray(coeffs, dtype=float).reshape(-1)
         return float(self.values[int(np.argmax(q))])  # np.argmax returns the first maximum
+
+
+class VectorChebyshevActions:
+    """Vector actions in the box [lo, hi] (d_a = len(lo)) with a Chebyshev basis (issue 14):
+    abar_i = 2 (a_i - lo_i) / (hi_i - lo_i) - 1, psi_t(a) = prod_i T_{k_ti}(abar_i) over the terms
+    k_t: all degree tuples with every k_i <= M ("tensor") or sum k_i <= M ("total_degree"), in
+    lexicographic order with the first variable slowest (docs/conventions.md).
+
+    greedy() is written for the bases whose maximum has a closed form here: total degree <= 2 (a
+    quadratic: the best of the stationary points of every face of the box) and tensor degree 1
+    (multilinear: the best vertex)."""
+
+    def __init__(self, lo, hi, M, basis):
+        import itertools
+
+        self.lo = np.asarray(lo, dtype=float).reshape(-1)
+        self.hi = np.asarray(hi, dtype=float).reshape(-1)
+        self.M = int(M)
+        self.kind = basis
+        d = self.lo.size
+        self.terms = [k for k in itertools.product(range(self.M + 1), repeat=d)
+                      if basis == "tensor" or sum(k) <= self.M]
+
+    @property
+    def size(self):
+        return len(self.terms)
+
+    def scale(self, a):
+        return 2.0 * (np.asarray(a, dtype=float) - self.lo) / (self.hi - self.lo) - 1.0
+
+    def unscale(self, abar):
+        return np.clip(self.lo + (np.asarray(abar, dtype=float) + 1.0) * (self.hi - self.lo) / 2.0, self.lo, self.hi)
+
+    def basis_scaled(self, abar):
+        T = [chebyshev_values(x, self.M) for x in abar]
+        return np.array([np.prod([T[i][k[i]] for i in range(len(k))]) for k in self.terms])
+
+    def basis(self, a):
+        return self.basis_scaled(self.scale(a))
+
+    def greedy(self, coeffs):
+        """The maximiser of sum_t c_t psi_t over the box (see the class comment)."""
+        import itertools
+
+        c = np.asarray(coeffs, dtype=float)
+        d = self.lo.size
+        value = lambda x: float(c @ self.basis_scaled(x))  # noqa: E731
+        candidates = [np.array(v, dtype=float) for v in itertools.product((-1.0, 1.0), repeat=d)]
+        if self.kind == "total_degree" and self.M == 2:
+            # Power form q(x) = q0 + g.x + x^T H x / 2 (T_1 = x, T_2 = 2 x^2 - 1): read off by
+            # finite differences of the series itself, exact for a quadratic up to rounding.
+            e = np.eye(d)
+            g = np.array([(value(e[i]) - value(-e[i])) / 2.0 for i in range(d)])
+            H = np.empty((d, d))
+            for i in range(d):
+                for j in range(d):
+                    H[i, j] = (value(e[i] + e[j]) - value(e[i] - e[j]) - value(-e[i] + e[j]) + value(-e[i] - e[j])) / 4.0
+            for fixed in itertools.product((None, -1.0, 1.0), repeat=d):
+                free = [i for i in range(d) if fixed[i] is None]
+                x = np.array([0.0 if f is None else f for f in fixed])
+                if free:
+                    Hff = H[np.ix_(free, free)]
+                    if abs(np.linalg.det(Hff)) < 1e-300:
+                        continue
+                    rhs = -(g[free] + H[np.ix_(free, [i for i in range(d) if i not in free])] @ x[[i for i in range(d) if i not in free]])
+                    xf = np.linalg.solve(Hff, rhs)
+                    if not np.all((xf > -1.0) & (xf < 1.0)):
+                        continue
+                    x[free] = xf
+                candidates.append(x)
+        elif self.M > 1:  # degree <= 1 in each variable: multilinear, a vertex is a maximiser
+            raise NotImplementedError("the oracle's greedy covers total degree <= 2 and tensor degree <= 1")
+        best = max(candidates, key=value)
+        return self.unscale(best)
 
 
 # --------------------------------------------------------------------------------------------

@@ -1,0 +1,427 @@
+"""Online LSPI agents with vector-valued continuous actions (issue 14).
+
+:class:`VectorOlspi` and :class:`VectorAolspi` are OLSPI and AOLSPI (Table 3) with an action box
+``[action_low, action_high]`` in R^d_a (d_a = 1..3) and a Chebyshev action basis over it: the
+tensor product (degree ``M`` per variable, (M+1)^d_a terms) or the total-degree basis (all terms
+of total degree <= ``M``). Features are state-major, phi(s, a) = phi_S(s) (x) B(abar), as for the
+scalar agents (docs/conventions.md). With d_a = 1 they are :class:`lspi.Olspi` /
+:class:`lspi.Aolspi` bit for bit.
+
+:class:`ParallelInstances` is the paper's baseline for several actuators: d_a scalar agents, one
+per action variable, each learning from (s, a_i, r, s').
+
+All numerics are in the C++ core (:mod:`lspi._core`); parameter names are the scalar agents'.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+
+from . import _core
+from ._arrays import real_array as _real
+from .agents import Aolspi, Olspi, _common, _dictionary, _learning, _number, _sigma, _text, _vector
+from .vector_environments import as_vector_environment
+
+__all__ = ["VectorOlspi", "VectorAolspi", "ParallelInstances", "ACTION_BASES"]
+
+ArrayLike = Union[Sequence[float], np.ndarray]
+
+ACTION_BASES = ("total_degree", "tensor")
+"""The Chebyshev action bases over the box: total degree <= M, or the tensor product of degree M per variable."""
+
+
+def _actions(action_low: Any, action_high: Any, M: Any, basis: Any, tolerance: Any) -> Tuple[Any, Dict[str, Any]]:
+    low = _vector(action_low, "action_low")
+    high = _vector(action_high, "action_high")
+    kind = _text(basis, "basis")
+    if kind not in ACTION_BASES:
+        raise ValueError(f"basis: expected one of {', '.join(map(repr, ACTION_BASES))}, got {basis!r}")
+    degree = _number(M, "M", integer=True)
+    actions = _core.VectorActions(low, high, degree, kind, _number(tolerance, "tolerance"))
+    return actions, {"action_low": low.tolist(), "action_high": high.tolist(), "M": degree, "basis": kind,
+                     "tolerance": float(tolerance)}
+
+
+class _VectorAgent:
+    """Behaviour shared by the vector-action agents: acting, learning, inspection."""
+
+    _agent: Any
+    _config: Dict[str, Any]
+    #: One record per learnt trial: trial, steps, total_reward, dictionary_size, terminated, truncated.
+    history: List[Dict[str, Any]]
+
+    @property
+    def state_dim(self) -> int:
+        """Number of state variables."""
+        return int(self._agent.state_dim)
+
+    @property
+    def action_dim(self) -> int:
+        """Number of action variables d_a."""
+        return int(self._agent.action_dim)
+
+    @property
+    def action_low(self) -> np.ndarray:
+        """Lower corner of the action box."""
+        return np.array(self._agent.actions.low)
+
+    @property
+    def action_high(self) -> np.ndarray:
+        """Upper corner of the action box."""
+        return np.array(self._agent.actions.high)
+
+    @property
+    def terms(self) -> List[Tuple[int, ...]]:
+        """The action basis's terms: degrees per action variable, in the feature order."""
+        return [tuple(t[: self.action_dim]) for t in self._agent.actions.terms]
+
+    @property
+    def theta(self) -> np.ndarray:
+        """Current parameter vector theta (a copy)."""
+        return np.array(self._agent.theta)
+
+    @property
+    def A(self) -> np.ndarray:  # noqa: N802 - the paper's name
+        """Current matrix A of the TD system (a copy)."""
+        return np.array(self._agent.A)
+
+    @property
+    def b(self) -> np.ndarray:
+        """Current vector b of the TD system (a copy)."""
+        return np.array(self._agent.b)
+
+    @property
+    def steps(self) -> int:
+        """Number of TD updates so far."""
+        return int(self._agent.steps)
+
+    @property
+    def feature_count(self) -> int:
+        """Length of phi(s, a) (size of A)."""
+        return int(self._agent.feature_count)
+
+    @property
+    def config(self) -> Dict[str, Any]:
+        """The constructor arguments (a copy)."""
+        return dict(self._config)
+
+    def _action(self, action: ArrayLike) -> np.ndarray:
+        return _real(np.atleast_1d(np.asarray(action, dtype=float)), "action")
+
+    def greedy(self, state: ArrayLike) -> np.ndarray:
+        """Greedy action (1) for ``state``: shape ``(action_dim,)``."""
+        action, _, _ = self._agent.greedy(_real(state, "state"))
+        return np.asarray(action)
+
+    def greedy_certificate(self, state: ArrayLike) -> Tuple[np.ndarray, bool, float]:
+        """``(action, exact, upper_bound)``: the greedy action, whether its maximisation is exact
+        (closed form) or only certified by branch and bound, and the certified upper bound on
+        max_a Q(s, a)."""
+        action, exact, bound = self._agent.greedy(_real(state, "state"))
+        return np.asarray(action), bool(exact), float(bound)
+
+    def q(self, state: ArrayLike, action: ArrayLike) -> float:
+        """Approximate Q(s, a) = phi(s, a)^T theta (3)."""
+        return float(self._agent.q(_real(state, "state"), self._action(action)))
+
+    def act(self, state: ArrayLike, epsilon: float) -> np.ndarray:
+        """epsilon-greedy action (uniform in the box with probability ``epsilon``), drawn with the
+        agent's own seeded generator."""
+        return np.asarray(self._agent.act(_real(state, "state"), _number(epsilon, "epsilon")))
+
+    def predict(self, observation: ArrayLike, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> Tuple[np.ndarray, None]:
+        """Action(s) in stable-baselines3's form: ``(action_dim,)`` for one observation,
+        ``(n, action_dim)`` for a batch. Greedy if ``deterministic``, else epsilon-greedy with
+        ``epsilon_min``."""
+        obs = _real(observation, "observation")
+        if obs.ndim == 1:
+            rows = [obs]
+        elif obs.ndim == 2:
+            rows = list(obs)
+        else:
+            raise ValueError(f"observation: expected shape (state_dim,) or (n, state_dim), got {obs.shape}")
+        actions = np.array([self.greedy(r) if deterministic else self.act(r, self._config["epsilon_min"])
+                            for r in rows])
+        return (actions if obs.ndim == 2 else actions[0]), None
+
+    def update(self, state: ArrayLike, action: ArrayLike, reward: float, next_state: ArrayLike,
+               terminal: bool = False) -> None:
+        """One online step for (s, a, r, s') (Table 3, lines 8-19); ``action`` has ``action_dim``
+        values inside the box. Bad input raises ValueError and changes nothing."""
+        if not isinstance(terminal, (bool, np.bool_)):
+            raise TypeError(f"terminal: expected a bool, got {type(terminal).__name__} {terminal!r}")
+        self._agent.update(_real(state, "state"), self._action(action), _number(reward, "reward"),
+                           _real(next_state, "next_state"), bool(terminal))
+
+    def _schedule(self, trials: int, steps_per_trial: int, clock: str, horizon: Optional[int]) -> Any:
+        if clock not in ("per_trial", "total"):
+            raise ValueError(f"clock: expected 'per_trial' or 'total', got {clock!r}")
+        if horizon is None:
+            horizon = steps_per_trial if clock == "per_trial" else trials * steps_per_trial
+        return _core.ExplorationSchedule(self._config["epsilon"], self._config["epsilon_min"], int(horizon),
+                                         _core.ExplorationClock.PER_TRIAL if clock == "per_trial"
+                                         else _core.ExplorationClock.TOTAL)
+
+    def learn(self, env: Any, trials: int, steps_per_trial: int, *, clock: str = "per_trial",
+              horizon: Optional[int] = None) -> "_VectorAgent":
+        """Learn online for ``trials`` trials of at most ``steps_per_trial`` epsilon-greedy steps
+        with the schedule (33), on a :class:`lspi.vector_environments.VectorEnvironment`, a C++
+        ``VectorTaskEnvironment`` or a gymnasium env with a ``Box`` action space of shape
+        ``(action_dim,)``. Appends one record per trial to :attr:`history`.
+
+        Returns
+        -------
+        self
+        """
+        trials = _number(trials, "trials", integer=True)
+        steps_per_trial = _number(steps_per_trial, "steps_per_trial", integer=True)
+        if trials < 1 or steps_per_trial < 1:
+            raise ValueError(f"trials, steps_per_trial: expected positive integers, got {trials}, {steps_per_trial}")
+        schedule = self._schedule(trials, steps_per_trial, clock, horizon)
+        environment = as_vector_environment(env)
+        if hasattr(environment, "check_actions"):
+            environment.check_actions(self._agent.actions)
+        for record in _core.learn_vector(self._agent, environment, trials, steps_per_trial, schedule):
+            self.history.append({"trial": len(self.history) + 1, "steps": record.steps,
+                                 "total_reward": record.total_reward, "dictionary_size": record.dictionary_size,
+                                 "terminated": record.terminated, "truncated": record.truncated})
+        return self
+
+    def evaluate(self, env: Any, initial_states: ArrayLike, steps: int, discount: float = 1.0,
+                 discount_first_reward: bool = False) -> float:
+        """Mean greedy return from each row of ``initial_states`` over ``steps`` steps ((37) with
+        ``discount=1``, (35) with the task's gamma and ``discount_first_reward=True``)."""
+        states = _real(initial_states, "initial_states")
+        if states.ndim != 2:
+            raise ValueError(f"initial_states: expected shape (n, state_dim), got {states.shape}")
+        environment = as_vector_environment(env)
+        if hasattr(environment, "check_actions"):
+            environment.check_actions(self._agent.actions)
+        return float(_core.evaluate_vector(self._agent, environment, states, _number(steps, "steps", integer=True),
+                                           _number(discount, "discount"), bool(discount_first_reward)))
+
+    def __repr__(self) -> str:
+        return (f"{type(self).__name__}(state_dim={self.state_dim}, action_dim={self.action_dim}, "
+                f"basis={self._config['basis']!r}, M={self._config['M']}, steps={self.steps})")
+
+
+class VectorOlspi(_VectorAgent):
+    """OLSPI with a fixed Gaussian RBF grid and vector actions.
+
+    Parameters
+    ----------
+    sigma : array_like
+        Diagonal of the RBF variance Sigma (34). Or ``state_box`` with ``width`` (as :class:`lspi.Olspi`).
+    centers : array_like, optional
+        RBF centres ``(N, state_dim)``; or ``grid=(low, high, counts)``.
+    action_low, action_high : array_like
+        The action box, one bound per action variable (d_a = 1..3).
+    M : int
+        Chebyshev degree (total degree, or per variable for the tensor basis), 0..6.
+    basis : {"total_degree", "tensor"}
+        The action basis. Total degree 2 has a closed-form exact greedy action; so do the tensor
+        basis of degree 1, and of degree 2 with d_a = 2. Other bases are maximised by branch and
+        bound to the certified gap ``tolerance`` (milliseconds per greedy action).
+    tolerance : float
+        Branch and bound's certified gap.
+    gamma, beta, k_theta, epsilon, epsilon_min, seed, solver, A_start
+        As for :class:`lspi.Olspi`.
+    """
+
+    def __init__(self, sigma: Optional[ArrayLike] = None, *, state_box: Any = None,
+                 width: Optional[Union[float, Sequence[float]]] = None, centers: Optional[ArrayLike] = None,
+                 grid: Optional[Tuple[ArrayLike, ArrayLike, Sequence[int]]] = None,
+                 action_low: ArrayLike = (-1.0,), action_high: ArrayLike = (1.0,), M: int = 2,
+                 basis: str = "total_degree", tolerance: float = 1e-12, gamma: float = 0.99, beta: float = 1e-3,
+                 k_theta: int = 5, epsilon: float = 0.95, epsilon_min: float = 0.05, seed: int = 0,
+                 solver: str = "direct", A_start: str = "beta") -> None:  # noqa: N803 - the paper's A
+        self.history: List[Dict[str, Any]] = []
+        c = _common(gamma, beta, k_theta, epsilon, epsilon_min, seed, solver, A_start)
+        sigma_v = _sigma(sigma, state_box, width)
+        if (centers is None) == (grid is None):
+            raise ValueError("centers: give exactly one of `centers` or `grid`")
+        actions, action_config = _actions(action_low, action_high, M, basis, tolerance)
+        if grid is not None:
+            if not isinstance(grid, (tuple, list)) or len(grid) != 3:
+                raise ValueError(f"grid: expected (low, high, counts), got {grid!r}")
+            low, high, counts = grid
+            n = [_number(k, "grid counts", integer=True) for k in np.atleast_1d(np.asarray(counts, dtype=object))]
+            centres = math.prod(n) if all(k >= 1 for k in n) else 0
+            if centres <= 2**31:
+                _core.require_fits_in_memory(8.0 * float(centres * actions.basis_size) ** 2, "grid",
+                                             f"a grid of {centres} centres x {actions.basis_size} action terms")
+            centers_v = _core.rbf_grid(_vector(low, "grid low"), _vector(high, "grid high"), [int(k) for k in n])
+        else:
+            centers_v = _real(centers, "centers")
+            if centers_v.ndim != 2 or centers_v.shape[1] != sigma_v.size:
+                raise ValueError(f"centers: expected shape (N, {sigma_v.size}), got {centers_v.shape}")
+        self._agent = _core.VectorOlspi(centers_v, sigma_v, actions, _learning(c))
+        self._config = {"sigma": sigma_v.tolist(), "centers": np.asarray(centers_v).tolist(), **action_config, **c}
+
+    @property
+    def centers(self) -> np.ndarray:
+        """RBF centres, shape ``(N, state_dim)``."""
+        return np.array(self._agent.centers)
+
+
+class VectorAolspi(_VectorAgent):
+    """Automated online LSPI (Table 3) with vector actions: a state-kernel dictionary times a
+    Chebyshev basis over the action box.
+
+    Parameters
+    ----------
+    sigma, state_box, width
+        The kernel's variances over the state, as for :class:`lspi.Aolspi`.
+    action_low, action_high, M, basis, tolerance
+        The action box and basis, as for :class:`VectorOlspi`.
+    mu0, sparsification, p_e, kernel, kernel_radius
+        Dictionary rule (18) / (10) / Remark 1, trust radius of (30), kernel, as for :class:`lspi.Aolspi`
+        (the dense system only).
+    gamma, beta, k_theta, epsilon, epsilon_min, seed, solver, A_start
+        As for :class:`lspi.Olspi`.
+    """
+
+    def __init__(self, sigma: Optional[ArrayLike] = None, *, state_box: Any = None,
+                 width: Optional[Union[float, Sequence[float]]] = None, action_low: ArrayLike = (-1.0,),
+                 action_high: ArrayLike = (1.0,), M: int = 2, basis: str = "total_degree",
+                 tolerance: float = 1e-12, mu0: float = 0.5, sparsification: str = "coherence", p_e: float = 1.0,
+                 kernel: str = "gaussian", kernel_radius: float = 3.0, gamma: float = 0.99, beta: float = 1e-3,
+                 k_theta: int = 5, epsilon: float = 0.95, epsilon_min: float = 0.05, seed: int = 0,
+                 solver: str = "direct", A_start: str = "beta") -> None:  # noqa: N803 - the paper's A
+        self.history: List[Dict[str, Any]] = []
+        c = _common(gamma, beta, k_theta, epsilon, epsilon_min, seed, solver, A_start)
+        sigma_v = _sigma(sigma, state_box, width)
+        dictionary, dictionary_config = _dictionary(sparsification, mu0, p_e, kernel, kernel_radius)
+        actions, action_config = _actions(action_low, action_high, M, basis, tolerance)
+        self._agent = _core.VectorAolspi(sigma_v.size, actions, sigma_v, _learning(c), dictionary)
+        self._config = {"sigma": sigma_v.tolist(), **action_config, **dictionary_config, **c}
+
+    @property
+    def dictionary(self) -> np.ndarray:
+        """Dictionary points, one per row (a copy)."""
+        return np.array(self._agent.dictionary)
+
+    @property
+    def dictionary_size(self) -> int:
+        """|D|."""
+        return int(self._agent.dictionary_size)
+
+
+class ParallelInstances:
+    """The paper's baseline for several action variables: d_a scalar agents in parallel, one per
+    action variable, each learning from (s, a_i, r, s') with the shared reward (the paper's
+    "several instances in parallel"). Each instance sees the others' actions only through the
+    plant; its Q is that of its own variable alone, so the joint greedy action is the vector of
+    per-variable greedy actions (no coordination). Kept as a reference against which the
+    vector-action agents are compared, not as a recommended method.
+
+    Parameters
+    ----------
+    agents : sequence of lspi.Olspi or lspi.Aolspi
+        One continuous-action agent per action variable (give each its own ``seed``); the action
+        box is theirs: ``[agent.config["action_range"] ...]``.
+    """
+
+    def __init__(self, agents: Sequence[Union[Olspi, Aolspi]]) -> None:
+        if not 1 <= len(agents) <= 3:
+            raise ValueError(f"agents: expected 1 to 3 agents (one per action variable), got {len(agents)}")
+        for i, a in enumerate(agents):
+            if not isinstance(a, (Olspi, Aolspi)) or a.config.get("action_range") is None:
+                raise ValueError(f"agents[{i}]: expected an lspi.Olspi or lspi.Aolspi with continuous actions")
+        if len({a.state_dim for a in agents}) != 1:
+            raise ValueError("agents: expected agents of one state dimension")
+        self.agents = list(agents)
+        self.history: List[Dict[str, Any]] = []
+
+    @property
+    def action_dim(self) -> int:
+        """Number of action variables (one agent each)."""
+        return len(self.agents)
+
+    @property
+    def action_low(self) -> np.ndarray:
+        return np.array([a.config["action_range"][0] for a in self.agents])
+
+    @property
+    def action_high(self) -> np.ndarray:
+        return np.array([a.config["action_range"][1] for a in self.agents])
+
+    def greedy(self, state: ArrayLike) -> np.ndarray:
+        """Each instance's greedy action for its own variable."""
+        return np.array([a.greedy(state) for a in self.agents])
+
+    def act(self, state: ArrayLike, epsilon: float) -> np.ndarray:
+        """Each instance's epsilon-greedy action (each explores with its own generator)."""
+        return np.array([a.act(state, epsilon) for a in self.agents])
+
+    def predict(self, observation: ArrayLike, state: Any = None, episode_start: Any = None,
+                deterministic: bool = True) -> Tuple[np.ndarray, None]:
+        """Action(s) in stable-baselines3's form, as :meth:`VectorOlspi.predict`."""
+        obs = _real(observation, "observation")
+        rows = [obs] if obs.ndim == 1 else list(obs)
+        eps = min(a.config["epsilon_min"] for a in self.agents)
+        actions = np.array([self.greedy(r) if deterministic else self.act(r, eps) for r in rows])
+        return (actions if obs.ndim == 2 else actions[0]), None
+
+    def update(self, state: ArrayLike, action: ArrayLike, reward: float, next_state: ArrayLike,
+               terminal: bool = False) -> None:
+        """Instance i learns from (s, a_i, r, s')."""
+        a = np.atleast_1d(np.asarray(action, dtype=float))
+        if a.shape != (len(self.agents),):
+            raise ValueError(f"action: expected a vector of length {len(self.agents)}, got shape {a.shape}")
+        for agent, value in zip(self.agents, a):
+            agent.update(state, float(value), reward, next_state, terminal)
+
+    def learn(self, env: Any, trials: int, steps_per_trial: int) -> "ParallelInstances":
+        """Learn online on a vector environment (Python loop: one step is d_a C++ updates); each
+        instance explores with its own schedule (33) over the trial. Returns self."""
+        # Python's view: a VectorEnvironment subclass or a C++ VectorTaskEnvironment, both with
+        # reset / reset_to / step returning arrays (the C++ base class has none of its own).
+        environment: Any = as_vector_environment(env)
+        if int(environment.action_dim()) != len(self.agents):
+            raise ValueError(f"env: expected {len(self.agents)} action variables, got {environment.action_dim()}")
+        trials = _number(trials, "trials", integer=True)
+        steps_per_trial = _number(steps_per_trial, "steps_per_trial", integer=True)
+        if trials < 1 or steps_per_trial < 1:
+            raise ValueError(f"trials, steps_per_trial: expected positive integers, got {trials}, {steps_per_trial}")
+        schedules = [_core.ExplorationSchedule(a.config["epsilon"], a.config["epsilon_min"], steps_per_trial)
+                     for a in self.agents]
+        rng = np.random.default_rng(self.agents[0].config["seed"])
+        for _ in range(trials):
+            state = np.asarray(environment.reset(int(rng.integers(0, 2**63))))
+            total, steps, terminated, truncated = 0.0, 0, False, False
+            for t in range(steps_per_trial):
+                action = np.array([a.act(state, s.at(t, a.steps)) for a, s in zip(self.agents, schedules)])
+                next_state, reward, terminated, truncated = environment.step(action)
+                self.update(state, action, reward, next_state, bool(terminated))
+                total += float(reward)
+                steps += 1
+                if terminated or truncated:
+                    break
+                state = np.asarray(next_state)
+            self.history.append({"trial": len(self.history) + 1, "steps": steps, "total_reward": total,
+                                 "terminated": bool(terminated), "truncated": bool(truncated and not terminated)})
+        return self
+
+    def evaluate(self, env: Any, initial_states: ArrayLike, steps: int, discount: float = 1.0,
+                 discount_first_reward: bool = False) -> float:
+        """Mean greedy return from each row of ``initial_states``, as :meth:`VectorOlspi.evaluate`."""
+        environment: Any = as_vector_environment(env)
+        states = _real(initial_states, "initial_states")
+        if states.ndim != 2:
+            raise ValueError(f"initial_states: expected shape (n, state_dim), got {states.shape}")
+        total = 0.0
+        for start in states:
+            state = np.asarray(environment.reset_to(start))
+            weight = discount if discount_first_reward else 1.0
+            for _ in range(_number(steps, "steps", integer=True)):
+                state, reward, terminated, truncated = environment.step(self.greedy(state))
+                total += weight * float(reward)
+                weight *= discount
+                if terminated or truncated:
+                    break
+        return total / len(states)

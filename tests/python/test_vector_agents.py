@@ -1,0 +1,202 @@
+"""Vector-valued continuous actions (issue 14): the agents against the NumPy oracle for d_a = 2,
+d_a = 1 against the scalar agents, the Python and gymnasium environments, the parallel-instances
+baseline, and bad input."""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import lspi
+from lspi import _core
+from lspi.vector_agents import ParallelInstances, VectorAolspi, VectorOlspi
+from lspi.vector_environments import VectorEnvironment
+from oracle import lspi_oracle as oracle
+
+LOW = np.array([-2.0, -0.5])
+HIGH = np.array([1.0, 0.5])
+
+
+def transitions(seed, n, low, high, k_theta):
+    """Random transitions in a 2-D state box. The first k_theta are terminal: until the first
+    policy improvement theta = 0, every action is a greedy one, and which one a maximiser returns
+    is a tie-breaking convention, not the equations; a terminal next state needs no greedy action."""
+    rng = np.random.default_rng(seed)
+    for t in range(n):
+        s = rng.uniform([-1.0, -1.0], [1.0, 1.0])
+        a = rng.uniform(low, high)
+        s2 = s + rng.normal(0.0, 0.2, 2)
+        r = float(-s @ s - 0.1 * a @ a)
+        yield s, a, r, s2, bool(t < k_theta or rng.uniform() < 0.05)
+
+
+def assert_close(actual, expected, what, rtol=1e-8):
+    actual, expected = np.asarray(actual), np.asarray(expected)
+    assert actual.shape == expected.shape, what
+    np.testing.assert_allclose(actual, expected, rtol=rtol, atol=rtol * max(np.abs(expected).max(), 1e-300),
+                               err_msg=what)
+
+
+@pytest.mark.parametrize("basis,M", [("total_degree", 2), ("tensor", 1)])
+def test_vector_aolspi_matches_the_oracle(basis, M):
+    kwargs = dict(gamma=0.95, beta=1.0, k_theta=4)
+    agent = VectorAolspi([0.1, 0.1], action_low=LOW, action_high=HIGH, M=M, basis=basis, mu0=0.6, p_e=0.5,
+                         **kwargs)
+    reference = oracle.OracleAolspi(np.array([0.1, 0.1]), oracle.VectorChebyshevActions(LOW, HIGH, M, basis),
+                                    rule="coherence", threshold=0.6, p_e=0.5, **kwargs)
+    for t, (s, a, r, s2, term) in enumerate(transitions(3, 100, LOW, HIGH, 4), start=1):
+        agent.update(s, a, r, s2, term)
+        reference.update(s, a, r, s2, term)
+        if t in (1, 30, 100):
+            assert_close(agent.dictionary, reference.dictionary, f"dictionary at {t}")
+            assert_close(agent.A, reference.A, f"A at {t}")
+            assert_close(agent.b, reference.b, f"b at {t}")
+            assert_close(agent.theta, reference.theta, f"theta at {t}")
+    assert agent.dictionary_size > 10
+    s = np.array([0.2, -0.3])
+    assert_close(agent.greedy(s), reference.greedy(s), "greedy action", rtol=1e-7)
+
+
+def test_vector_olspi_matches_the_oracle():
+    centers = oracle.rbf_grid([-1.0, -1.0], [1.0, 1.0], [3, 3])
+    agent = VectorOlspi([0.2, 0.2], centers=centers, action_low=LOW, action_high=HIGH, M=2, gamma=0.9, beta=0.5,
+                        k_theta=3)
+    reference = oracle.OracleOlspi(centers, [0.2, 0.2], oracle.VectorChebyshevActions(LOW, HIGH, 2, "total_degree"),
+                                   gamma=0.9, beta=0.5, k_theta=3)
+    for s, a, r, s2, term in transitions(8, 80, LOW, HIGH, 3):
+        agent.update(s, a, r, s2, term)
+        reference.update(s, a, r, s2, term)
+    assert agent.feature_count == 9 * 6  # 9 RBFs x the 6 terms of total degree <= 2 in 2 variables
+    assert_close(agent.A, reference.A, "A")
+    assert_close(agent.theta, reference.theta, "theta")
+
+
+def test_one_action_variable_is_the_scalar_aolspi_bit_for_bit():
+    kwargs = dict(mu0=0.6, p_e=0.7, gamma=0.9, beta=0.5, k_theta=3, seed=4)
+    scalar = lspi.Aolspi([0.1, 0.1], action_range=(-2.0, 1.0), M=3, **kwargs)
+    vector = VectorAolspi([0.1, 0.1], action_low=[-2.0], action_high=[1.0], M=3, basis="tensor", **kwargs)
+    for s, a, r, s2, term in transitions(1, 120, LOW[:1], HIGH[:1], 0):
+        assert scalar.act(s, 0.4) == vector.act(s, 0.4)[0]
+        scalar.update(s, float(a[0]), r, s2, term)
+        vector.update(s, a, r, s2, term)
+    assert np.array_equal(scalar.theta, vector.theta)
+    assert np.array_equal(scalar.dictionary, vector.dictionary)
+
+
+class Planar(VectorEnvironment):
+    """s' = clip(s + 0.1 a), r = -|s'|^2: a Python plant with two inputs."""
+
+    def __init__(self, agent=None):
+        super().__init__()
+        self.state = np.zeros(2)
+        self.agent = agent
+        self.seen = []
+
+    def state_dim(self):
+        return 2
+
+    def action_dim(self):
+        return 2
+
+    def reset(self, seed):
+        self.state = np.random.default_rng(seed).uniform(-1.0, 1.0, 2)
+        return self.state
+
+    def reset_to(self, initial_state):
+        self.state = np.array(initial_state, dtype=float)
+        return self.state
+
+    def step(self, action):
+        self.seen.append(np.array(action))
+        if self.agent is not None:
+            self.agent.greedy(self.state)  # the agent is the loop's: refused
+        self.state = np.clip(self.state + 0.1 * np.asarray(action), -1.0, 1.0)
+        return self.state, float(-self.state @ self.state), False, False
+
+
+def test_learns_on_a_python_vector_environment_and_on_a_gymnasium_box():
+    agent = VectorOlspi([0.15, 0.15], grid=([-1, -1], [1, 1], [5, 5]), action_low=[-1, -1], action_high=[1, 1],
+                        M=2, gamma=0.95, epsilon=0.5, epsilon_min=0.1, seed=2)
+    env = Planar()
+    start = np.array([[0.8, 0.8]])
+    still = -1.28 * 20
+    assert agent.learn(env, 40, 30) is agent
+    assert len(agent.history) == 40 and agent.steps == 1200
+    seen = np.array(env.seen)
+    assert seen.shape == (1200, 2) and np.all(seen >= -1.0) and np.all(seen <= 1.0)
+    assert agent.evaluate(env, start, 20) > 0.5 * still
+    action, _ = agent.predict(np.array([[0.5, 0.5], [-0.5, 0.2]]))
+    assert action.shape == (2, 2)
+
+    class Gym(gym.Env):
+        observation_space = gym.spaces.Box(-1.0, 1.0, (2,), dtype=np.float64)
+        action_space = gym.spaces.Box(-1.0, 1.0, (2,), dtype=np.float64)
+
+        def reset(self, seed=None, options=None):
+            super().reset(seed=seed)
+            self.s = (np.asarray(options["initial_state"], dtype=float) if options
+                      else self.np_random.uniform(-1.0, 1.0, 2))
+            return self.s.copy(), {}
+
+        def step(self, action):
+            assert action.shape == (2,)
+            self.s = np.clip(self.s + 0.1 * action, -1.0, 1.0)
+            return self.s.copy(), float(-self.s @ self.s), False, False, {}
+
+    assert agent.evaluate(Gym(), start, 20) == agent.evaluate(env, start, 20)
+    wide = VectorOlspi([0.15, 0.15], grid=([-1, -1], [1, 1], [2, 2]), action_low=[-2, -1], action_high=[1, 1])
+    with pytest.raises(ValueError, match="env"):
+        wide.learn(Gym(), 1, 1)
+
+
+def test_the_agent_is_refused_from_inside_its_own_loop():
+    agent = VectorOlspi([0.2, 0.2], grid=([-1, -1], [1, 1], [2, 2]), action_low=[-1, -1], action_high=[1, 1])
+    with pytest.raises(RuntimeError, match="in use|running"):
+        agent.learn(Planar(agent), 1, 3)
+
+
+def test_parallel_instances_learn_each_from_its_own_action_variable():
+    def scalar(i):
+        return lspi.Aolspi([0.1, 0.1], action_range=(LOW[i], HIGH[i]), M=2, gamma=0.9, seed=i)
+
+    baseline = ParallelInstances([scalar(0), scalar(1)])
+    alone = [scalar(0), scalar(1)]
+    for s, a, r, s2, term in transitions(5, 60, LOW, HIGH, 0):
+        baseline.update(s, a, r, s2, term)
+        for i in range(2):
+            alone[i].update(s, float(a[i]), r, s2, term)
+    for i in range(2):
+        assert np.array_equal(baseline.agents[i].theta, alone[i].theta)
+    s = np.array([0.1, 0.4])
+    assert np.array_equal(baseline.greedy(s), [alone[0].greedy(s), alone[1].greedy(s)])
+    baseline.learn(Planar(), 3, 10)
+    assert len(baseline.history) == 3 and baseline.agents[0].steps == 60 + 30
+    assert np.isfinite(baseline.evaluate(Planar(), np.array([[0.5, 0.5]]), 10))
+    with pytest.raises(ValueError, match="action"):
+        baseline.update(s, [0.0], 0.0, s)
+
+
+def test_bad_input_names_the_argument():
+    agent = VectorAolspi([0.1, 0.1], action_low=LOW, action_high=HIGH, M=2)
+    s = np.zeros(2)
+    with pytest.raises(ValueError, match="action: expected a vector of length 2"):
+        agent.update(s, [0.0, 0.0, 0.0], 0.0, s)
+    with pytest.raises(ValueError, match="action: expected finite"):
+        agent.update(s, [np.nan, 0.0], 0.0, s)
+    with pytest.raises(ValueError, match="action: expected an action inside the box"):
+        agent.update(s, [0.0, 0.9], 0.0, s)
+    assert agent.steps == 0
+    with pytest.raises(ValueError, match="action_low"):
+        VectorAolspi([0.1, 0.1], action_low=np.zeros(4), action_high=np.ones(4))
+    with pytest.raises(ValueError, match="action_high"):
+        VectorAolspi([0.1, 0.1], action_low=[0.0, 1.0], action_high=[1.0, 1.0])
+    with pytest.raises(ValueError, match="degree"):
+        VectorAolspi([0.1, 0.1], action_low=LOW, action_high=HIGH, M=7)
+    with pytest.raises(ValueError, match="basis"):
+        VectorAolspi([0.1, 0.1], action_low=LOW, action_high=HIGH, basis="sparse")
+    with pytest.raises(ValueError, match="grid"):
+        VectorOlspi([1.0, 1.0], grid=([0, 0], [1, 1], [1024, 1024]), action_low=np.zeros(3), action_high=np.ones(3),
+                    M=6, basis="tensor")
+    with pytest.raises(ValueError, match="basis"):
+        _core.VectorActions(LOW, HIGH, 2, "cubic")
