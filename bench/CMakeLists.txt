@@ -40,3 +40,11 @@ if(CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
 endif()
 target_compile_definitions(lspi_sparse_bench PRIVATE
   "LSPI_BENCH_CXX_FLAGS=\"${_lspi_bench_flags} (${CMAKE_BUILD_TYPE})\"")
+
+# The vector-action agents' greedy action and learning step (issue 14); bench/vector_agents.py
+# builds and runs it.
+add_executable(lspi_vector_agents_bench vector_agents_bench.cpp)
+target_link_libraries(lspi_vector_agents_bench PRIVATE lspi::lspi)
+target_compile_features(lspi_vector_agents_bench PRIVATE cxx_std_17)
+target_compile_definitions(lspi_vector_agents_bench PRIVATE
+  "LSPI_BENCH_CXX_FLAGS=\"${_lspi_bench_flags} (${CMAKE_BUILD_TYPE})\"")
