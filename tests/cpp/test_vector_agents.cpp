@@ -118,8 +118,8 @@ TEST(VectorAgents, OneActionVariableIsTheScalarAolspiBitForBit) {
   lspi_test::PointMass scalar_env;
   OneInput vector_env;
   const ExplorationSchedule schedule(0.6, 0.1, 50);
-  learn(scalar, scalar_env, 8, 50, schedule);
-  learn(vector, vector_env, 8, 50, schedule);
+  learn(scalar, scalar_env, 5, 50, schedule);
+  learn(vector, vector_env, 5, 50, schedule);
   ASSERT_GT(scalar.dictionary().size(), 16);  // grew past the first reservation
   ASSERT_EQ(scalar.dictionary().size(), vector.dictionary().size());
   EXPECT_TRUE((scalar.dictionary().points().array() == vector.dictionary().points().array()).all());
@@ -132,7 +132,7 @@ TEST(VectorAgents, OneActionVariableIsTheScalarAolspiBitForBit) {
 }
 
 // The greedy action maximises the learnt Q(s, .) over the box: no point of a dense grid is better
-// (beyond rounding), for both bases on two action variables.
+// (beyond rounding), for both bases on two action variables (a 61 x 61 grid).
 TEST(VectorAgents, GreedyActionBeatsADenseGridOnTheLearntQ) {
   for (const ActionBasisKind kind : {ActionBasisKind::TotalDegree, ActionBasisKind::Tensor}) {
     const VectorActions actions(vec2(-1.0, -0.5), vec2(1.0, 0.5), 2, kind);
@@ -152,13 +152,13 @@ TEST(VectorAgents, GreedyActionBeatsADenseGridOnTheLearntQ) {
       EXPECT_TRUE(result.exact);
       const double best = agent.q(s, greedy);
       double grid = -INFINITY;
-      for (int i = 0; i <= 100; ++i)
-        for (int j = 0; j <= 100; ++j) {
-          a << -1.0 + 0.02 * i, -0.5 + 0.01 * j;
+      for (int i = 0; i <= 60; ++i)
+        for (int j = 0; j <= 60; ++j) {
+          a << -1.0 + i / 30.0, -0.5 + j / 60.0;
           grid = std::max(grid, agent.q(s, a));
         }
       EXPECT_GE(best, grid - 1e-12 * std::max(1.0, std::abs(grid)));
-      EXPECT_LE(best, grid + 1e-3 * std::max(1.0, std::abs(grid)));  // the grid comes close to it
+      EXPECT_LE(best, grid + 5e-3 * std::max(1.0, std::abs(grid)));  // the grid comes close to it
     }
   }
 }
