@@ -30,6 +30,7 @@ add_library(lspi STATIC
   src/widths.cpp
   src/crc32.cpp
   src/agent_file.cpp
+  src/vector_agent_file.cpp
   src/checkpoint.cpp
   src/action_noise.cpp
   src/safety.cpp

@@ -446,18 +446,32 @@ RecordFile RecordFile::read(const std::string& path) {
 }
 
 // ------------------------------------------------------------------------- agents <-> records
-RecordFile configuration_records(const OnlineAgent& agent) {
-  RecordFile f;
-  f.put_text("format", "lspi-agent");
-  f.put_text("kind", agent.name());
-  f.put_integer("state_dim", agent.state_dim());
-  const LearningParameters& p = agent.parameters();
+void put_learning_records(RecordFile& f, const LearningParameters& p) {
   f.put("learning.gamma", p.gamma);
   f.put("learning.beta", p.beta);
   f.put_integer("learning.k_theta", p.k_theta);
   f.put_words("learning.seed", {p.seed});
   f.put_text("learning.solver", solver_name(p.solver));
   f.put_integer("learning.zero_start", p.zero_start ? 1 : 0);
+}
+
+void put_dictionary_records(RecordFile& f, const DictionaryParameters& d) {
+  // Written only for a compact kernel, so that the files of the paper's Gaussian stay as they were.
+  if (d.kernel != "gaussian") {
+    f.put_text("kernel.kind", d.kernel);
+    f.put("kernel.radius", d.kernel_radius);
+  }
+  f.put_text("dictionary.rule", d.rule);
+  f.put("dictionary.threshold", d.threshold);
+  f.put("dictionary.trust_radius", d.trust_radius);
+}
+
+RecordFile configuration_records(const OnlineAgent& agent) {
+  RecordFile f;
+  f.put_text("format", "lspi-agent");
+  f.put_text("kind", agent.name());
+  f.put_integer("state_dim", agent.state_dim());
+  put_learning_records(f, agent.parameters());
   const ActionSpace& actions = agent.actions();
   if (const auto* discrete = dynamic_cast<const DiscreteActions*>(&actions)) {
     f.put_text("actions.kind", "discrete");
@@ -487,14 +501,7 @@ RecordFile configuration_records(const OnlineAgent& agent) {
         f.put_integer("system.ilstd_updates", t.updates);
       }
     }
-    // Written only for a compact kernel, so that the files of the paper's Gaussian stay as they were.
-    if (d.kernel != "gaussian") {
-      f.put_text("kernel.kind", d.kernel);
-      f.put("kernel.radius", d.kernel_radius);
-    }
-    f.put_text("dictionary.rule", d.rule);
-    f.put("dictionary.threshold", d.threshold);
-    f.put("dictionary.trust_radius", d.trust_radius);
+    put_dictionary_records(f, d);
   }
   return f;
 }
@@ -597,6 +604,11 @@ bool flag(const RecordFile& f, const std::string& name) {
 // instead of allocating it (the saved A is n x n, and its doubles are in the file).
 void require_consistent_sizes(const RecordFile& f, const std::string& kind) {
   const std::string actions = f.text("actions.kind");
+  // A vector-action agent's file (`chebyshev_box`, vector_agent_file.hpp) or another unknown kind:
+  // named before its sizes are read as a scalar agent's.
+  if (actions != "discrete" && actions != "chebyshev")
+    throw_invalid("actions.kind", "'discrete' or 'chebyshev' (a file of a vector-action agent, 'chebyshev_box', is "
+                                  "read by load_vector_agent), got '" + actions.substr(0, 60) + "'");
   std::uint64_t per_entry = 1;  // OKLSPI: one feature per entry
   if (kind != "oklspi") {
     if (actions == "discrete") per_entry = f.vector("actions.values").size();
@@ -629,14 +641,7 @@ void require_consistent_sizes(const RecordFile& f, const std::string& kind) {
 }
 }  // namespace
 
-std::unique_ptr<OnlineAgent> agent_from_records(const RecordFile& f) {
-  if (f.text("format") != "lspi-agent") throw_invalid("format", "'lspi-agent'");
-  const std::string kind = f.text("kind");
-  if (kind != "olspi" && kind != "oklspi" && kind != "aolspi")
-    throw_invalid("kind", "'olspi', 'oklspi' or 'aolspi', got '" + kind + "'");
-  require_consistent_sizes(f, kind);
-  const std::int64_t state_dim = f.integer("state_dim");
-  if (state_dim < 1 || state_dim > (1 << 20)) throw_invalid("state_dim", "a state dimension in [1, 2^20]");
+LearningParameters learning_from_records(const RecordFile& f) {
   LearningParameters p;
   p.gamma = f.number("learning.gamma");
   p.beta = f.number("learning.beta");
@@ -648,25 +653,42 @@ std::unique_ptr<OnlineAgent> agent_from_records(const RecordFile& f) {
   p.seed = seed[0];
   p.solver = solver_from_name(f.text("learning.solver"));
   p.zero_start = flag(f, "learning.zero_start");
+  return p;
+}
+
+DictionaryParameters dictionary_from_records(const RecordFile& f) {
+  DictionaryParameters d{f.text("dictionary.rule"), f.number("dictionary.threshold"),
+                         f.number("dictionary.trust_radius")};
+  if (f.has("kernel.kind")) {  // absent: the Gaussian (34), as every file before these records
+    d.kernel = f.text("kernel.kind");
+    require_kernel_kind(d.kernel, "kernel.kind");
+    d.kernel_radius = f.number("kernel.radius");
+    require_support_radius(d.kernel_radius, "kernel.radius");
+  } else if (f.has("kernel.radius")) {
+    // Written only beside kernel.kind: a radius alone is a compact-kernel file that lost its kind,
+    // and loading it as the Gaussian would give another agent than the one saved.
+    throw_invalid("kernel.radius", "no radius record without a kernel.kind record (a Gaussian agent's file has "
+                                   "neither)");
+  }
+  return d;
+}
+
+std::unique_ptr<OnlineAgent> agent_from_records(const RecordFile& f) {
+  if (f.text("format") != "lspi-agent") throw_invalid("format", "'lspi-agent'");
+  const std::string kind = f.text("kind");
+  if (kind != "olspi" && kind != "oklspi" && kind != "aolspi")
+    throw_invalid("kind", "'olspi', 'oklspi' or 'aolspi', got '" + kind + "'");
+  require_consistent_sizes(f, kind);
+  const std::int64_t state_dim = f.integer("state_dim");
+  if (state_dim < 1 || state_dim > (1 << 20)) throw_invalid("state_dim", "a state dimension in [1, 2^20]");
+  const LearningParameters p = learning_from_records(f);
 
   std::unique_ptr<OnlineAgent> agent;
   KernelAgent* kernel_agent = nullptr;
   if (kind == "olspi") {
     agent = std::make_unique<Olspi>(RbfFeatures(f.matrix("basis.centers"), f.vector("basis.sigma")), actions_from(f), p);
   } else if (kind == "oklspi" || kind == "aolspi") {
-    DictionaryParameters d{f.text("dictionary.rule"), f.number("dictionary.threshold"),
-                           f.number("dictionary.trust_radius")};
-    if (f.has("kernel.kind")) {  // absent: the Gaussian (34), as every file before these records
-      d.kernel = f.text("kernel.kind");
-      require_kernel_kind(d.kernel, "kernel.kind");
-      d.kernel_radius = f.number("kernel.radius");
-      require_support_radius(d.kernel_radius, "kernel.radius");
-    } else if (f.has("kernel.radius")) {
-      // Written only beside kernel.kind: a radius alone is a compact-kernel file that lost its kind,
-      // and loading it as the Gaussian would give another agent than the one saved.
-      throw_invalid("kernel.radius", "no radius record without a kernel.kind record (a Gaussian agent's file has "
-                                     "neither)");
-    }
+    const DictionaryParameters d = dictionary_from_records(f);
     if (f.has("system.kind")) {
       const std::string system = f.text("system.kind");
       if (system != "sparse") throw_invalid("system.kind", "'sparse' (the dense system writes no such record), got '" +

@@ -294,24 +294,13 @@ void KernelAgent::restore_dictionary(ConstMatrixRef points) {
   if (!points.allFinite()) throw_invalid("dictionary", "finite points");
   const Index m = points.rows();
   // Built aside and committed by swaps, so that a refused or failed restore changes nothing. The
-  // insertions are replayed through the rule, which rebuilds its state (ALD's Cholesky factor); a
-  // designed dictionary (a grid, say) need not be one the rule would have admitted.
-  // Capacities as a learning run that reached m entries has them (grown by the same factor), so
-  // that later growth, the strides of ALD's K^{-1} products, and so their rounding, are the same.
+  // insertions are replayed through the rule (detail::replay_dictionary); a designed dictionary (a
+  // grid, say) need not be one the rule would have admitted.
   Dictionary dictionary(dictionary_.dimension());
-  dictionary.reserve(grown_capacity(0, m));
   std::unique_ptr<SparsificationRule> rule = rule_->clone();
-  rule->clear();  // not reserved up front: its capacity then grows as in learning, and so do the
-                  // strides and the rounding of ALD's K^{-1} products, for a bit-exact continuation
-  Vector similarities(grown_capacity(0, m) + 1);
-  Vector point(points.cols());
-  for (Index i = 0; i < m; ++i) {
-    point = points.row(i).transpose();
-    auto w = similarities.head(i);
-    kernel_->similarities(dictionary.points(), point, w);
-    rule->insert(w);  // ALD refuses a point dependent on the ones before it (its factor needs it)
-    dictionary.append(point);
-  }
+  rule->clear();
+  Vector similarities;
+  detail::replay_dictionary(points, *kernel_, dictionary, *rule, similarities);
   // The TD system of the new dictionary starts afresh (A = beta I, b = theta = 0, with |D| P
   // features); restore_system() then sets its learnt values.
   // Every part gets room for the dictionary's capacity, as reserve() gives it: consider() reserves

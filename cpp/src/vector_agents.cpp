@@ -120,6 +120,17 @@ void VectorOnlineAgent::restore_system(ConstMatrixRef matrix, ConstVectorRef b, 
   steps_ = steps;
 }
 
+void VectorOnlineAgent::restore_raw_system(ConstMatrixRef stored, ConstVectorRef b, ConstVectorRef theta,
+                                           long long steps, ConstVectorRef diagonal, ConstVectorRef z,
+                                           ConstVectorRef w, double d, bool pending) {
+  if (steps < 0 || steps >= (1LL << 62)) throw_invalid("steps", "a step count in [0, 2^62)");
+  const Index n = td_.size();
+  if (stored.rows() != n || stored.cols() != n)
+    throw_invalid("A", "a " + std::to_string(n) + " x " + std::to_string(n) + " matrix");
+  td_.assign_raw(stored, b, theta, diagonal, z, w, d, pending);
+  steps_ = steps;
+}
+
 // ------------------------------------------------------------------------------------ VectorOlspi
 
 VectorOlspi::VectorOlspi(const RbfFeatures& basis, const VectorActions& actions, const LearningParameters& parameters)
@@ -181,6 +192,33 @@ void VectorAolspi::reserve_unchecked(Index entries) {
   }
   ensure_workspace(entries * td_.block_size());
   detail::reserve_dictionary(entries, similarities_, dictionary_, *rule_, td_);
+}
+
+void VectorAolspi::restore_dictionary(ConstMatrixRef points) {
+  if (points.cols() != dictionary_.dimension())
+    throw_invalid("dictionary", "points with " + std::to_string(dictionary_.dimension()) + " columns (one point per row)");
+  if (!points.allFinite()) throw_invalid("dictionary", "finite points");
+  // Built aside and committed by swaps, as KernelAgent::restore_dictionary.
+  Dictionary dictionary(dictionary_.dimension());
+  std::unique_ptr<SparsificationRule> rule = rule_->clone();
+  rule->clear();
+  Vector similarities;
+  detail::replay_dictionary(points, *kernel_, dictionary, *rule, similarities);
+  const Index capacity = dictionary.capacity(), block = td_.block_size();
+  TdSystem td(block, td_.beta(), td_.solver(), td_.zero_start());
+  td.reserve(capacity * block);
+  td.reset_identity(points.rows() * block);
+  rule->reserve(capacity);
+  if (next_basis_.size() < capacity) {
+    Vector grown(capacity);
+    next_basis_.swap(grown);
+  }
+  ensure_workspace(capacity * block);
+
+  dictionary_.swap(dictionary);  // the commit: swaps only
+  rule_.swap(rule);
+  td_.swap(td);
+  similarities_.swap(similarities);
 }
 
 void VectorAolspi::observe(ConstVectorRef state) {

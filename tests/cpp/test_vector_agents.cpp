@@ -2,6 +2,7 @@
 // VectorTaskEnvironment's checks, against independent expectations: the scalar agents (d_a = 1
 // must reproduce them bit for bit), a dense grid over the action box (the greedy action), and
 // a small two-input plant written here.
+#include "lspi/vector_agent_file.hpp"
 #include "lspi/vector_agents.hpp"
 #include "lspi/vector_learning.hpp"
 
@@ -234,4 +235,36 @@ TEST(VectorTaskEnvironment, ChecksActionsAndDimensionsBeforeThePlantMoves) {
   VectorOlspi one(RbfFeatures(rbf_grid(vec2(-1, -1), vec2(1, 1), {2, 2}), vec2(1, 1)), box1(-1, 1, 2), parameters(1));
   EXPECT_NE(message_of([&] { learn(one, env, 1, 1, ExplorationSchedule(0.1, 0.0, 1)); }).find("invalid env"),
             std::string::npos);
+}
+
+// A saved and loaded agent continues exactly as the saved one: same theta after more learning,
+// the same exploration draws (both agents, both solvers); lspi::load refuses the file by name.
+TEST(VectorAgents, ALoadedAgentContinuesBitForBit) {
+  const auto dir = lspi_test::scratch("vector_agent_file");
+  const VectorActions actions(vec2(-1.0, -0.5), vec2(1.0, 0.5), 2, ActionBasisKind::TotalDegree);
+  for (const Solver solver : {Solver::Direct, Solver::ShermanMorrison}) {
+    LearningParameters p = parameters(9);
+    p.solver = solver;
+    VectorAolspi aolspi(2, actions, vec2(0.2, 0.2), p, DictionaryParameters{"ald", 0.1, 0.5});
+    VectorOlspi olspi(RbfFeatures(rbf_grid(vec2(-1, -1), vec2(1, 1), {3, 3}), vec2(0.3, 0.3)), actions, p);
+    for (VectorOnlineAgent* agent : {static_cast<VectorOnlineAgent*>(&aolspi), static_cast<VectorOnlineAgent*>(&olspi)}) {
+      PlanarTask task;
+      PlanarPoint plant;
+      VectorTaskEnvironment env(task, plant);
+      const ExplorationSchedule schedule(0.5, 0.1, 20);
+      learn(*agent, env, 3, 20, schedule);
+      const std::string path = (dir / (agent->name() + ".lspi")).string();
+      save(*agent, path);
+      const std::unique_ptr<VectorOnlineAgent> loaded = load_vector_agent(path);
+      ASSERT_EQ(loaded->name(), agent->name());
+      EXPECT_EQ(loaded->dictionary_size(), agent->dictionary_size());
+      PlanarPoint plant2;
+      VectorTaskEnvironment env2(task, plant2);
+      learn(*agent, env, 2, 20, schedule);
+      learn(*loaded, env2, 2, 20, schedule);
+      EXPECT_TRUE((agent->td().theta().array() == loaded->td().theta().array()).all());
+      EXPECT_EQ(agent->steps(), loaded->steps());
+      EXPECT_NE(message_of([&] { load(path); }).find("actions.kind"), std::string::npos);
+    }
+  }
 }

@@ -77,6 +77,15 @@ class RecordFile {
   std::map<std::string, Record> records_;
 };
 
+// The records of the learning parameters (learning.*) and of the kernel and sparsification
+// (kernel.kind, kernel.radius, dictionary.rule, .threshold, .trust_radius; not kernel.sigma),
+// written and read once for every agent kind (the vector-action agents too, vector_agent_file.hpp).
+// The readers throw InvalidArgument naming the record.
+void put_learning_records(RecordFile& f, const LearningParameters& parameters);
+void put_dictionary_records(RecordFile& f, const DictionaryParameters& parameters);
+LearningParameters learning_from_records(const RecordFile& f);
+DictionaryParameters dictionary_from_records(const RecordFile& f);
+
 // Writes `agent` to `path`, with `extra` records besides (e.g. Python's own settings; their
 // names must not collide with the agent's).
 void save(const OnlineAgent& agent, const std::string& path, const RecordFile& extra = {});

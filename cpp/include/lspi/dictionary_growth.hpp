@@ -45,4 +45,26 @@ inline void reserve_dictionary(Index entries, Vector& similarities, Dictionary& 
   td.reserve(entries * td.block_size());
 }
 
+// The replay part of a restore_dictionary (KernelAgent, VectorAolspi): `points` (one per row, in
+// insertion order, checked by the caller) inserted into `dictionary` (empty, of their dimension),
+// through `rule` (a cleared clone of the agent's, which rebuilds its state: ALD's Cholesky factor;
+// ALD refuses a point dependent on the ones before it), with `similarities` as their workspace.
+// Capacities as a learning run that reached that size has them (grown by the same factor), so
+// that later growth, the strides of ALD's K^{-1} products, and so their rounding, are the same;
+// the rule is not reserved up front for the same reason.
+inline void replay_dictionary(ConstMatrixRef points, const Kernel& kernel, Dictionary& dictionary,
+                              SparsificationRule& rule, Vector& similarities) {
+  const Index m = points.rows();
+  dictionary.reserve(grown_capacity(0, m));
+  similarities = Vector(grown_capacity(0, m) + 1);
+  Vector point(points.cols());
+  for (Index i = 0; i < m; ++i) {
+    point = points.row(i).transpose();
+    auto w = similarities.head(i);
+    kernel.similarities(dictionary.points(), point, w);
+    rule.insert(w);
+    dictionary.append(point);
+  }
+}
+
 }  // namespace lspi::detail

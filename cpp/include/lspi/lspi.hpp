@@ -36,6 +36,7 @@
 #include "lspi/sparse_td_system.hpp"
 #include "lspi/task.hpp"
 #include "lspi/vector_actions.hpp"
+#include "lspi/vector_agent_file.hpp"
 #include "lspi/vector_agents.hpp"
 #include "lspi/vector_environment.hpp"
 #include "lspi/vector_learning.hpp"

@@ -88,6 +88,10 @@ class VectorOnlineAgent {
   // Restores A, b, theta and the step count at the present size (as OnlineAgent::restore_system;
   // VectorAolspi restores its dictionary first). Direct-solver systems.
   void restore_system(ConstMatrixRef matrix, ConstVectorRef b, ConstVectorRef theta, long long steps);
+  // The exact restore of a Sherman-Morrison agent's raw stored matrix and pending term
+  // (TdSystem::assign_raw), as OnlineAgent::restore_raw_system.
+  void restore_raw_system(ConstMatrixRef stored, ConstVectorRef b, ConstVectorRef theta, long long steps,
+                          ConstVectorRef diagonal, ConstVectorRef z, ConstVectorRef w, double d, bool pending);
 
  protected:
   VectorOnlineAgent(Index state_dim, const VectorActions& actions, const LearningParameters& parameters);
@@ -146,6 +150,11 @@ class VectorAolspi final : public VectorOnlineAgent {
   const Vector& sigma() const noexcept { return sigma_; }
   const SparsificationRule& rule() const noexcept { return *rule_; }
   const DictionaryParameters& dictionary_parameters() const noexcept { return dictionary_parameters_; }
+
+  // Rebuilds a saved dictionary (one point per row, in insertion order) through the rule, as
+  // KernelAgent::restore_dictionary (detail::replay_dictionary); the system restarts at A = beta I
+  // on it until restore_system(). A refused restore changes nothing.
+  void restore_dictionary(ConstMatrixRef points);
 
  private:
   void observe(ConstVectorRef state) override;
