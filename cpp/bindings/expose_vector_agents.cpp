@@ -3,6 +3,7 @@
 #include "expose.hpp"
 #include "in_use.hpp"
 
+#include "lspi/vector_agent_file.hpp"
 #include "lspi/vector_agents.hpp"
 #include "lspi/vector_learning.hpp"
 
@@ -10,6 +11,7 @@
 #include <pybind11/stl.h>
 
 #include <array>
+#include <map>
 #include <string>
 
 namespace py = pybind11;
@@ -23,6 +25,14 @@ ActionBasisKind kind_from_name(const std::string& name) {
   throw_invalid("basis", "\"total_degree\" or \"tensor\", got \"" + name + "\"");
 }
 const char* kind_name(ActionBasisKind kind) { return kind == ActionBasisKind::Tensor ? "tensor" : "total_degree"; }
+
+std::array<std::uint64_t, 4> rng_state(const VectorOnlineAgent& agent) {
+  const auto s = agent.rng().state();
+  return {s.s[0], s.s[1], s.s[2], s.s[3]};
+}
+void set_rng_state(VectorOnlineAgent& agent, const std::array<std::uint64_t, 4>& words) {
+  agent.rng().set_state(Rng::State{{words[0], words[1], words[2], words[3]}});
+}
 
 py::tuple greedy_tuple(const VectorOnlineAgent& a, ConstVectorRef state) {
   Vector action(a.action_dim());
@@ -87,8 +97,17 @@ void expose_vector_agents(py::module_& m) {
            }), py::arg("state"), py::arg("epsilon"))
       .def("update", when_idle(&VectorOnlineAgent::update), py::arg("state"), py::arg("action"), py::arg("reward"),
            py::arg("next_state"), py::arg("terminal"))
+      .def_property("rng_state", when_idle(&rng_state), when_idle(&set_rng_state))
+      .def_property_readonly("A_diagonal", when_idle([](const VectorOnlineAgent& a) { return a.td().diagonal_of_A(); }))
+      .def_property_readonly("raw_system", when_idle([](const VectorOnlineAgent& a) {
+        const TdSystem& td = a.td();
+        return py::make_tuple(td.stored(), td.pending_z(), td.pending_w(), td.pending_d(), td.pending());
+      }))
       .def("restore_system", when_idle(&VectorOnlineAgent::restore_system), py::arg("matrix"), py::arg("b"),
-           py::arg("theta"), py::arg("steps"));
+           py::arg("theta"), py::arg("steps"))
+      .def("restore_raw_system", when_idle(&VectorOnlineAgent::restore_raw_system), py::arg("stored"), py::arg("b"),
+           py::arg("theta"), py::arg("steps"), py::arg("diagonal"), py::arg("z"), py::arg("w"), py::arg("d"),
+           py::arg("pending"));
 
   py::class_<VectorOlspi, VectorOnlineAgent>(m, "VectorOlspi")
       .def(py::init([](ConstMatrixRef centers, ConstVectorRef sigma, const VectorActions& actions,
@@ -107,7 +126,25 @@ void expose_vector_agents(py::module_& m) {
       .def_property_readonly("dictionary", when_idle([](const VectorAolspi& a) { return Matrix(a.dictionary().points()); }))
       .def_property_readonly("dictionary_size", when_idle([](const VectorAolspi& a) { return a.dictionary().size(); }))
       .def_property_readonly("sigma", when_idle([](const VectorAolspi& a) { return a.sigma(); }))
-      .def_property_readonly("dictionary_parameters", when_idle(&VectorAolspi::dictionary_parameters));
+      .def_property_readonly("dictionary_parameters", when_idle(&VectorAolspi::dictionary_parameters))
+      .def("restore_dictionary", when_idle(&VectorAolspi::restore_dictionary), py::arg("points"));
+
+  // The policy file (vector_agent_file.hpp); `extra` holds Python's text records.
+  m.def("save_vector_agent", [](const VectorOnlineAgent& agent, const std::string& path,
+                                const std::map<std::string, std::string>& extra) {
+          InUse::require_idle(key(agent));
+          RecordFile records;
+          for (const auto& [name, text] : extra) records.put_text(name, text);
+          save(agent, path, records);
+        }, py::arg("agent"), py::arg("path"), py::arg("extra") = std::map<std::string, std::string>());
+  m.def("load_vector_agent", [](const std::string& path) {
+          RecordFile all;
+          std::unique_ptr<VectorOnlineAgent> agent = load_vector_agent(path, &all);
+          std::map<std::string, std::string> texts;
+          for (const auto& [name, record] : all.records())
+            if (record.type == RecordFile::Type::Text) texts.emplace(name, record.text);
+          return py::make_tuple(py::cast(std::move(agent)), texts);
+        }, py::arg("path"));
 
   // The GIL is released for the loops, after the agent, the environment and (for a task
   // environment) its simulator are marked in use.

@@ -15,7 +15,9 @@ All numerics are in the C++ core (:mod:`lspi._core`); parameter names are the sc
 
 from __future__ import annotations
 
+import json
 import math
+import os
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
@@ -25,9 +27,11 @@ from ._arrays import real_array as _real
 from .agents import Aolspi, Olspi, _common, _dictionary, _learning, _number, _sigma, _text, _vector
 from .vector_environments import as_vector_environment
 
-__all__ = ["VectorOlspi", "VectorAolspi", "ParallelInstances", "ACTION_BASES"]
+__all__ = ["VectorOlspi", "VectorAolspi", "ParallelInstances", "ACTION_BASES", "load"]
 
 ArrayLike = Union[Sequence[float], np.ndarray]
+PathLike = Union[str, "os.PathLike[str]"]
+_FORMAT = "lspi-vector-agent-v1"
 
 ACTION_BASES = ("total_degree", "tensor")
 """The Chebyshev action bases over the box: total degree <= M, or the tensor product of degree M per variable."""
@@ -203,6 +207,63 @@ class _VectorAgent:
             environment.check_actions(self._agent.actions)
         return float(_core.evaluate_vector(self._agent, environment, states, _number(steps, "steps", integer=True),
                                            _number(discount, "discount"), bool(discount_first_reward)))
+
+    # -------------------------------------------------------------------------------- saving
+    def _arrays(self) -> Dict[str, np.ndarray]:
+        agent = self._agent
+        arrays = {"b": np.array(agent.b), "theta": np.array(agent.theta),
+                  "steps": np.asarray(agent.steps, dtype=np.int64),
+                  "rng_state": np.asarray(agent.rng_state, dtype=np.uint64)}
+        if agent.parameters.solver == "sherman-morrison":
+            stored, z, w, d, pending = agent.raw_system
+            arrays.update(A_stored=np.array(stored), A_diagonal=np.array(agent.A_diagonal), sm_z=np.array(z),
+                          sm_w=np.array(w), sm_d=np.asarray(d), sm_pending=np.asarray(bool(pending)))
+        else:
+            arrays["A"] = np.array(agent.A)
+        if isinstance(agent, _core.VectorAolspi):
+            arrays["dictionary"] = np.array(agent.dictionary)
+        return arrays
+
+    def _restore_arrays(self, arrays: Dict[str, np.ndarray]) -> None:
+        agent = self._agent
+        if "dictionary" in arrays:
+            agent.restore_dictionary(_real(arrays["dictionary"], "dictionary"))
+        if "A_stored" in arrays:
+            agent.restore_raw_system(arrays["A_stored"], arrays["b"], arrays["theta"], int(arrays["steps"]),
+                                     arrays["A_diagonal"], arrays["sm_z"], arrays["sm_w"], float(arrays["sm_d"]),
+                                     bool(arrays["sm_pending"]))
+        else:
+            agent.restore_system(arrays["A"], arrays["b"], arrays["theta"], int(arrays["steps"]))
+        agent.rng_state = [int(x) for x in np.asarray(arrays["rng_state"], dtype=np.uint64)]
+
+    def __getstate__(self) -> Dict[str, Any]:
+        return {"format": _FORMAT, "class": type(self).__name__, "config": self._config,
+                "arrays": self._arrays(), "history": list(self.history)}
+
+    def __setstate__(self, state: Dict[str, Any]) -> None:
+        if not isinstance(state, dict) or state.get("format") != _FORMAT:
+            raise ValueError(f"state: expected an {_FORMAT} agent")
+        self.__init__(**state["config"])  # type: ignore[misc]
+        self._restore_arrays(state["arrays"])
+        self.history = list(state.get("history", []))
+
+    def save(self, path: PathLike) -> None:
+        """Save the agent to ``path`` in the policy file format (docs/file_format.md; C++ reads it
+        with ``lspi::load_vector_agent``). A loaded agent continues exactly as this one would."""
+        target = os.fspath(path)
+        if os.path.isdir(target):
+            raise ValueError(f"path: {target!r} is a directory; give a file name such as agent.lspi")
+        _core.save_vector_agent(self._agent, target, {"python.class": type(self).__name__,
+                                                      "python.config": json.dumps(self._config),
+                                                      "python.history": json.dumps(list(self.history))})
+
+    @classmethod
+    def load(cls, path: PathLike) -> "_VectorAgent":
+        """Load an agent saved with :meth:`save`."""
+        agent = load(path)
+        if not isinstance(agent, cls):
+            raise ValueError(f"path: {os.fspath(path)!r} holds an {type(agent).__name__}, not an {cls.__name__}")
+        return agent
 
     def __repr__(self) -> str:
         return (f"{type(self).__name__}(state_dim={self.state_dim}, action_dim={self.action_dim}, "
@@ -425,3 +486,34 @@ class ParallelInstances:
                 if terminated or truncated:
                     break
         return total / len(states)
+
+
+def load(path: PathLike) -> _VectorAgent:
+    """Load a vector-action agent saved with :meth:`VectorOlspi.save` / :meth:`VectorAolspi.save`,
+    or by C++ (``lspi::save``), which writes no ``python.*`` records: the Python class then
+    follows the file's kind, with the exploration schedule (33) at its defaults."""
+    core, texts = _core.load_vector_agent(os.fspath(path))
+    name = texts.get("python.class", "VectorOlspi" if core.name == "olspi" else "VectorAolspi")
+    classes: Dict[str, Any] = {"VectorOlspi": VectorOlspi, "VectorAolspi": VectorAolspi}
+    if name not in classes:
+        raise ValueError(f"path: {os.fspath(path)!r}: python.class {name!r} is not a vector-action agent")
+    cls = classes[name]
+    agent: _VectorAgent = cls.__new__(cls)  # the C++ agent is the loaded one, not built afresh
+    agent.history = json.loads(texts.get("python.history", "[]"))
+    if "python.config" in texts:
+        agent._config = json.loads(texts["python.config"])
+    else:
+        actions = core.actions
+        agent._config = {"action_low": list(actions.low), "action_high": list(actions.high), "M": actions.degree,
+                         "basis": actions.basis, "tolerance": actions.tolerance, "epsilon": 0.95, "epsilon_min": 0.05,
+                         "gamma": core.parameters.gamma, "beta": core.parameters.beta,
+                         "k_theta": core.parameters.k_theta, "seed": core.parameters.seed,
+                         "solver": core.parameters.solver, "sigma": list(core.sigma)}
+        if core.name == "olspi":
+            agent._config["centers"] = np.asarray(core.centers).tolist()
+        else:
+            d = core.dictionary_parameters
+            agent._config.update(mu0=d.threshold, sparsification=d.rule, p_e=d.trust_radius, kernel=d.kernel,
+                                 kernel_radius=d.kernel_radius)
+    agent._agent = core
+    return agent

@@ -4,6 +4,8 @@ baseline, and bad input."""
 
 from __future__ import annotations
 
+import pickle
+
 import gymnasium as gym
 import numpy as np
 import pytest
@@ -200,3 +202,26 @@ def test_bad_input_names_the_argument():
                     M=6, basis="tensor")
     with pytest.raises(ValueError, match="basis"):
         _core.VectorActions(LOW, HIGH, 2, "cubic")
+
+
+@pytest.mark.parametrize("solver", ["direct", "sherman-morrison"])
+def test_saved_loaded_and_pickled_agents_continue_bit_for_bit(tmp_path, solver):
+    agent = VectorAolspi([0.2, 0.2], action_low=[-1, -1], action_high=[1, 1], M=2, mu0=0.5, gamma=0.95, seed=6,
+                         epsilon=0.5, solver=solver)
+    agent.learn(Planar(), 3, 20)
+    path = tmp_path / "agent.lspi"
+    agent.save(path)
+    loaded = VectorAolspi.load(path)
+    copied = pickle.loads(pickle.dumps(agent))
+    core, texts = _core.load_vector_agent(str(path))  # the C++ reader of what Python wrote
+    assert texts["python.class"] == "VectorAolspi" and core.dictionary_size == agent.dictionary_size
+    assert loaded.history == agent.history and len(copied.history) == 3
+    for other in (loaded, copied):
+        assert np.array_equal(other.dictionary, agent.dictionary)
+    for a in (agent, loaded, copied):
+        a.learn(Planar(), 2, 20)
+    assert np.array_equal(loaded.theta, agent.theta) and np.array_equal(copied.theta, agent.theta)
+    with pytest.raises(ValueError, match="actions.kind"):
+        lspi.load(path)
+    with pytest.raises(ValueError, match="not an VectorOlspi"):
+        VectorOlspi.load(path)
