@@ -18,6 +18,8 @@ add_library(lspi STATIC
   src/td_system.cpp
   src/exploration.cpp
   src/agents.cpp
+  src/gaussian_sum_argmax.cpp
+  src/continuous_oklspi.cpp
   src/sparse_agents.cpp
   src/sparse_theta.cpp
   src/transition_dataset.cpp src/collect.cpp src/batch_learner.cpp src/batch_lspi.cpp src/batch_klspi.cpp

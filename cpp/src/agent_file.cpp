@@ -1,5 +1,6 @@
 #include "lspi/agent_file.hpp"
 #include "lspi/sparse_agents.hpp"
+#include "lspi/continuous_oklspi.hpp"
 
 #include "huge_pages.hpp"
 #include "lspi/compact_kernel.hpp"
@@ -690,7 +691,8 @@ std::unique_ptr<OnlineAgent> agent_from_records(const RecordFile& f) {
       } else {
         const auto actions = actions_from(f);
         const auto* discrete = dynamic_cast<const DiscreteActions*>(actions.get());
-        if (discrete == nullptr) throw_invalid("actions.kind", "'discrete' for OKLSPI");
+        if (discrete == nullptr)
+          throw_invalid("actions.kind", "'discrete' for OKLSPI with the sparse system (the action interval is dense only)");
         k = std::make_unique<SparseOklspi>(static_cast<Index>(state_dim), *discrete, f.vector("kernel.sigma"), p, d,
                                            theta);
       }
@@ -714,9 +716,17 @@ std::unique_ptr<OnlineAgent> agent_from_records(const RecordFile& f) {
       k = std::make_unique<Aolspi>(static_cast<Index>(state_dim), actions_from(f), f.vector("kernel.sigma"), p, d);
     } else {
       const auto actions = actions_from(f);
-      const auto* discrete = dynamic_cast<const DiscreteActions*>(actions.get());
-      if (discrete == nullptr) throw_invalid("actions.kind", "'discrete' for OKLSPI");
-      k = std::make_unique<Oklspi>(static_cast<Index>(state_dim), *discrete, f.vector("kernel.sigma"), p, d);
+      if (const auto* discrete = dynamic_cast<const DiscreteActions*>(actions.get())) {
+        k = std::make_unique<Oklspi>(static_cast<Index>(state_dim), *discrete, f.vector("kernel.sigma"), p, d);
+      } else {
+        // Continuous-action OKLSPI (continuous_oklspi.hpp): its interval is written as the
+        // Chebyshev space of degree 0 (the constant action basis of one feature per entry).
+        const auto& range = static_cast<const ChebyshevActions&>(*actions);
+        if (range.degree() != 0)
+          throw_invalid("actions.degree", "0 for OKLSPI over an action interval, got " + std::to_string(range.degree()));
+        k = std::make_unique<ContinuousOklspi>(static_cast<Index>(state_dim), range.low(), range.high(),
+                                               f.vector("kernel.sigma"), p, d);
+      }
     }
     kernel_agent = k.get();
     agent = std::move(k);

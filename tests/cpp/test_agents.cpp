@@ -1,4 +1,5 @@
 #include "lspi/agents.hpp"
+#include "lspi/continuous_oklspi.hpp"
 #include "lspi/sparse_agents.hpp"
 
 #include "allocation_counter.hpp"
@@ -8,6 +9,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -529,4 +532,131 @@ TEST(SparseAgents, IterativeThetaOptionsReportWhatTheyReach) {
             std::string::npos);
   EXPECT_NE(lspi_test::message_of([&] { make(ThetaOptions{ThetaSolver::Ilstd, 1e-6, 50, 0}); }).find("ilstd_updates"),
             std::string::npos);
+}
+
+// ------------------------------------------------------------- continuous-action OKLSPI (issue 14)
+
+namespace {
+// The expectation the maximiser is held to: a dense grid of f over [lo, hi] (independent of its
+// candidates and steps), and f at each of its starting points.
+struct GridCheck {
+  int sets = 0, within = 0, below_start = 0;
+  double worst = 0.0;  // largest amount by which the maximiser is below the grid's maximum
+};
+
+GridCheck check_against_grid(std::uint64_t seed, int sets, int grid_points) {
+  Rng rng(seed);
+  GaussianSumArgmax argmax;
+  argmax.reserve(24);
+  GridCheck c;
+  for (int set = 0; set < sets; ++set) {
+    const Index n = 1 + static_cast<Index>(rng.below(24));
+    const double lo = -3.0, hi = 3.0;
+    const double variance = std::pow(10.0, rng.uniform(-1.5, 0.7));  // widths 0.18 to 2.2
+    Vector centres(n), weights(n);
+    for (Index l = 0; l < n; ++l) {
+      centres[l] = rng.uniform(-4.0, 4.0);  // some outside the interval: their starts are clamped
+      weights[l] = rng.uniform(-1.0, 1.0) * std::pow(10.0, rng.uniform(-3.0, 0.0));
+    }
+    const GaussianSumMaximum found = argmax.maximise(centres, weights, variance, lo, hi);
+    EXPECT_GE(found.action, lo);
+    EXPECT_LE(found.action, hi);
+    EXPECT_DOUBLE_EQ(found.value, argmax.value(centres, weights, variance, found.action));
+    // never below f at the ends or at any relevant centre (the documented guarantee)
+    double starts = std::max(argmax.value(centres, weights, variance, lo), argmax.value(centres, weights, variance, hi));
+    const double gaps = std::min(65.0, std::ceil((hi - lo) / (0.5 * std::sqrt(variance))));
+    for (int i = 1; i < gaps; ++i)
+      starts = std::max(starts, argmax.value(centres, weights, variance, lo + (hi - lo) * i / gaps));
+    const double largest = weights.maxCoeff();
+    for (Index l = 0; l < n; ++l)
+      if (weights[l] > 0.0 && weights[l] >= GaussianSumArgmax::kStartFraction * largest)
+        starts = std::max(starts, argmax.value(centres, weights, variance, std::clamp(centres[l], lo, hi)));
+    if (found.value < starts) ++c.below_start;
+    double grid = -INFINITY;
+    for (int i = 0; i < grid_points; ++i)
+      grid = std::max(grid, argmax.value(centres, weights, variance, lo + (hi - lo) * i / (grid_points - 1)));
+    const double gap = grid - found.value;
+    if (gap <= 1e-9 * std::max(1.0, std::abs(grid))) ++c.within;
+    c.worst = std::max(c.worst, gap);
+    ++c.sets;
+  }
+  return c;
+}
+}  // namespace
+
+TEST(ContinuousOklspi, GreedyAgainstADenseGridOnRandomGaussianSums) {
+  // 200 random sums of 1-24 Gaussians of mixed sign, widths 0.18-2.2 on [-3, 3], against a grid of
+  // 3001 points (spacing 0.002).
+  const GridCheck c = check_against_grid(14, 200, 3001);
+  std::printf("[ gaussian sum argmax ] %d / %d within 1e-9 of the grid maximum; worst shortfall %.3g\n",
+              c.within, c.sets, c.worst);
+  EXPECT_EQ(c.below_start, 0);
+  // Measured: 200 / 200 here (and 400 / 400 on a grid of 6001 points); 99 % leaves room for
+  // another compiler's rounding, not for a method that misses peaks.
+  EXPECT_GE(c.within, 198);
+}
+
+TEST(ContinuousOklspi, GreedyIsTheMaximumOfQOverTheInterval) {
+  LearningParameters p;
+  p.seed = 3;
+  Vector sigma(3);
+  sigma << 0.2, 50.0, 1.0;
+  ContinuousOklspi agent(2, -3.0, 3.0, sigma, p, {});
+  feed(agent, 200, 5);
+  ASSERT_GT(agent.dictionary().size(), 10);
+  Rng rng(8);
+  for (int i = 0; i < 20; ++i) {
+    const Vector s = vec2(rng.uniform(-3.1, 3.1), rng.uniform(-47.0, 47.0));
+    const double a = agent.greedy(s);
+    ASSERT_GE(a, -3.0);
+    ASSERT_LE(a, 3.0);
+    double grid = -INFINITY;
+    for (int k = 0; k <= 600; ++k) grid = std::max(grid, agent.q(s, -3.0 + 0.01 * k));
+    // Q through the joint kernel (8) equals the factorised sum to rounding
+    EXPECT_GE(agent.q(s, a), grid - 1e-9 * std::max(1.0, std::abs(grid)));
+  }
+  // exploration (Table 2, line 6) with a uniform action in the interval: epsilon = 1 always explores
+  double lowest = INFINITY, highest = -INFINITY;
+  for (int i = 0; i < 2000; ++i) {
+    const double a = agent.act(vec2(0.0, 0.0), 1.0);
+    lowest = std::min(lowest, a);
+    highest = std::max(highest, a);
+  }
+  EXPECT_LT(lowest, -2.9);
+  EXPECT_GT(highest, 2.9);
+  EXPECT_GE(lowest, -3.0);
+  EXPECT_LE(highest, 3.0);
+}
+
+namespace {
+void expect_invalid_naming(const std::function<void()>& call, const std::string& argument) {
+  try {
+    call();
+    ADD_FAILURE() << "no exception; expected one naming " << argument;
+  } catch (const std::invalid_argument& error) {
+    EXPECT_EQ(std::string(error.what()).rfind("invalid " + argument + ":", 0), 0u) << error.what();
+  }
+}
+}  // namespace
+
+TEST(ContinuousOklspi, BadInputIsRefusedNamingTheArgument) {
+  LearningParameters p;
+  Vector sigma(3);
+  sigma << 0.2, 50.0, 1.0;
+  const auto make = [&](double lo, double hi, const DictionaryParameters& d) {
+    return [=]() { ContinuousOklspi(2, lo, hi, sigma, p, d); };
+  };
+  expect_invalid_naming(make(3.0, 3.0, {}), "action_high");
+  expect_invalid_naming(make(3.0, -3.0, {}), "action_high");
+  expect_invalid_naming(make(NAN, 3.0, {}), "action_low");
+  expect_invalid_naming(make(-3.0, NAN, {}), "action_high");
+  DictionaryParameters wendland;
+  wendland.kernel = "wendland";
+  expect_invalid_naming(make(-3.0, 3.0, wendland), "kernel");
+  expect_invalid_naming([&]() { ContinuousOklspi(2, -3.0, 3.0, vec2(0.2, 50.0), p, {}); }, "sigma");
+  ContinuousOklspi agent(2, -3.0, 3.0, sigma, p, {});
+  expect_invalid_naming([&]() { agent.update(vec2(0, 0), 3.5, 0.0, vec2(0, 0), false); }, "action");
+  expect_invalid_naming([&]() { agent.update(vec2(0, 0), NAN, 0.0, vec2(0, 0), false); }, "action");
+  expect_invalid_naming([&]() { agent.greedy(vec2(NAN, 0)); }, "state");
+  EXPECT_EQ(agent.steps(), 0);
 }

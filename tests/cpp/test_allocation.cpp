@@ -2,6 +2,7 @@
 // dictionary has stopped growing: Eigen's allocations are forbidden with EIGEN_RUNTIME_NO_MALLOC
 // (the library under test is compiled with it) and every operator new is counted.
 #include "lspi/agents.hpp"
+#include "lspi/continuous_oklspi.hpp"
 #include "lspi/population.hpp"
 #include "lspi/sparse_agents.hpp"
 
@@ -117,6 +118,25 @@ TEST(Allocation, OklspiStepWithoutGrowthDoesNotAllocate) {
   for (int i = 0; i < 25; ++i) agent.update(s, agent.act(s, 0.5), -1.0, s2, false);
   EXPECT_EQ(guard.news(), 0);
   EXPECT_EQ(agent.dictionary().size(), 3);
+}
+
+TEST(Allocation, ContinuousOklspiStepWithoutGrowthAndGreedyDoNotAllocate) {
+  LearningParameters p;
+  Vector sigma(3);
+  sigma << 0.2, 50.0, 1.0;
+  ContinuousOklspi agent(2, -3.0, 3.0, sigma, p, {});
+  Vector s = vec2(0.1, 0.2), s2 = vec2(0.1, 0.2);
+  for (double a : {-3.0, 0.0, 3.0}) agent.update(s, a, 0.0, s2, false);
+  // greedy steps until the greedy actions are covered and a solve ran at the final size
+  for (int i = 0; i < 300; ++i) agent.update(s, agent.act(s, 0.0), -1.0, s2, false);
+  const Index entries = agent.dictionary().size();
+  NoAllocation guard;
+  for (int i = 0; i < 25; ++i) agent.update(s, agent.act(s, 0.0), -1.0, s2, false);  // greedy: no growth
+  double a = 0.0;
+  for (int i = 0; i < 5; ++i) a += agent.greedy(s2);
+  EXPECT_EQ(guard.news(), 0);
+  EXPECT_EQ(agent.dictionary().size(), entries);
+  EXPECT_TRUE(std::isfinite(a));
 }
 
 // With reserve(), even the dictionary growth of a kernel agent does not reallocate: the only heap

@@ -5,6 +5,7 @@
 #include "lspi/agent_file.hpp"
 #include "lspi/action_space.hpp"
 #include "lspi/agents.hpp"
+#include "lspi/continuous_oklspi.hpp"
 #include "lspi/batch_klspi.hpp"  // batch baselines: Lspi, Klspi, TransitionDataset, collect
 #include "lspi/batch_lspi.hpp"
 #include "lspi/collect.hpp"
