@@ -4,6 +4,7 @@
 #include "lspi/agent_file.hpp"
 #include "lspi/agents.hpp"
 #include "lspi/compact_kernel.hpp"
+#include "lspi/continuous_oklspi.hpp"
 #include "lspi/sparse_agents.hpp"
 
 #include <pybind11/eigen.h>
@@ -121,6 +122,18 @@ void expose_agents(py::module_& m) {
              return std::make_unique<Oklspi>(state_dim, actions, sigma, p, d);
            }), py::arg("state_dim"), py::arg("actions"), py::arg("sigma"), py::arg("parameters"),
            py::arg("dictionary"));
+
+  py::class_<ContinuousOklspi, KernelAgent>(m, "ContinuousOklspi")
+      .def(py::init([](Index state_dim, double action_low, double action_high, ConstVectorRef sigma,
+                       const LearningParameters& p, const DictionaryParameters& d) {
+             return std::make_unique<ContinuousOklspi>(state_dim, action_low, action_high, sigma, p, d);
+           }), py::arg("state_dim"), py::arg("action_low"), py::arg("action_high"), py::arg("sigma"),
+           py::arg("parameters"), py::arg("dictionary"))
+      .def("greedy_maximum", when_idle([](const ContinuousOklspi& a, ConstVectorRef state) {
+             a.validate_state(state, "state");
+             const GaussianSumMaximum m = a.greedy_maximum(state);
+             return py::make_tuple(m.action, m.value);
+           }), py::arg("state"));
 
   py::class_<Aolspi, KernelAgent>(m, "Aolspi")
       .def(py::init([](Index state_dim, const ActionSpace& actions, ConstVectorRef sigma,

@@ -4,6 +4,7 @@
 #include "lspi/chebyshev.hpp"
 #include "lspi/compact_kernel.hpp"
 #include "lspi/features.hpp"
+#include "lspi/gaussian_sum_argmax.hpp"
 #include "lspi/kernel.hpp"
 #include "lspi/memory_budget.hpp"
 #include "lspi/sparsification.hpp"
@@ -70,6 +71,22 @@ void expose_basis(py::module_& m) {
           return chebyshev_argmax(c);
         }, py::arg("coefficients"));
   m.attr("MAX_CHEBYSHEV_DEGREE") = kMaxChebyshevDegree;
+  // The greedy step of continuous-action OKLSPI on its own (gaussian_sum_argmax.hpp), for tests
+  // and benchmarks: (action, value) of the maximum found over [low, high].
+  m.def("gaussian_sum_argmax", [](ConstVectorRef centres, ConstVectorRef weights, double variance, double low,
+                                  double high) {
+          require_finite(centres, "centres");
+          require_size(weights, centres.size(), "weights");
+          require_finite(weights, "weights");
+          if (!(variance > 0.0) || !std::isfinite(variance)) throw_invalid("variance", "a positive, finite variance");
+          require_finite(low, "low");
+          require_finite(high, "high");
+          if (!(high > low)) throw_invalid("high", "an upper bound above `low`");
+          GaussianSumArgmax argmax;
+          argmax.reserve(centres.size());
+          const GaussianSumMaximum found = argmax.maximise(centres, weights, variance, low, high);
+          return py::make_tuple(found.action, found.value);
+        }, py::arg("centres"), py::arg("weights"), py::arg("variance"), py::arg("low"), py::arg("high"));
 
   py::class_<ActionSpace>(m, "ActionSpace")
       .def_property_readonly("basis_size", &ActionSpace::basis_size)

@@ -9,7 +9,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['ActionNoise', 'ActionSpace', 'AgentPopulation', 'Aolspi', 'BatchLearner', 'BatchParameters', 'CarOnHill', 'CartPoleBalance', 'CartPoleSwingup', 'ChebyshevActions', 'DeclaredTask', 'DeployedController', 'DictionaryParameters', 'DiscreteActions', 'Environment', 'ExplorationClock', 'ExplorationSchedule', 'Fmi3Simulator', 'FmuError', 'FmuModelExchangeSimulator', 'FmuSimulator', 'GaussianKernel', 'KernelAgent', 'Klspi', 'LearningParameters', 'Lspi', 'MAX_CHEBYSHEV_DEGREE', 'Oklspi', 'Olspi', 'OnlineAgent', 'PendulumSwingup', 'PopulationParameters', 'ResidualEnvironment', 'RunningLearner', 'SafetyLayer', 'SegmentRecord', 'Simulator', 'SparseAolspi', 'SparseKernelAgent', 'SparseOklspi', 'SparsificationRule', 'StateEnvelope', 'TaperedGaussianKernel', 'Task', 'TaskEnvironment', 'ThetaOptions', 'TransitionDataset', 'TrialRecord', 'VectorEnvironment', 'VectorSimulator', 'VectorTask', 'VectorTaskEnvironment', 'WendlandKernel', 'chebyshev_argmax', 'chebyshev_values', 'collect_epsilon_greedy', 'collect_uniform', 'collect_with', 'cvode_available', 'deployed_return', 'evaluate', 'extrapolate_new_entry', 'greedy_return', 'learn', 'learn_trial', 'load_agent', 'make_sparsification_rule', 'rbf_grid', 'relative_sigma', 'require_fits_in_memory', 'same_configuration', 'save_agent', 'score']
+__all__: list[str] = ['ActionNoise', 'ActionSpace', 'AgentPopulation', 'Aolspi', 'BatchLearner', 'BatchParameters', 'CarOnHill', 'CartPoleBalance', 'CartPoleSwingup', 'ChebyshevActions', 'ContinuousOklspi', 'DeclaredTask', 'DeployedController', 'DictionaryParameters', 'DiscreteActions', 'Environment', 'ExplorationClock', 'ExplorationSchedule', 'Fmi3Simulator', 'FmuError', 'FmuModelExchangeSimulator', 'FmuSimulator', 'GaussianKernel', 'KernelAgent', 'Klspi', 'LearningParameters', 'Lspi', 'MAX_CHEBYSHEV_DEGREE', 'Oklspi', 'Olspi', 'OnlineAgent', 'PendulumSwingup', 'PopulationParameters', 'ResidualEnvironment', 'RunningLearner', 'SafetyLayer', 'SegmentRecord', 'Simulator', 'SparseAolspi', 'SparseKernelAgent', 'SparseOklspi', 'SparsificationRule', 'StateEnvelope', 'TaperedGaussianKernel', 'Task', 'TaskEnvironment', 'ThetaOptions', 'TransitionDataset', 'TrialRecord', 'VectorEnvironment', 'VectorSimulator', 'VectorTask', 'VectorTaskEnvironment', 'WendlandKernel', 'chebyshev_argmax', 'chebyshev_values', 'collect_epsilon_greedy', 'collect_uniform', 'collect_with', 'cvode_available', 'deployed_return', 'evaluate', 'extrapolate_new_entry', 'gaussian_sum_argmax', 'greedy_return', 'learn', 'learn_trial', 'load_agent', 'make_sparsification_rule', 'rbf_grid', 'relative_sigma', 'require_fits_in_memory', 'same_configuration', 'save_agent', 'score']
 class WendlandKernel:
     def __call__(self, x: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], y: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> float:
         ...
@@ -243,6 +243,11 @@ class KernelAgent(OnlineAgent):
         ...
 class Oklspi(KernelAgent):
     def __init__(self, state_dim: typing.SupportsInt | typing.SupportsIndex, actions: DiscreteActions, sigma: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], parameters: LearningParameters, dictionary: DictionaryParameters) -> None:
+        ...
+class ContinuousOklspi(KernelAgent):
+    def __init__(self, state_dim: typing.SupportsInt | typing.SupportsIndex, action_low: typing.SupportsFloat | typing.SupportsIndex, action_high: typing.SupportsFloat | typing.SupportsIndex, sigma: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], parameters: LearningParameters, dictionary: DictionaryParameters) -> None:
+        ...
+    def greedy_maximum(self, state: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> tuple[float, float]:
         ...
 class Aolspi(KernelAgent):
     def __init__(self, state_dim: typing.SupportsInt | typing.SupportsIndex, actions: ActionSpace, sigma: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], parameters: LearningParameters, dictionary: DictionaryParameters) -> None:
@@ -1020,6 +1025,8 @@ def deployed_return(controller: DeployedController, env: Environment, initial_st
 def evaluate(agent: OnlineAgent, env: Environment, initial_states: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, n]", "flags.f_contiguous"], steps: typing.SupportsInt | typing.SupportsIndex, discount: typing.SupportsFloat | typing.SupportsIndex = 1.0, discount_first_reward: bool = False) -> float:
     ...
 def extrapolate_new_entry(similarities: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], a_diagonal: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], b: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], p_e: typing.SupportsFloat | typing.SupportsIndex, beta: typing.SupportsFloat | typing.SupportsIndex, block: typing.SupportsInt | typing.SupportsIndex) -> tuple[typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]]:
+    ...
+def gaussian_sum_argmax(centres: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], weights: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], variance: typing.SupportsFloat | typing.SupportsIndex, low: typing.SupportsFloat | typing.SupportsIndex, high: typing.SupportsFloat | typing.SupportsIndex) -> tuple[float, float]:
     ...
 def greedy_return(agent: OnlineAgent, env: Environment, seed: typing.SupportsInt | typing.SupportsIndex, steps: typing.SupportsInt | typing.SupportsIndex, discount: typing.SupportsFloat | typing.SupportsIndex) -> float:
     ...

@@ -46,6 +46,8 @@ def _config_of(core: Any) -> Dict[str, Any]:
     space = core.actions
     if space.is_discrete:
         config["actions"] = [float(a) for a in space.values]
+    elif core.name == "oklspi":  # continuous-action OKLSPI: the interval alone (no action basis)
+        config["action_range"] = [float(space.low), float(space.high)]
     else:
         config.update(action_range=[float(space.low), float(space.high)], M=int(space.M))
     if core.name == "olspi":

@@ -194,6 +194,13 @@ def _action_config(action_range: Any, M: Any, actions: Any) -> Dict[str, Any]:
             "actions": None if actions is None else _real(actions, "actions").ravel().tolist()}
 
 
+def _interval(action_range: Any) -> Tuple[float, float]:
+    """``(low, high)`` as two floats (the C++ core checks low < high and finiteness, naming them)."""
+    if not isinstance(action_range, (tuple, list, np.ndarray)) or len(action_range) != 2:
+        raise ValueError(f"action_range: expected (low, high), got {action_range!r}")
+    return float(_number(action_range[0], "action_range[0]")), float(_number(action_range[1], "action_range[1]"))
+
+
 def _action_space(
     action_range: Optional[Tuple[float, float]], M: Optional[int], actions: Optional[ArrayLike]
 ) -> _core.ActionSpace:
@@ -699,14 +706,13 @@ class _Agent:
         if cls is Olspi:
             raise TypeError("from_env: OLSPI's RBF grid is not chosen automatically; use Aolspi.from_env")
         problem = problem_of(env, gamma=kwargs.pop("gamma", None))
-        if cls is Oklspi and "actions" not in problem and "actions" not in kwargs:
-            raise ValueError("env: OKLSPI needs a discrete action set; this env has the action range "
-                             f"{problem.get('action_range')} (use Aolspi.from_env, or pass actions=...)")
         if "actions" in kwargs or "action_range" in kwargs:
             problem.pop("actions", None)
             problem.pop("action_range", None)
-        if cls is Oklspi:
-            problem.pop("action_range", None)
+        if cls is Oklspi:  # an env's interval gives continuous-action OKLSPI; a discrete set wins
+            problem.pop("M", None)
+            if "actions" in problem:
+                problem.pop("action_range", None)
         return cls(**{**problem, "width": width, **kwargs})
 
     @classmethod
@@ -848,7 +854,8 @@ class _KernelAgentMixin:
 
 
 class Oklspi(_KernelAgentMixin, _Agent):
-    """Online kernel LSPI (Table 2): a kernel over (s, a), discrete actions.
+    """Online kernel LSPI (Table 2): a kernel over (s, a), discrete actions (the paper's) or a
+    continuous action interval (issue 14).
 
     Parameters
     ----------
@@ -858,9 +865,17 @@ class Oklspi(_KernelAgentMixin, _Agent):
     state_box, width : optional
         Instead of ``sigma``: a state box (or an environment) and a relative width, as for
         :class:`Olspi`; the action's variance takes the same width (or the mean of per-variable
-        widths) over the range of ``actions``.
-    actions : array_like
-        The discrete action set.
+        widths) over the range of ``actions`` (or ``action_range``).
+    actions : array_like, optional
+        The discrete action set (Table 2). Give exactly one of ``actions`` and ``action_range``.
+    action_range : (float, float), optional
+        Continuous-action OKLSPI instead: a scalar action in ``[low, high]``, the same kernel over
+        (s, a), exploration uniform in the interval, and the greedy action maximising
+        ``sum_l theta_l k([s; a], x_l)`` over the interval (the ends plus ascents from each relevant
+        entry; guaranteed no worse than the ends and those entries' actions, not the global maximum:
+        cpp/include/lspi/gaussian_sum_argmax.hpp). Needs the Gaussian ``kernel`` and the dense
+        ``system``. The same keyword as :class:`Olspi` and :class:`Aolspi` use for an interval, so
+        that a pair ``actions=[-3, 3]`` stays a two-action set.
     mu0 : float
         Sparsification threshold: mu0 of coherence (18) or Babel, delta0 of ALD (10).
     sparsification : {"coherence", "ald", "babel"}
@@ -899,7 +914,8 @@ class Oklspi(_KernelAgentMixin, _Agent):
         self,
         sigma: Optional[ArrayLike] = None,
         *,
-        actions: ArrayLike,
+        actions: Optional[ArrayLike] = None,
+        action_range: Optional[Tuple[float, float]] = None,
         state_box: Any = None,
         width: Optional[Union[float, Sequence[float]]] = None,
         mu0: float = 0.5,
@@ -923,14 +939,27 @@ class Oklspi(_KernelAgentMixin, _Agent):
     ) -> None:
         super().__init__()
         c = _common(gamma, beta, k_theta, epsilon, epsilon_min, seed, solver, A_start)
-        sigma_v = _sigma(sigma, state_box, width, _real(actions, "actions").ravel())
+        if (actions is None) == (action_range is None):
+            raise ValueError("actions: give exactly one of a discrete set `actions` or an interval `action_range`")
+        interval = None if action_range is None else _interval(action_range)
+        values = _real(actions, "actions").ravel() if interval is None else np.asarray(interval)
+        sigma_v = _sigma(sigma, state_box, width, values)
         if sigma_v.size < 2:
             raise ValueError("sigma: expected state_dim + 1 >= 2 variances (the last for the action)")
-        space = _action_space(None, None, actions)
-        assert isinstance(space, _core.DiscreteActions)
         dictionary, dictionary_config = _dictionary(sparsification, mu0, p_e, kernel, kernel_radius)
         system_config, theta = _system(system, dictionary_config, theta_solver, theta_tolerance,
                                        theta_max_iterations, ilstd_updates)
+        if interval is not None:
+            if theta is not None:
+                raise ValueError("system: expected 'dense' for OKLSPI over an action interval (the sparse system "
+                                 "needs a compact kernel, which does not factor into state and action parts)")
+            self._agent = _core.ContinuousOklspi(sigma_v.size - 1, interval[0], interval[1], sigma_v, _learning(c),
+                                                 dictionary)
+            self._config = {"sigma": sigma_v.tolist(), "action_range": list(interval), **dictionary_config,
+                            **system_config, **c}
+            return
+        space = _action_space(None, None, actions)
+        assert isinstance(space, _core.DiscreteActions)
         if theta is None:
             self._agent = _core.Oklspi(sigma_v.size - 1, space, sigma_v, _learning(c), dictionary)
         else:

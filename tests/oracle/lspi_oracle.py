@@ -535,3 +535,52 @@ class OracleOklspi(_KernelDictionaryBase):
     def greedy(self, s):
         """pi(s) = argmax_u Q(s, u) (1), first maximum wins."""
         return self.actions.greedy(self.action_values(s))
+
+
+class OracleContinuousOklspi(_KernelDictionaryBase):
+    """Continuous-action OKLSPI (issue 14): OKLSPI's dictionary over x = [s; a] and features
+    phi(s, a) = k(x) (8), with a scalar action in [low, high]. The greedy action is found here
+    independently of the C++ method: the best point of a dense grid of Q(s, .) computed through
+    the joint kernel, refined by bisection on the sign of
+    dQ/da = sum_l theta_l k_l (a_l - a) / sigma_a (the derivative of (34) in its last coordinate)
+    between the grid point's neighbours."""
+
+    GRID = 1201
+
+    def __init__(self, sigma, low, high, gamma, beta, k_theta, rule, threshold, p_e):
+        super().__init__(sigma, None, gamma, beta, k_theta, rule, threshold, p_e, block=1)
+        self.low, self.high = float(low), float(high)
+
+    def dictionary_point(self, s, a):
+        s = np.asarray(s, dtype=float).reshape(self.sigma.size - 1)
+        return np.concatenate([s, [float(a)]])
+
+    def features(self, s, a):
+        return self.kernel_vector(self.dictionary_point(s, a))
+
+    def slope(self, s, a):
+        k = self.features(s, a)
+        return float(np.sum(self.theta * k * (self.dictionary[:, -1] - a)) / self.sigma[-1])
+
+    def greedy(self, s):
+        grid = np.linspace(self.low, self.high, self.GRID)
+        points = np.column_stack([np.tile(np.asarray(s, dtype=float), (grid.size, 1)), grid])
+        diff = points[:, None, :] - self.dictionary[None, :, :]  # (grid, |D|, d): the joint kernel (34)
+        k = np.exp(-0.5 * np.sum(diff * diff / self.sigma, axis=2))
+        values = np.where(k < 3.307553003638408e-308, 0.0, k) @ self.theta  # Q on the grid (8)
+        i = int(np.argmax(values))  # first maximum: the low end when Q is constant (theta = 0)
+        best, best_value = float(grid[i]), float(values[i])
+        left, right = float(grid[max(i - 1, 0)]), float(grid[min(i + 1, grid.size - 1)])
+        if self.slope(s, left) > 0.0 > self.slope(s, right):
+            for _ in range(80):  # bisection on the sign of dQ/da: to the last bit of the bracket
+                middle = 0.5 * (left + right)
+                if middle in (left, right):
+                    break
+                if self.slope(s, middle) > 0.0:
+                    left = middle
+                else:
+                    right = middle
+            root = 0.5 * (left + right)
+            if self.q(s, root) > best_value:
+                best = float(root)
+        return best

@@ -231,3 +231,25 @@ def test_a_large_file_of_something_else_is_refused_by_its_header(tmp_path):
         handle.truncate(64 << 20)  # 64 MiB of zeros, sparse
     with pytest.raises(ValueError, match="no LSPIFILE header"):
         lspi._core.load_agent(str(path))
+
+
+def test_continuous_oklspi_files_round_trip_through_the_cpp_reader(tmp_path):
+    """Issue 14: the action interval is written as Chebyshev degree 0 for kind oklspi; lspi::load
+    (under both lspi.load calls) builds the continuous agent back, with or without python.* records."""
+    env = make_environment("pendulum_swingup")
+    agent = lspi.Oklspi([0.2, 50.0, 1.0], action_range=(-3.0, 3.0), seed=4, solver="sherman-morrison")
+    agent.learn(env, 3, 41)
+    agent.save(tmp_path / "a.lspi")
+    r = read_records((tmp_path / "a.lspi").read_bytes())["records"]
+    assert r["kind"] == "oklspi" and r["actions.kind"] == "chebyshev" and r["actions.degree"] == 0
+    np.testing.assert_array_equal(r["actions.range"], [-3.0, 3.0])
+    _core.save_agent(agent._agent, str(tmp_path / "c.lspi"), {})  # as a C++ program writes it
+    alone = lspi.load(tmp_path / "c.lspi")
+    assert alone.config["action_range"] == [-3.0, 3.0] and "actions" not in alone.config
+    copy = lspi.load(tmp_path / "a.lspi")
+    assert type(copy) is lspi.Oklspi and copy.config == agent.config
+    states = np.random.default_rng(2).uniform([-np.pi, -47], [np.pi, 47], (20, 2))
+    assert [copy.greedy(s) for s in states] == [agent.greedy(s) for s in states]
+    agent.learn(env, 2, 50)
+    copy.learn(make_environment("pendulum_swingup"), 2, 50)
+    np.testing.assert_array_equal(copy.theta, agent.theta)

@@ -17,6 +17,8 @@ def make(kind: str, **kwargs):
         return lspi.Aolspi(SIGMA, action_range=(-3, 3), M=2, **kwargs)
     if kind == "oklspi":
         return lspi.Oklspi(SIGMA + [0.1], actions=[-3, 0, 3], **kwargs)
+    if kind == "continuous-oklspi":  # issue 14: OKLSPI over an action interval
+        return lspi.Oklspi(SIGMA + [1.0], action_range=(-3, 3), **kwargs)
     return lspi.Olspi(SIGMA, grid=([-np.pi, -47], [np.pi, 47], [5, 5]), action_range=(-3, 3), M=2, **kwargs)
 
 
@@ -28,7 +30,7 @@ def feed(agent, n: int, seed: int) -> None:
         agent.update(s, a, -float(s @ s) * 0.01, s + rng.normal(0, [0.1, 1.0]), False)
 
 
-KINDS = ["aolspi", "oklspi", "olspi"]
+KINDS = ["aolspi", "oklspi", "continuous-oklspi", "olspi"]
 
 
 @pytest.mark.parametrize("kind", KINDS)
@@ -84,6 +86,16 @@ def test_bad_calls_raise_value_error_and_change_nothing(kind, call, argument):
         (lambda: lspi.Oklspi([0.2], actions=[-3, 0, 3]), "sigma"),
         (lambda: lspi.Oklspi(SIGMA + [0.1], actions=[]), "actions"),
         (lambda: lspi.Oklspi(SIGMA + [0.1], actions=[1, 1]), "actions"),
+        (lambda: lspi.Oklspi(SIGMA + [1.0], action_range=(3, 3)), "action_high"),
+        (lambda: lspi.Oklspi(SIGMA + [1.0], action_range=(3, -3)), "action_high"),
+        (lambda: lspi.Oklspi(SIGMA + [1.0], action_range=(np.nan, 3)), "action_low"),
+        (lambda: lspi.Oklspi(SIGMA + [1.0], action_range=(-3, np.inf)), "action_high"),
+        (lambda: lspi.Oklspi(SIGMA + [1.0], action_range=(-3,)), "action_range"),
+        (lambda: lspi.Oklspi(SIGMA + [1.0], action_range=(-3, 3), actions=[-3, 3]), "actions"),
+        (lambda: lspi.Oklspi(SIGMA + [1.0]), "actions"),
+        (lambda: lspi.Oklspi(SIGMA + [1.0], action_range=(-3, 3), kernel="wendland"), "kernel"),
+        (lambda: lspi.Oklspi(SIGMA + [1.0], action_range=(-3, 3), kernel="tapered", system="sparse"), "system"),
+        (lambda: lspi.Oklspi([0.2], action_range=(-3, 3)), "sigma"),
         (lambda: lspi.Olspi(SIGMA, centers=np.zeros((4, 3)), action_range=(-1, 1)), "centers"),
         (lambda: lspi.Olspi(SIGMA, action_range=(-1, 1)), "centers"),
     ],

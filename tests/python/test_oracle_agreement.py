@@ -221,3 +221,28 @@ def test_compact_kernel_values_match_oracle():
             k = cls(sigma, 1.7)
             np.testing.assert_allclose(k.similarities(points, x), fn(points, x, sigma, 1.7), rtol=1e-13, atol=1e-15)
             assert k(x, x) == 1.0
+
+
+@pytest.mark.parametrize("rule,threshold,p_e", [("coherence", 0.5, 1.0), ("coherence", 0.5, 0.0)])
+def test_continuous_oklspi_matches_oracle(rule, threshold, p_e):
+    """Continuous-action OKLSPI (issue 14): features, growth and TD update with the greedy next
+    action over the interval, against the oracle's grid-and-root greedy; A, b, theta to 1e-8."""
+    sigma = [0.2, 50.0, 1.0]
+    kwargs = dict(gamma=0.95, beta=1.0, k_theta=5)
+    agent = lspi.Oklspi(sigma, action_range=(-3, 3), mu0=threshold, sparsification=rule, p_e=p_e, **kwargs)
+    reference = oracle.OracleContinuousOklspi(np.array(sigma), -3.0, 3.0, rule=rule, threshold=threshold, p_e=p_e,
+                                              **kwargs)
+    checks = 0
+    for t, (s, a, r, s2, term) in enumerate(transitions(29, 120), start=1):
+        agent.update(s, a, r, s2, term)
+        reference.update(s, a, r, s2, term)
+        if t in (1, 7, 40, 80, 120):
+            for name in ("A", "b", "theta"):
+                expected = getattr(reference, name)
+                np.testing.assert_allclose(getattr(agent, name), expected, rtol=1e-8,
+                                           atol=1e-8 * np.max(np.abs(expected)), err_msg=f"{name} at step {t}")
+            np.testing.assert_allclose(agent.dictionary, reference.dictionary, rtol=1e-12, atol=0)
+            probe = s2
+            assert agent.greedy(probe) == pytest.approx(reference.greedy(probe), abs=1e-7)
+            checks += 1
+    assert checks == 5 and agent.dictionary_size > 10

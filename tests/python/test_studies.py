@@ -303,7 +303,8 @@ def test_resume_recomputes_only_the_missing_run(tmp_path):
 def test_a_failing_run_keeps_the_finished_runs(tmp_path, monkeypatch):
     config_doc = tiny(runs=3, trials=2)
     config_doc["variants"] = [{"label": v, "enabled": False} for v in
-                              ("OLSPI 11x11 grid", "OKLSPI", "AOLSPI no extrapolation", "AOLSPI Babel")]
+                              ("OLSPI 11x11 grid", "OKLSPI", "OKLSPI continuous actions",
+                               "AOLSPI no extrapolation", "AOLSPI Babel")]
     config_doc["reference"] = {"enabled": False}
     real = runner.run_one
 

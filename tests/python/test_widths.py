@@ -114,8 +114,11 @@ def test_from_env_takes_the_problem_from_the_environment():
     assert car.config["gamma"] == 0.97 and car.config["actions"] == [-4.0, 4.0]
     np.testing.assert_allclose(car.config["sigma"], [0.2 ** 2, 0.6 ** 2, 0.8 ** 2], rtol=1e-15)
     assert lspi.Aolspi.from_env(make_environment("pendulum_swingup"), gamma=0.9).config["gamma"] == 0.9
-    with pytest.raises(ValueError, match="discrete"):
-        lspi.Oklspi.from_env(make_environment("pendulum_swingup"))
+    # an env with an action interval gives continuous-action OKLSPI (issue 14), the action's
+    # variance from the same relative width over the interval
+    continuous = lspi.Oklspi.from_env(make_environment("pendulum_swingup"))
+    assert continuous.config["action_range"] == [-3.0, 3.0] and "actions" not in continuous.config
+    np.testing.assert_allclose(continuous.config["sigma"][-1], (0.075 * 6.0) ** 2, rtol=1e-15)
     with pytest.raises(TypeError, match="grid"):
         lspi.Olspi.from_env(make_environment("pendulum_swingup"))
 

@@ -293,6 +293,11 @@ def export_c(agent: Any, directory: PathLike, name: str = "lspi_policy", exp: st
         # The generated code evaluates (34); a compact kernel's policy would come out wrong.
         raise ValueError(f"agent: the C export writes the Gaussian kernel (34) only; this agent's kernel is "
                          f"{core.dictionary_parameters.kernel!r}")
+    if core.name == "oklspi" and not core.actions.is_discrete:
+        # The generated OKLSPI code takes the argmax over a discrete set; the interval's ascents
+        # (gaussian_sum_argmax.hpp) are not written out in C.
+        raise ValueError("agent: the C export writes OKLSPI with a discrete action set only; this agent's actions "
+                         "are an interval (continuous-action OKLSPI)")
     _check_name(name)
     if exp not in EXP_KINDS:
         raise ValueError(f"exp: expected one of {', '.join(map(repr, EXP_KINDS))}, got {exp!r}")

@@ -77,7 +77,7 @@ _KERNEL = ("kernel", "kernel_radius", "system")
 #: Parameters each agent accepts (the keyword names of lspi.Olspi / Oklspi / Aolspi).
 AGENT_PARAMETERS: Dict[str, Tuple[str, ...]] = {
     "olspi": ("sigma", "grid", "centers", "action_range", "M", "actions") + _COMMON,
-    "oklspi": ("sigma", "actions", "mu0", "sparsification", "p_e") + _KERNEL + _COMMON,
+    "oklspi": ("sigma", "actions", "action_range", "mu0", "sparsification", "p_e") + _KERNEL + _COMMON,
     "aolspi": ("sigma", "action_range", "M", "actions", "mu0", "sparsification", "p_e") + _KERNEL + _COMMON,
 }
 _ALL_PARAMETERS = tuple(sorted({p for ps in AGENT_PARAMETERS.values() for p in ps}))
