@@ -871,9 +871,10 @@ class Oklspi(_KernelAgentMixin, _Agent):
     action_range : (float, float), optional
         Continuous-action OKLSPI instead: a scalar action in ``[low, high]``, the same kernel over
         (s, a), exploration uniform in the interval, and the greedy action maximising
-        ``sum_l theta_l k([s; a], x_l)`` over the interval (the ends plus ascents from each relevant
-        entry; guaranteed no worse than the ends and those entries' actions, not the global maximum:
-        cpp/include/lspi/gaussian_sum_argmax.hpp). Needs the Gaussian ``kernel`` and the dense
+        ``sum_l theta_l k([s; a], x_l)`` over the interval by ascents from the ends, from a grid
+        of starts every half kernel width and from each relevant entry's action; guaranteed no
+        worse than Q at every one of those starts, not the global maximum
+        (cpp/include/lspi/gaussian_sum_argmax.hpp). Needs the Gaussian ``kernel`` and the dense
         ``system``. The same keyword as :class:`Olspi` and :class:`Aolspi` use for an interval, so
         that a pair ``actions=[-3, 3]`` stays a two-action set.
     mu0 : float
