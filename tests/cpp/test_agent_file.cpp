@@ -3,6 +3,7 @@
 // files with InvalidArgument naming the file, and ignores records it does not know.
 #include "lspi/agent_file.hpp"
 #include "lspi/checkpoint.hpp"
+#include "lspi/continuous_oklspi.hpp"
 #include "lspi/sparse_agents.hpp"
 
 #include "test_support.hpp"
@@ -36,6 +37,8 @@ std::unique_ptr<lspi::OnlineAgent> make(const std::string& kind, lspi::Solver so
   }
   if (kind == "oklspi")
     return std::make_unique<lspi::Oklspi>(2, lspi::DiscreteActions({-1.0, 0.0, 1.0}), Vector::Constant(3, 0.1), p, d);
+  if (kind == "continuous-oklspi")  // issue 14: the action interval, written as Chebyshev degree 0
+    return std::make_unique<lspi::ContinuousOklspi>(2, -1.0, 1.0, Vector::Constant(3, 0.3), p, d);
   return std::make_unique<lspi::Aolspi>(2, std::make_unique<lspi::ChebyshevActions>(-1.0, 1.0, 2),
                                         Vector::Constant(2, 0.05), p, d);
 }
@@ -69,7 +72,8 @@ TEST_P(RoundTrip, TheLoadedAgentContinuesBitForBit) {
   const std::string path = temp_path(kind + lspi::solver_name(solver) + ".lspi");
   lspi::save(*agent, path);
   auto loaded = lspi::load(path);
-  EXPECT_EQ(loaded->name(), kind);
+  EXPECT_EQ(loaded->name(), agent->name());
+  EXPECT_EQ(dynamic_cast<const lspi::ContinuousOklspi*>(loaded.get()) != nullptr, kind == "continuous-oklspi");
   EXPECT_TRUE(lspi::same_configuration(*agent, *loaded));
   EXPECT_EQ(loaded->steps(), agent->steps());
   EXPECT_EQ(loaded->td().theta(), agent->td().theta());
@@ -119,7 +123,7 @@ TEST(AgentFile, SparseAgentsContinueBitForBit) {
 }
 
 INSTANTIATE_TEST_SUITE_P(AgentFile, RoundTrip,
-                         ::testing::Combine(::testing::Values("olspi", "oklspi", "aolspi"),
+                         ::testing::Combine(::testing::Values("olspi", "oklspi", "continuous-oklspi", "aolspi"),
                                             ::testing::Values(lspi::Solver::Direct, lspi::Solver::ShermanMorrison)));
 
 TEST(AgentFile, TheCrcIsZlibsCrc32) {
