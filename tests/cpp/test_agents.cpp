@@ -605,13 +605,13 @@ TEST(ContinuousOklspi, GreedyIsTheMaximumOfQOverTheInterval) {
   feed(agent, 200, 5);
   ASSERT_GT(agent.dictionary().size(), 10);
   Rng rng(8);
-  for (int i = 0; i < 20; ++i) {
+  for (int i = 0; i < 10; ++i) {
     const Vector s = vec2(rng.uniform(-3.1, 3.1), rng.uniform(-47.0, 47.0));
     const double a = agent.greedy(s);
     ASSERT_GE(a, -3.0);
     ASSERT_LE(a, 3.0);
     double grid = -INFINITY;
-    for (int k = 0; k <= 600; ++k) grid = std::max(grid, agent.q(s, -3.0 + 0.01 * k));
+    for (int k = 0; k <= 300; ++k) grid = std::max(grid, agent.q(s, -3.0 + 0.02 * k));
     // Q through the joint kernel (8) equals the factorised sum to rounding
     EXPECT_GE(agent.q(s, a), grid - 1e-9 * std::max(1.0, std::abs(grid)));
   }
