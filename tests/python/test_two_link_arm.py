@@ -218,3 +218,31 @@ def test_gymnasium_arm_env():
     with pytest.raises(ValueError, match="action"):
         env.step(np.zeros(3))
     env.close()
+
+
+def test_the_arm_study_writes_its_rows_normalises_them_and_keeps_them_on_a_rerun(tmp_path) -> None:
+    """`lspi study arm` at a tiny size: the reference and zero-torque rows are the scores of
+    score_policy, every row's normalised score is (score - zero) / (reference - zero) of those
+    rows, and a rerun of the same size keeps the learnt rows instead of learning again."""
+    import csv
+
+    from lspi.studies.cli import main
+
+    out = tmp_path / "arm"
+    assert main(["study", "arm", "--runs", "1", "--trials", "3", "--out", str(out), "-q"]) == 0
+    rows = list(csv.DictReader((out / "results.csv").read_text().splitlines()))
+    by = {r["variant"]: r for r in rows}
+    zero, reference = float(by["zero torque"]["score"]), float(by["computed-torque PD (reference)"]["score"])
+    env = arm.make_arm_environment()
+    assert zero == pytest.approx(arm.score_policy(env, arm.zero_torque), abs=1e-6)
+    assert reference == pytest.approx(arm.score_policy(env, arm.computed_torque_pd()), abs=1e-6)
+    assert len(rows) == 4
+    for r in rows:
+        assert float(r["normalised"]) == pytest.approx((float(r["score"]) - zero) / (reference - zero), abs=1e-5)
+    learnt = [r for r in rows if r["learn_seconds"]]
+    assert len(learnt) == 2 and all(int(r["dictionary_size"]) > 0 for r in learnt)
+    assert main(["study", "arm", "--runs", "1", "--trials", "3", "--out", str(out), "-q"]) == 0
+    again = list(csv.DictReader((out / "results.csv").read_text().splitlines()))
+    assert [r["learn_seconds"] for r in again if r["learn_seconds"]] == [r["learn_seconds"] for r in learnt]
+    with pytest.raises(SystemExit):
+        main(["study", "arm", "--runs", "0", "--out", str(out)])

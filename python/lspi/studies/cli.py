@@ -28,6 +28,7 @@ studies:
   running-plant   the pendulum learnt on one trajectory, never reset
   widths          hand-set kernel widths against the automatic population
   cart-pole       AOLSPI balancing the PILCO cart-pole, next to the LQR (docs/cart_pole.md)
+  arm             vector-action AOLSPI on the two-link arm, next to the parallel instances (docs/two_link_arm.md)
   batch           LSPI and KLSPI from logged data, with and without policy selection, beside the online agents
 
 examples:
@@ -70,7 +71,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     study = sub.add_parser("study", help="run (or finish) a study", epilog=_EPILOG,
                            formatter_class=argparse.RawDescriptionHelpFormatter)
-    study.add_argument("name", metavar="NAME", help=f"one of: {', '.join(STUDIES)}, running-plant, widths, cart-pole, batch")
+    study.add_argument("name", metavar="NAME", help=f"one of: {', '.join(STUDIES)}, running-plant, widths, cart-pole, arm, batch")
     study.add_argument("--runs", type=_positive_int, help="independent runs per variant (preset: a few; --full: 90)")
     study.add_argument("--trials", type=_positive_int, help="trials per run (overrides the preset)")
     study.add_argument("--seed", type=_seed, help="base seed; run k uses a seed derived from it and k (default 1)")
@@ -155,6 +156,9 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
             return _widths(args)
         if args.name == "cart-pole":
             return _cart_pole(args)
+        if args.name == "arm":  # issue 14: vector actions on the two-link arm (studies/arm.py)
+            from .arm import cli as arm_cli
+            return arm_cli(args)
         if args.name == "batch":  # issue 16: LSPI and KLSPI from logged data (studies/batch.py)
             from .batch import cli as batch_cli
             return batch_cli(args)
