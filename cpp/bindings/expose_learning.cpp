@@ -1,5 +1,6 @@
 #include "expose.hpp"
 #include "in_use.hpp"
+#include "returned_values.hpp"
 
 #include "lspi/learning.hpp"
 
@@ -42,13 +43,7 @@ class PyEnvironment : public Environment {
     py::gil_scoped_acquire gil;
     const CallbackScope callback(key(*this));
     const py::object result = call("step", action);
-    const auto items = result.cast<py::tuple>();
-    if (items.size() != 4)
-      throw_invalid("Environment.step", "a tuple (next_state, reward, terminated, truncated)");
-    copy_state(items[0], next_state, "step");
-    StepOutcome outcome{items[1].cast<double>(), items[2].cast<bool>(), items[3].cast<bool>()};
-    require_finite(outcome.reward, "reward returned by Environment.step");
-    return outcome;
+    return returned_step(result, next_state, "Environment");
   }
 
  private:
@@ -60,11 +55,7 @@ class PyEnvironment : public Environment {
   }
 
   static void copy_state(const py::object& value, VectorRef out, const char* method) {
-    const auto state = value.cast<Vector>();
-    const std::string what = std::string("state returned by Environment.") + method;
-    require_size(state, out.size(), what.c_str());
-    require_finite(state, what.c_str());
-    out = state;
+    copy_returned_state(value, out, "Environment", method);
   }
 };
 

@@ -80,7 +80,9 @@ void expose_vector_agents(py::module_& m) {
       .def_property_readonly("name", when_idle(&VectorOnlineAgent::name))
       .def_property_readonly("state_dim", when_idle(&VectorOnlineAgent::state_dim))
       .def_property_readonly("action_dim", when_idle(&VectorOnlineAgent::action_dim))
-      .def_property_readonly("actions", when_idle(&VectorOnlineAgent::actions), py::return_value_policy::reference_internal)
+      // A copy: the agent's own VectorActions holds the greedy step's scratch, which a loop on
+      // another thread (the GIL released) writes at every step.
+      .def_property_readonly("actions", when_idle([](const VectorOnlineAgent& a) { return VectorActions(a.actions()); }))
       .def_property_readonly("parameters", when_idle(&VectorOnlineAgent::parameters))
       .def_property_readonly("steps", when_idle(&VectorOnlineAgent::steps))
       .def_property_readonly("failed_solves", when_idle(&VectorOnlineAgent::failed_solves))

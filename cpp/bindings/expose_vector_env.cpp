@@ -2,6 +2,7 @@
 // are bound here so that the native hosts and tasks can derive from them in their own files.
 #include "expose.hpp"
 #include "in_use.hpp"
+#include "returned_values.hpp"
 
 #include "lspi/vector_environment.hpp"
 
@@ -54,13 +55,7 @@ class PyVectorEnvironment : public VectorEnvironment {
     py::gil_scoped_acquire gil;
     const CallbackScope callback(key(*this));
     const py::object result = call("step", Vector(action));
-    const auto items = result.cast<py::tuple>();
-    if (items.size() != 4)
-      throw_invalid("VectorEnvironment.step", "a tuple (next_state, reward, terminated, truncated)");
-    copy_state(items[0], next_state, "step");
-    StepOutcome outcome{items[1].cast<double>(), items[2].cast<bool>(), items[3].cast<bool>()};
-    require_finite(outcome.reward, "reward returned by VectorEnvironment.step");
-    return outcome;
+    return returned_step(result, next_state, "VectorEnvironment");
   }
 
  private:
@@ -72,11 +67,7 @@ class PyVectorEnvironment : public VectorEnvironment {
   }
 
   static void copy_state(const py::object& value, VectorRef out, const char* method) {
-    const auto state = value.cast<Vector>();
-    const std::string what = std::string("state returned by VectorEnvironment.") + method;
-    require_size(state, out.size(), what.c_str());
-    require_finite(state, what.c_str());
-    out = state;
+    copy_returned_state(value, out, "VectorEnvironment", method);
   }
 };
 

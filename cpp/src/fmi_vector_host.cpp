@@ -40,6 +40,13 @@ FmuVectorSimulator::FmuVectorSimulator(const std::string& extracted_dir, std::ve
   d.open(extracted_dir, "", std::move(state_outputs), std::move(state_start_parameters), step_size);
   if (inputs.empty()) throw_invalid("inputs", "at least one Real input name of " + d.who());
   d.input_vrs = d.references(inputs, "input", "inputs");
+  // Two names of one variable (FMI 2.0 aliases share a value reference) would set it twice in one
+  // fmi2SetReal, the last value winning: one action component silently lost.
+  for (std::size_t i = 0; i < inputs.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (d.input_vrs[i] == d.input_vrs[j])
+        throw_invalid("inputs", "distinct input variables of " + d.who() + ", got '" + inputs[j] + "' and '" +
+                                    inputs[i] + "', which share the valueReference " + std::to_string(d.input_vrs[i]));
   d.inputs = std::move(inputs);
   d.do_step = d.symbol<fmi2::DoStepFn>("fmi2DoStep");
   d.instantiate();

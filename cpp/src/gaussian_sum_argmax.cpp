@@ -1,5 +1,7 @@
 #include "lspi/gaussian_sum_argmax.hpp"
 
+#include "lspi/kernel.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -18,7 +20,12 @@ GaussianSumArgmax::Point GaussianSumArgmax::evaluate(ConstVectorRef centres, Con
   auto d = d_.head(n).array();
   auto e = e_.head(n).array();
   d = a - centres.array();
-  e = weights.array() * (-(d.square()) * (0.5 / variance)).exp();
+  // The kernel's own flush (kernel.hpp, kKernelFloor): Eigen's vectorised exp clamps near
+  // exp(-709.8) where std::exp goes subnormal, so a term this far away would count or not by the
+  // entry count and the build; as the kernel, it is 0, and the value here is q(s, a) exactly.
+  e = -(d.square()) * (0.5 / variance);
+  e = e.exp();
+  e = (e < kKernelFloor).select(0.0, e) * weights.array();
   const double f = e.sum();
   const double first = (e * d).sum();        // sum e_l (a - c_l)
   const double second = (e * d.square()).sum();  // sum e_l (a - c_l)^2

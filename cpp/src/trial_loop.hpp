@@ -8,6 +8,9 @@
 #include "lspi/interrupt.hpp"
 #include "lspi/learning.hpp"
 
+#include <algorithm>
+#include <vector>
+
 namespace lspi::detail {
 
 template <typename Learner, typename Env>
@@ -31,6 +34,21 @@ TrialRecord run_trial(Learner& learner, Env& env, long long steps_per_trial,
   }
   record.dictionary_size = learner.dictionary_size();
   return record;
+}
+
+// `trials` of run_trial() with one state buffer pair for the whole run: the body of learn() for
+// every agent and environment kind (learning.cpp, vector_learning.cpp), after their checks.
+template <class Learner, class Env>
+std::vector<TrialRecord> run_trials(Learner& learner, Env& env, long long trials, long long steps_per_trial,
+                                    const ExplorationSchedule& schedule) {
+  const Index d = learner.state_dim();
+  Vector state(d), next_state(d);
+  std::vector<TrialRecord> records;
+  records.reserve(static_cast<std::size_t>(std::min<long long>(trials, 1 << 16)));  // grows past that: a huge
+                                                                                     // count is no up-front allocation
+  for (long long trial = 0; trial < trials; ++trial)
+    records.push_back(run_trial(learner, env, steps_per_trial, schedule, state, next_state));
+  return records;
 }
 
 }  // namespace lspi::detail

@@ -27,6 +27,11 @@ void VectorTaskEnvironment::reset(std::uint64_t seed, VectorRef state) {
 void VectorTaskEnvironment::reset_to(ConstVectorRef initial_state, VectorRef state) {
   require_size(initial_state, task_.state_dim(), "initial_state");
   require_finite(initial_state, "initial_state");
+  // The task's box bounds its states (its trials start in it, its rewards are sized for it): a
+  // start outside, 1e300 say, would give an infinite reward, not a learning signal.
+  const Vector low = task_.state_low(), high = task_.state_high();
+  if (!((initial_state.array() >= low.array()) && (initial_state.array() <= high.array())).all())
+    throw_invalid("initial_state", "a state inside the task's state box (task.state_low(), task.state_high())");
   state_ = initial_state;
   simulator_.set_state(state_);
   state = state_;
@@ -40,6 +45,7 @@ StepOutcome VectorTaskEnvironment::step(ConstVectorRef action, VectorRef next_st
   simulator_.step(action, next_state);
   const StepOutcome result = task_.outcome(state_, action, next_state);
   state_ = next_state;
+  require_finite(result.reward, "reward of the task");  // the plant has moved; the transition is refused
   return result;
 }
 

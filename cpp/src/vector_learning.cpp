@@ -21,13 +21,7 @@ std::vector<TrialRecord> learn(VectorOnlineAgent& agent, VectorEnvironment& env,
   require_positive_count(trials, "trials");
   require_positive_count(steps_per_trial, "steps_per_trial");
   check_env(agent, env);
-  const Index d = agent.state_dim();
-  Vector state(d), next_state(d);
-  std::vector<TrialRecord> records;
-  records.reserve(static_cast<std::size_t>(trials));
-  for (long long trial = 0; trial < trials; ++trial)
-    records.push_back(detail::run_trial(agent, env, steps_per_trial, schedule, state, next_state));
-  return records;
+  return detail::run_trials(agent, env, trials, steps_per_trial, schedule);
 }
 
 double evaluate(const VectorOnlineAgent& agent, VectorEnvironment& env, ConstMatrixRef initial_states,

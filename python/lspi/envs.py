@@ -148,9 +148,9 @@ class TwoLinkArmEnv(gym.Env):
         return real_array(obs, "obs"), {}
 
     def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
-        a = real_array(action, "action").reshape(-1)
-        if a.shape != (2,):
-            raise ValueError(f"action: expected 2 torques (tau1, tau2), got shape {np.shape(action)}")
+        a = real_array(action, "action")
+        if a.shape != (2,) or not np.all(np.isfinite(a)):
+            raise ValueError(f"action: expected 2 finite torques (tau1, tau2) of shape (2,), got {np.asarray(action)!r}")
         box = self.action_space
         obs, reward, terminated, truncated = self._env.step(np.clip(a, box.low, box.high))  # type: ignore[attr-defined]
         return real_array(obs, "obs"), float(reward), bool(terminated), bool(truncated), {}

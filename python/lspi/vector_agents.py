@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import math
+from types import SimpleNamespace
 import os
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
@@ -189,11 +190,27 @@ class _VectorAgent:
         environment = as_vector_environment(env)
         if hasattr(environment, "check_actions"):
             environment.check_actions(self._agent.actions)
-        for record in _core.learn_vector(self._agent, environment, trials, steps_per_trial, schedule):
+        self._check_box(environment)
+        # One trial per C++ call (the same trials as one call of `trials`: the schedule counts the
+        # agent's own steps), so that every finished trial keeps its record when a later one fails,
+        # and the failing one gets a record with its error and the steps it learnt.
+        for _ in range(trials):
+            steps_before = self._agent.steps
+            try:
+                (record,) = _core.learn_vector(self._agent, environment, 1, steps_per_trial, schedule)
+            except BaseException as error:
+                self.history.append({"trial": len(self.history) + 1, "steps": self._agent.steps - steps_before,
+                                     "total_reward": None, "dictionary_size": self._agent.basis_size,
+                                     "terminated": False, "truncated": False,
+                                     "error": f"{type(error).__name__}: {error}"})
+                raise
             self.history.append({"trial": len(self.history) + 1, "steps": record.steps,
                                  "total_reward": record.total_reward, "dictionary_size": record.dictionary_size,
                                  "terminated": record.terminated, "truncated": record.truncated})
         return self
+
+    def _check_box(self, environment: Any) -> None:
+        _require_task_box(environment, self.action_low, self.action_high)
 
     def evaluate(self, env: Any, initial_states: ArrayLike, steps: int, discount: float = 1.0,
                  discount_first_reward: bool = False) -> float:
@@ -372,6 +389,20 @@ class VectorAolspi(_VectorAgent):
         return int(self._agent.dictionary_size)
 
 
+def _require_task_box(environment: Any, agent_low: np.ndarray, agent_high: np.ndarray) -> None:
+    """ValueError before the first step when an agent's action box leaves the task's (a
+    VectorTaskEnvironment would refuse the first action outside it, mid-run)."""
+    task = getattr(environment, "task", None)
+    if task is None or not hasattr(task, "action_low"):
+        return
+    low, high = np.asarray(task.action_low()), np.asarray(task.action_high())
+    if low.shape != agent_low.shape:
+        raise ValueError(f"env: its task has {low.size} action variables, the agent {agent_low.size}")
+    if np.any(agent_low < low) or np.any(agent_high > high):
+        raise ValueError(f"env: its task's action box is [{low.tolist()}, {high.tolist()}]; the agent's "
+                         f"[{agent_low.tolist()}, {agent_high.tolist()}] leaves it")
+
+
 class ParallelInstances:
     """The paper's baseline for several action variables: d_a scalar agents in parallel, one per
     action variable, each learning from (s, a_i, r, s') with the shared reward (the paper's
@@ -395,6 +426,8 @@ class ParallelInstances:
                 raise ValueError(f"agents[{i}]: expected an lspi.Olspi or lspi.Aolspi with continuous actions")
         if len({a.state_dim for a in agents}) != 1:
             raise ValueError("agents: expected agents of one state dimension")
+        if len({id(a) for a in agents}) != len(agents):
+            raise ValueError("agents: expected distinct agents (one agent given twice would learn twice a step)")
         self.agents = list(agents)
         self.history: List[Dict[str, Any]] = []
 
@@ -434,8 +467,20 @@ class ParallelInstances:
         a = np.atleast_1d(np.asarray(action, dtype=float))
         if a.shape != (len(self.agents),):
             raise ValueError(f"action: expected a vector of length {len(self.agents)}, got shape {a.shape}")
+        # Every component checked before any instance learns (all or none of them step).
+        low, high = self.action_low, self.action_high
+        for i, value in enumerate(a):
+            if not (math.isfinite(value) and low[i] <= value <= high[i]):
+                raise ValueError(f"action: expected component {i} in [{low[i]:g}, {high[i]:g}], got {value!r}")
+        s, s2 = _real(state, "state"), _real(next_state, "next_state")
+        for name, x in (("state", s), ("next_state", s2)):
+            if x.shape != (self.agents[0].state_dim,) or not np.all(np.isfinite(x)):
+                raise ValueError(f"{name}: expected {self.agents[0].state_dim} finite values, got {x.tolist()}")
+        r = _number(reward, "reward")
+        if not math.isfinite(r):
+            raise ValueError(f"reward: expected a finite number, got {reward!r}")
         for agent, value in zip(self.agents, a):
-            agent.update(state, float(value), reward, next_state, terminal)
+            agent.update(s, float(value), r, s2, terminal)
 
     def learn(self, env: Any, trials: int, steps_per_trial: int) -> "ParallelInstances":
         """Learn online on a vector environment (Python loop: one step is d_a C++ updates); each
@@ -445,6 +490,10 @@ class ParallelInstances:
         environment: Any = as_vector_environment(env)
         if int(environment.action_dim()) != len(self.agents):
             raise ValueError(f"env: expected {len(self.agents)} action variables, got {environment.action_dim()}")
+        # The instances' box inside the env's, before the first step (a gym Box would clip silently).
+        if hasattr(environment, "check_actions"):
+            environment.check_actions(SimpleNamespace(low=self.action_low, high=self.action_high))
+        _require_task_box(environment, self.action_low, self.action_high)
         trials = _number(trials, "trials", integer=True)
         steps_per_trial = _number(steps_per_trial, "steps_per_trial", integer=True)
         if trials < 1 or steps_per_trial < 1:
@@ -473,13 +522,19 @@ class ParallelInstances:
         """Mean greedy return from each row of ``initial_states``, as :meth:`VectorOlspi.evaluate`."""
         environment: Any = as_vector_environment(env)
         states = _real(initial_states, "initial_states")
-        if states.ndim != 2:
-            raise ValueError(f"initial_states: expected shape (n, state_dim), got {states.shape}")
+        if states.ndim != 2 or states.shape[0] == 0:
+            raise ValueError(f"initial_states: expected shape (n >= 1, state_dim), got {states.shape}")
+        count = _number(steps, "steps", integer=True)
+        if count < 1:
+            raise ValueError(f"steps: expected a positive integer, got {steps!r}")
+        discount = _number(discount, "discount")
+        if not 0.0 <= discount <= 1.0:
+            raise ValueError(f"discount: expected a number in [0, 1], got {discount!r}")
         total = 0.0
         for start in states:
             state = np.asarray(environment.reset_to(start))
             weight = discount if discount_first_reward else 1.0
-            for _ in range(_number(steps, "steps", integer=True)):
+            for _ in range(count):
                 state, reward, terminated, truncated = environment.step(self.greedy(state))
                 total += weight * float(reward)
                 weight *= discount

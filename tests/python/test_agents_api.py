@@ -433,3 +433,13 @@ def test_ctrl_c_reaches_a_long_evaluation(call):
         signal.signal(signal.SIGALRM, previous)
     if call in ("evaluate", "learn", "population"):
         assert env.simulator.time < 0.005 * steps / 10  # far from the end of even the first start
+
+
+def test_the_gaussian_sum_argmax_flushes_far_terms_as_the_kernel_does():
+    """Terms beyond exp(-708) are 0, as in the kernel (kernel.hpp): the result does not depend on
+    the number of entries (the vectorised exp clamps, the scalar one goes subnormal) and the value
+    is the sum the agent's q gives, 0 here; a tie goes to the lower end."""
+    from lspi import _core
+
+    for n in (1, 4, 8, 17):
+        assert _core.gaussian_sum_argmax(np.zeros(n), -np.ones(n), 1.0, 40.0, 41.0) == (40.0, 0.0)

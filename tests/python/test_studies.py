@@ -487,3 +487,12 @@ def test_a_foreign_or_unusable_checkpoint_is_not_used(tmp_path, monkeypatch):
     runner.RunCheckpoint.remove_for(str(tmp_path / "checkpoints"), *job.key)
     (tmp_path / "checkpoints" / "oklspi-run1.lspi").mkdir()
     assert runner.run_one(job)["resumed_at_trial"] == 0  # ran without checkpoints, did not fail
+
+
+def test_a_shared_action_range_does_not_reach_a_variant_with_its_own_discrete_actions():
+    """An [agent] action_range meant for the continuous lines: the discrete OKLSPI line keeps its
+    own actions (the review of issue 14: the whole config was refused once OKLSPI took intervals)."""
+    cfg = config.resolve("pendulum", {"agent": {"action_range": [-2.0, 2.0]}})
+    by_label = {v.label: v.params for v in cfg.variants}
+    assert "action_range" not in by_label["OKLSPI"] and by_label["OKLSPI"]["actions"] == [-3.0, 0.0, 3.0]
+    assert "actions" not in by_label["OKLSPI continuous actions"]

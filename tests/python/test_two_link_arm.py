@@ -246,3 +246,35 @@ def test_the_arm_study_writes_its_rows_normalises_them_and_keeps_them_on_a_rerun
     assert [r["learn_seconds"] for r in again if r["learn_seconds"]] == [r["learn_seconds"] for r in learnt]
     with pytest.raises(SystemExit):
         main(["study", "arm", "--runs", "0", "--out", str(out)])
+
+
+@pytest.mark.parametrize("backend", ["native", "fmpy"])
+def test_two_inputs_that_are_one_variable_are_refused_on_both_hosts(tmp_path, backend: str) -> None:
+    """An alias (two names, one valueReference) would set one variable twice in one call, losing
+    one torque without a word."""
+    import zipfile
+
+    out = tmp_path / "aliased_arm.fmu"
+    with zipfile.ZipFile(plants.path("two_link_arm")) as source, zipfile.ZipFile(out, "w") as target:
+        for item in source.infolist():
+            data = source.read(item)
+            if item.filename == "modelDescription.xml":
+                text = data.decode()
+                assert '<ScalarVariable name="tau2" valueReference="18"' in text
+                data = text.replace('<ScalarVariable name="tau2" valueReference="18"',
+                                    '<ScalarVariable name="tau2" valueReference="17"').encode()
+            target.writestr(item, data)
+    with pytest.raises(ValueError, match="share the valueReference 17"):
+        if backend == "native":
+            from lspi.plants.native import NativeFmuVectorPlant
+            NativeFmuVectorPlant(out, arm.INPUTS, arm.OUTPUTS, arm.STARTS)
+        else:
+            plants.FmuPlant(out, inputs=list(arm.INPUTS), outputs=list(arm.OUTPUTS), validate=False)
+
+
+def test_the_gym_arm_refuses_a_non_finite_or_misshaped_action() -> None:
+    env = gymnasium.make("lspi/TwoLinkArm-v0").unwrapped
+    env.reset(seed=1)
+    for action in ([np.inf, 0.0], [np.nan, 0.0], [[0.1, 0.2]], [0.1]):
+        with pytest.raises(ValueError, match="action: expected 2 finite torques"):
+            env.step(np.asarray(action))

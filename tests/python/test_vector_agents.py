@@ -225,3 +225,100 @@ def test_saved_loaded_and_pickled_agents_continue_bit_for_bit(tmp_path, solver):
         lspi.load(path)
     with pytest.raises(ValueError, match="not an VectorOlspi"):
         VectorOlspi.load(path)
+
+
+class _Point(VectorEnvironment):
+    """A 2-input planar point: s' = s + 0.1 a, reward -|s|^2; raises at the step ``fail_at``, or
+    returns ``garbage`` as its step result from that step (by default it raises KeyError)."""
+
+    def __init__(self, fail_at=None, garbage=KeyError):
+        super().__init__()
+        self.s, self.n, self.fail_at, self.garbage = np.zeros(2), 0, fail_at, garbage
+
+    def state_dim(self):
+        return 2
+
+    def action_dim(self):
+        return 2
+
+    def reset(self, seed):
+        self.s = np.random.default_rng(seed).uniform(-1, 1, 2)
+        return self.s.copy()
+
+    def reset_to(self, initial_state):
+        self.s = np.asarray(initial_state, dtype=float).copy()
+        return self.s.copy()
+
+    def step(self, action):
+        self.n += 1
+        if self.fail_at is not None and self.n >= self.fail_at:
+            if self.garbage is KeyError:
+                raise KeyError("the plant broke")
+            return self.garbage
+        self.s = self.s + 0.1 * np.asarray(action)
+        return self.s.copy(), float(-self.s @ self.s), False, False
+
+
+def _agent(**kwargs):
+    return VectorAolspi([0.3, 0.3], action_low=[-1.0, -1.0], action_high=[1.0, 1.0], M=2, seed=1, **kwargs)
+
+
+def test_a_failing_trial_keeps_the_finished_trials_records_and_its_own():
+    agent = _agent()
+    with pytest.raises(KeyError):
+        agent.learn(_Point(fail_at=25), 3, 10)
+    assert [h["steps"] for h in agent.history] == [10, 10, 4]
+    assert agent.history[-1]["error"].startswith("KeyError") and sum(h["steps"] for h in agent.history) == agent.steps
+
+
+@pytest.mark.parametrize("garbage, message", [
+    ((np.zeros(2), "x", False, False), "reward returned by VectorEnvironment.step: expected a real number"),
+    ((np.zeros(2), 1j, False, False), "reward returned by VectorEnvironment.step: expected a real number"),
+    ((np.zeros(2), 0.0, "no", False), "terminated returned by VectorEnvironment.step: expected True or False"),
+    ((["a", "b"], 0.0, False, False), "state returned by VectorEnvironment.step: expected an array"),
+    (None, "VectorEnvironment.step: expected a tuple"),
+])
+def test_garbage_from_a_python_vector_environment_is_a_value_error_naming_it(garbage, message):
+    with pytest.raises(ValueError, match=message):
+        _agent().learn(_Point(fail_at=3, garbage=garbage), 1, 10)
+
+
+def test_parallel_instances_refuse_a_bad_component_before_any_instance_learns():
+    agents = [lspi.Olspi([0.5, 0.5], grid=([-1, -1], [1, 1], [3, 3]), action_range=(-1.5, 1.5), seed=1),
+              lspi.Olspi([0.5, 0.5], grid=([-1, -1], [1, 1], [3, 3]), action_range=(-1.0, 1.0), seed=2)]
+    parallel = ParallelInstances(agents)
+    with pytest.raises(ValueError, match=r"action: expected component 1 in \[-1, 1\]"):
+        parallel.update(np.zeros(2), [0.5, 1.2], 0.0, np.zeros(2))
+    assert [a.steps for a in agents] == [0, 0]
+    with pytest.raises(ValueError, match="distinct agents"):
+        ParallelInstances([agents[0], agents[0]])
+    with pytest.raises(ValueError, match="initial_states"):
+        parallel.evaluate(_Point(), np.zeros((0, 2)), 5)
+    with pytest.raises(ValueError, match="steps"):
+        parallel.evaluate(_Point(), np.zeros((1, 2)), 0)
+
+
+def test_an_agent_box_wider_than_the_arms_task_is_refused_before_the_first_step():
+    from lspi.two_link_arm import make_arm_environment
+
+    env = make_arm_environment()
+    wide = VectorOlspi([1.0] * 4, grid=([-3, -5, -3, -5], [3, 5, 3, 5], [2] * 4), action_low=[-3, -3],
+                       action_high=[3, 3], M=2)
+    with pytest.raises(ValueError, match="env: its task's action box"):
+        wide.learn(env, 2, 10)
+    assert wide.steps == 0 and wide.history == []
+    parallel = ParallelInstances([lspi.Aolspi([1.0] * 4, action_range=(-3.0, 3.0), seed=1),
+                                  lspi.Aolspi([1.0] * 4, action_range=(-1.0, 1.0), seed=2)])
+    with pytest.raises(ValueError, match="env: its task's action box"):
+        parallel.learn(env, 1, 5)
+    with pytest.raises(ValueError, match="initial_state: expected a state inside the task's state box"):
+        env.reset_to(np.array([1e300, 0.0, 0.0, 0.0]))
+
+
+def test_the_agents_actions_are_a_copy_that_a_running_loop_does_not_write():
+    agent = _agent()
+    actions = agent._agent.actions
+    coefficients = np.random.default_rng(0).normal(size=actions.basis_size)
+    before = actions.greedy(coefficients)[0]
+    agent.learn(_Point(), 2, 20)  # the agent's own greedy steps use its own scratch
+    np.testing.assert_array_equal(actions.greedy(coefficients)[0], before)

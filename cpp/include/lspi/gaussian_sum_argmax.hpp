@@ -24,8 +24,11 @@
 // What is NOT guaranteed: the global maximum. It is missed when the best peak is reached from no
 // candidate start: a peak narrower than the grid's spacing between two starts that both climb
 // elsewhere (possible where weights of both signs nearly cancel), or, for intervals wider than
-// kMaxGridStarts / 2 kernel widths, a peak between coarser grid starts. The measured frequency and size
-// of such misses are in docs/results.md ("Continuous-action OKLSPI").
+// kMaxGridStarts / 2 kernel widths, a peak between coarser grid starts whose own entry's weight is
+// below 1 % of the largest (a review found such misses, e.g. weights (1, -1, 0.005) at centres
+// (0, 0, 0.83) with variance 1e-6 on [-3, 3]). Measured in docs/results.md ("Continuous-action
+// OKLSPI") on random sets and learnt agents for intervals up to about 33 widths, where the grid
+// covers the interval and no miss was found; wider intervals are not measured.
 //
 // Allocation-free once reserve() has sized the workspace for the number of centres.
 #pragma once

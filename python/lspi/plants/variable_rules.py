@@ -84,6 +84,16 @@ class VariableRules:
                        "UInt8, Int16, UInt16, Int32, UInt32, Int64, UInt64; Boolean)" if causality == "input"
                        else "")
                 )
+        if causality == "input":
+            # Two names of one variable (aliases share a value reference) would be set twice in one
+            # call, the last value winning: one action component silently lost.
+            seen: Dict[Any, str] = {}
+            for name in names:
+                reference = self.variables[name].valueReference
+                if reference in seen:
+                    raise PlantValueError(f"{self._path}: {what}: {seen[reference]!r} and {name!r} share the "
+                                          f"valueReference {reference}: expected distinct input variables")
+                seen[reference] = name
         return tuple(names)
 
     def variable(self, name: str, what: str) -> Any:

@@ -44,8 +44,8 @@ AGENT_SETTINGS: Dict[str, Any] = {"width": 0.25, "M": 2, "mu0": 0.5, "p_e": 1.0,
                                   "epsilon_min": 0.05, "solver": "sherman-morrison"}
 VECTOR, PARALLEL = "AOLSPI, vector actions (total degree 2)", "2 x AOLSPI in parallel (the paper's baseline)"
 ZERO, REFERENCE = "zero torque", "computed-torque PD (reference)"
-_FIELDS = ["variant", "run", "seed", "trials", "steps_per_trial", "score", "normalised", "dictionary_size",
-           "learn_seconds"]
+_FIELDS = ["variant", "run", "seed", "backend", "trials", "steps_per_trial", "score", "normalised",
+           "dictionary_size", "learn_seconds"]
 
 
 def _box(task: Any) -> Tuple[np.ndarray, np.ndarray]:
@@ -69,9 +69,10 @@ def make_agent(variant: str, task: Any, seed: int) -> Any:
     raise ValueError(f"variant: expected {VECTOR!r} or {PARALLEL!r}, got {variant!r}")
 
 
-def _finished(path: str, trials: int, steps_per_trial: int, seeds: Dict[int, int]) -> Tuple[Dict[Tuple[str, int], Dict[str, Any]], List[Dict[str, Any]]]:
-    """Rows of an earlier run of the same size and seeds, by variant and run, and the file's other
-    rows (kept in the file, not shown); an unreadable file: none."""
+def _finished(path: str, trials: int, steps_per_trial: int, seeds: Dict[int, int], backend: str
+              ) -> Tuple[Dict[Tuple[str, int], Dict[str, Any]], List[Dict[str, Any]]]:
+    """Rows of an earlier run of the same size, seeds and plant host, by variant and run, and the
+    file's other rows (kept in the file, not shown); an unreadable file: none."""
     kept: Dict[Tuple[str, int], Dict[str, Any]] = {}
     others: List[Dict[str, Any]] = []
     try:
@@ -82,6 +83,7 @@ def _finished(path: str, trials: int, steps_per_trial: int, seeds: Dict[int, int
             for row in reader:
                 learnt = row["variant"] in (VECTOR, PARALLEL)
                 if (int(row["trials"]) == trials and int(row["steps_per_trial"]) == steps_per_trial
+                        and row["backend"] == backend
                         and (not learnt or seeds.get(int(row["run"])) == int(row["seed"]))):
                     float(row["score"])  # a malformed row is not kept
                     kept[(row["variant"], int(row["run"]))] = dict(row)
@@ -106,7 +108,7 @@ def run_arm(runs: int = 5, trials: int = 600, steps_per_trial: int = 100, seed: 
     path = os.path.join(out, "results.csv")
     seeds = {k + 1: int(np.random.SeedSequence(seed, spawn_key=(k,)).generate_state(1, np.uint32)[0])
              for k in range(runs)}
-    finished, others = _finished(path, trials, steps_per_trial, seeds)
+    finished, others = _finished(path, trials, steps_per_trial, seeds, backend)
     judge: Any = make_arm_environment(backend)  # never the learning instance
     zero = score_policy(judge, zero_torque)
     reference = score_policy(judge, computed_torque_pd())
@@ -120,7 +122,8 @@ def run_arm(runs: int = 5, trials: int = 600, steps_per_trial: int = 100, seed: 
             writer.writerows(others + rows)
 
     for name, fixed in ((ZERO, zero), (REFERENCE, reference)):
-        keep({"variant": name, "run": 1, "seed": 0, "trials": trials, "steps_per_trial": steps_per_trial,
+        keep({"variant": name, "run": 1, "seed": 0, "backend": backend, "trials": trials,
+              "steps_per_trial": steps_per_trial,
               "score": round(fixed, 6), "normalised": round(normalised_score(fixed, zero, reference), 6),
               "dictionary_size": "", "learn_seconds": ""})
     for variant in (VECTOR, PARALLEL):
@@ -136,7 +139,7 @@ def run_arm(runs: int = 5, trials: int = 600, steps_per_trial: int = 100, seed: 
             value = score_policy(judge, agent.greedy)
             size = (agent.dictionary_size if hasattr(agent, "dictionary_size")
                     else sum(a.dictionary_size for a in agent.agents))
-            row = {"variant": variant, "run": k + 1, "seed": seeds[k + 1], "trials": trials,
+            row = {"variant": variant, "run": k + 1, "seed": seeds[k + 1], "backend": backend, "trials": trials,
                    "steps_per_trial": steps_per_trial, "score": round(value, 6),
                    "normalised": round(normalised_score(value, zero, reference), 6), "dictionary_size": size,
                    "learn_seconds": round(seconds, 2)}

@@ -327,6 +327,11 @@ def _variant_params(agent: str, shared: Mapping[str, Any], variant: Mapping[str,
             raise ValueError(f"{where}.{key}: unknown parameter {key!r} for agent {agent!r} "
                              f"(known: {', '.join(allowed)})")
         params[key] = copy.deepcopy(value)
+    # A variant's own action set or interval wins over the other one shared by all variants (an
+    # [agent] action_range meant for OLSPI/AOLSPI does not reach OKLSPI's discrete actions).
+    for own, other in (("actions", "action_range"), ("action_range", "actions")):
+        if own in variant and other in params and other not in variant:
+            del params[other]
     if "sigma" not in params:
         raise ValueError(f"{where}.sigma: missing (the diagonal of the kernel variance of (34))")
     params["sigma"] = _numbers(params["sigma"], f"{where}.sigma")

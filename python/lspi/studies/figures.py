@@ -199,14 +199,15 @@ def _pendulum(out: pathlib.Path, cfg: Mapping[str, Any], table: Mapping[str, np.
     fig, axes = _figure(size=(6.4, 5.4))
     ax = axes[0][0]
     seen = set()
-    # The colours of the same algorithms in Fig. 6 (the pendulum preset's order: OLSPI, OKLSPI,
-    # AOLSPI, AOLSPI without extrapolation, AOLSPI Babel).
-    styles = {"olspi": dict(marker="x", color=_COLORS[0], s=40, lw=1.5),
-              "coherence": dict(marker="o", facecolors="none", edgecolors=_COLORS[2], s=30, lw=1.2),
-              "babel": dict(marker="^", color=_COLORS[4], s=22),
-              "ald": dict(marker="s", facecolors="none", edgecolors=_COLORS[5], s=26, lw=1.2)}
-    for v in variants:
+    # Markers by rule; colours by the variant's place in the config, as Fig. 4 and Fig. 6 give them,
+    # so that an algorithm has one colour in every figure whatever lines a config adds.
+    styles = {"olspi": dict(marker="x", s=40, lw=1.5),
+              "coherence": dict(marker="o", facecolors="none", s=30, lw=1.2),
+              "babel": dict(marker="^", s=22),
+              "ald": dict(marker="s", facecolors="none", s=26, lw=1.2)}
+    for index, v in enumerate(variants):
         kind = "olspi" if v["agent"] == "olspi" else v["params"].get("sparsification", "coherence")
+        colour = _COLORS[index % len(_COLORS)]
         if v["agent"] == "oklspi" or kind in seen:
             continue
         run = _first_run(table, v["label"])
@@ -217,7 +218,8 @@ def _pendulum(out: pathlib.Path, cfg: Mapping[str, Any], table: Mapping[str, np.
         if points.size == 0:
             continue
         seen.add(kind)
-        ax.scatter(points[:, 0], points[:, 1], label=f"{v['label']} (|D| = {len(points)}, run {run})", **styles[kind])
+        style = dict(styles[kind], **({"edgecolors": colour} if "facecolors" in styles[kind] else {"color": colour}))
+        ax.scatter(points[:, 0], points[:, 1], label=f"{v['label']} (|D| = {len(points)}, run {run})", **style)
     ax.set_xlim(-math.pi * 1.05, math.pi * 1.05)
     ax.set_ylim(-15 * math.pi * 1.05, 15 * math.pi * 1.05)
     ax.set_xlabel("angle $\\alpha$ (rad)")
