@@ -553,17 +553,42 @@ def load(path: PathLike) -> _VectorAgent:
     if name not in classes:
         raise ValueError(f"path: {os.fspath(path)!r}: python.class {name!r} is not a vector-action agent")
     cls = classes[name]
+    where = f"path: {os.fspath(path)!r}"
+    kind = "olspi" if cls is VectorOlspi else "aolspi"
+    if core.name != kind:
+        raise ValueError(f"{where}: python.class {name!r} does not match the file's agent ({core.name})")
     agent: _VectorAgent = cls.__new__(cls)  # the C++ agent is the loaded one, not built afresh
-    agent.history = json.loads(texts.get("python.history", "[]"))
-    if "python.config" in texts:
-        agent._config = json.loads(texts["python.config"])
+    try:
+        history = json.loads(texts.get("python.history", "[]"))
+        config = json.loads(texts["python.config"]) if "python.config" in texts else None
+    except ValueError as error:
+        raise ValueError(f"{where}: a python.* record is not valid JSON ({error})") from None
+    if not isinstance(history, list) or not all(isinstance(h, dict) for h in history):
+        raise ValueError(f"{where}: python.history: expected a list of records (mappings)")
+    agent.history = history
+    if config is not None:
+        if not isinstance(config, dict):
+            raise ValueError(f"{where}: python.config: expected a mapping of constructor arguments")
+        # The records the C++ agent itself holds must say the same (a config that lies would show
+        # one agent and pickle, or save, another).
+        actions = core.actions
+        held = {"action_low": list(actions.low), "action_high": list(actions.high), "M": actions.degree,
+                "basis": actions.basis}
+        for key, value in held.items():
+            if key in config and (np.asarray(config[key], dtype=float).tolist()
+                                  != np.asarray(value, dtype=float).tolist() if key.startswith("action")
+                                  else config[key] != value):
+                raise ValueError(f"{where}: python.config {key} = {config[key]!r} does not match the agent's "
+                                 f"{value!r}")
+        agent._config = config
     else:
         actions = core.actions
         agent._config = {"action_low": list(actions.low), "action_high": list(actions.high), "M": actions.degree,
                          "basis": actions.basis, "tolerance": actions.tolerance, "epsilon": 0.95, "epsilon_min": 0.05,
                          "gamma": core.parameters.gamma, "beta": core.parameters.beta,
                          "k_theta": core.parameters.k_theta, "seed": core.parameters.seed,
-                         "solver": core.parameters.solver, "sigma": list(core.sigma)}
+                         "solver": core.parameters.solver, "sigma": list(core.sigma),
+                         "A_start": "zero" if core.parameters.zero_start else "beta"}
         if core.name == "olspi":
             agent._config["centers"] = np.asarray(core.centers).tolist()
         else:

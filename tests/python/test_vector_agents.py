@@ -322,3 +322,28 @@ def test_the_agents_actions_are_a_copy_that_a_running_loop_does_not_write():
     before = actions.greedy(coefficients)[0]
     agent.learn(_Point(), 2, 20)  # the agent's own greedy steps use its own scratch
     np.testing.assert_array_equal(actions.greedy(coefficients)[0], before)
+
+
+def test_a_vector_file_whose_python_records_disagree_with_its_agent_is_refused(tmp_path):
+    import json
+
+    from lspi.vector_agents import load
+
+    agent = _agent()
+    agent.learn(_Point(), 1, 10)
+    path = tmp_path / "v.lspi"
+    for records, message in (
+            ({"python.class": "VectorOlspi", "python.config": json.dumps(agent.config)}, "does not match the file's agent"),
+            ({"python.class": "VectorAolspi", "python.config": json.dumps({**agent.config, "M": 3})}, "M = 3 does not match"),
+            ({"python.class": "VectorAolspi", "python.config": json.dumps({**agent.config, "action_high": [2, 2]})},
+             "action_high"),
+            ({"python.class": "VectorAolspi", "python.config": "{bad"}, "not valid JSON"),
+            ({"python.class": "VectorAolspi", "python.config": json.dumps(agent.config),
+              "python.history": json.dumps({"a": 1})}, "python.history")):
+        _core.save_vector_agent(agent._agent, str(path), records)
+        with pytest.raises(ValueError, match=message):
+            load(path)
+    _core.save_vector_agent(agent._agent, str(path), {})  # as C++ writes it: the class from the file
+    loaded = load(path)
+    assert type(loaded) is VectorAolspi and loaded.config["A_start"] == "beta"
+    np.testing.assert_array_equal(loaded.theta, agent.theta)
