@@ -363,6 +363,33 @@ void Fmi2Instance::initialize(ConstVectorRef state) {
   if (failed(status)) fail("fmi2ExitInitializationMode", status, "");
 }
 
+void Fmi2Instance::set_parameter_value(const std::string& name, double value) {
+  const ScalarVariable& v = parameter_variable(name);
+  detail::check_parameter_value(v, value, who());
+  require_usable();
+  if (parameter_now(v)) {
+    log.text[0] = '\0';
+    set_value(v.value_reference, v.type, value, name);
+  }
+  keep_parameter(v, value);
+}
+
+void Fmi2Instance::co_simulation_step(fmi2::DoStepFn* do_step, VectorRef next_state) {
+  fmi2::Status status = do_step(component, time, h, fmi2::kTrue);
+  if (failed(status)) {
+    std::ostringstream os;
+    os.precision(9);
+    os << "step size " << h << " s";
+    fail("fmi2DoStep", status, os.str());
+  }
+  time += h;
+  status = get_real(component, output_vrs.data(), output_vrs.size(), next_state.data());
+  if (failed(status)) fail("fmi2GetReal", status, "reading " + joined(outputs));
+  // A model that broke down (NaN or inf outputs with fmi2OK): never hand them to a learner.
+  for (Index i = 0; i < next_state.size(); ++i)
+    if (!std::isfinite(next_state[i])) non_finite_output(static_cast<std::size_t>(i), next_state[i]);
+}
+
 bool Fmi2Instance::parameter_now(const ScalarVariable& v) const noexcept {
   // Fresh after fmi2Instantiate or fmi2Reset: any parameter may be set (and checked by the FMU) now.
   // Initialised: only a tunable one; a fixed one waits for the next set_state.

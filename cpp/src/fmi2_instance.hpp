@@ -161,6 +161,12 @@ struct Fmi2Instance {
   bool parameter_now(const ScalarVariable& v) const noexcept;
   // Keeps the value for every later set_state.
   void keep_parameter(const ScalarVariable& v, double value);
+  // set_parameter of the hosts: the value checked for the variable's type, set now where FMI
+  // allows it (parameter_now), and kept for every later set_state.
+  void set_parameter_value(const std::string& name, double value);
+  // The co-simulation step after the inputs are set: fmi2DoStep(time, h) by `do_step`, the time
+  // advanced, the state outputs read into `next_state` and refused if not finite. Failures are fail().
+  void co_simulation_step(fmi2::DoStepFn* do_step, VectorRef next_state);
 
   const char* host;
   fmi2::Type interface;

@@ -118,31 +118,12 @@ void FmuSimulator::step(double action, VectorRef next_state) {
     status = d.set_real(d.component, &d.input_vr, 1, &action);
     if (failed(status)) d.fail("fmi2SetReal", status, "setting " + d.input + " = " + std::to_string(action));
   }
-  status = d.do_step(d.component, d.time, d.h, fmi2::kTrue);
-  if (failed(status)) {
-    std::ostringstream os;
-    os.precision(9);
-    os << "step size " << d.h << " s";
-    d.fail("fmi2DoStep", status, os.str());
-  }
-  d.time += d.h;
-  status = d.get_real(d.component, d.output_vrs.data(), d.output_vrs.size(), next_state.data());
-  if (failed(status)) d.fail("fmi2GetReal", status, "reading " + joined(d.outputs));
-  // A model that broke down (NaN or inf outputs with fmi2OK): never hand them to a learner.
-  for (Index i = 0; i < next_state.size(); ++i)
-    if (!std::isfinite(next_state[i])) d.non_finite_output(static_cast<std::size_t>(i), next_state[i]);
+  d.co_simulation_step(d.do_step, next_state);
 }
 
 void FmuSimulator::set_parameter(const std::string& name, double value) {
   Impl& d = *impl_;
-  const ScalarVariable& v = d.parameter_variable(name);
-  detail::check_parameter_value(v, value, d.who());
-  d.require_usable();
-  if (d.parameter_now(v)) {
-    d.log.text[0] = '\0';
-    d.set_value(v.value_reference, v.type, value, name);
-  }
-  d.keep_parameter(v, value);
+  d.set_parameter_value(name, value);
   d.forget_snapshots();  // they hold the old value
 }
 

@@ -76,30 +76,12 @@ void FmuVectorSimulator::step(ConstVectorRef action, VectorRef next_state) {
   // ConstVectorRef has unit inner stride: action.data() is the contiguous array fmi2SetReal reads.
   fmi2::Status status = d.set_real(d.component, d.input_vrs.data(), d.input_vrs.size(), action.data());
   if (failed(status)) d.fail("fmi2SetReal", status, d.setting(action));
-  status = d.do_step(d.component, d.time, d.h, fmi2::kTrue);
-  if (failed(status)) {
-    std::ostringstream os;
-    os.precision(9);
-    os << "step size " << d.h << " s";
-    d.fail("fmi2DoStep", status, os.str());
-  }
-  d.time += d.h;
-  status = d.get_real(d.component, d.output_vrs.data(), d.output_vrs.size(), next_state.data());
-  if (failed(status)) d.fail("fmi2GetReal", status, "reading " + joined(d.outputs));
-  for (Index i = 0; i < next_state.size(); ++i)
-    if (!std::isfinite(next_state[i])) d.non_finite_output(static_cast<std::size_t>(i), next_state[i]);
+  d.co_simulation_step(d.do_step, next_state);
 }
 
 void FmuVectorSimulator::set_parameter(const std::string& name, double value) {
   Impl& d = *impl_;
-  const ScalarVariable& v = d.parameter_variable(name);
-  detail::check_parameter_value(v, value, d.who());
-  d.require_usable();
-  if (d.parameter_now(v)) {
-    d.log.text[0] = '\0';
-    d.set_value(v.value_reference, v.type, value, name);
-  }
-  d.keep_parameter(v, value);
+  d.set_parameter_value(name, value);
 }
 
 double FmuVectorSimulator::time() const noexcept { return impl_->time; }
