@@ -8,6 +8,7 @@ for each call. Scalar-action environments stay in :mod:`lspi.environments`.
 
 from __future__ import annotations
 
+import weakref
 from typing import Any, Tuple
 
 import numpy as np
@@ -89,6 +90,9 @@ class VectorGymEnvironment(VectorEnvironment):
         return real_array(obs, "obs"), float(reward), bool(terminated), bool(truncated)
 
 
+_VECTOR_GYM_WRAPPERS: "weakref.WeakKeyDictionary[Any, VectorGymEnvironment]" = weakref.WeakKeyDictionary()
+
+
 def as_vector_environment(env: Any) -> _core.VectorEnvironment:
     """``env`` as something the C++ vector loop can drive: a :class:`VectorEnvironment` (or a C++
     one, e.g. a ``VectorTaskEnvironment``) as it is, a gymnasium-style env wrapped in
@@ -96,6 +100,17 @@ def as_vector_environment(env: Any) -> _core.VectorEnvironment:
     if isinstance(env, _core.VectorEnvironment):
         return env
     if hasattr(env, "observation_space") and hasattr(env, "action_space") and hasattr(env, "step"):
-        return VectorGymEnvironment(env)
+        # One wrapper per gymnasium env, as as_environment does: two loops on one env are then
+        # refused as in use (the bindings mark the wrapper) instead of interleaving their steps.
+        try:
+            return _VECTOR_GYM_WRAPPERS[env]
+        except (KeyError, TypeError):
+            pass
+        wrapper = VectorGymEnvironment(env)
+        try:
+            _VECTOR_GYM_WRAPPERS[env] = wrapper
+        except TypeError:  # not weak-referenceable: a wrapper of its own each time
+            pass
+        return wrapper
     raise TypeError("env: expected an lspi VectorEnvironment or a gymnasium-style Env with a Box action space, "
                     f"got {type(env).__name__}")

@@ -218,6 +218,29 @@ def test_one_gymnasium_env_serves_one_loop():
     assert all(h["steps"] == 150 for h in a.history)  # no trial cut short by the other agent's steps
 
 
+def test_one_gymnasium_env_serves_one_vector_loop():
+    """The vector agents' gym adapter is one per env too (issue 14's review): a second loop on the
+    same env is refused instead of interleaving its steps with the first one's."""
+    gym = pytest.importorskip("gymnasium")
+    import lspi.envs  # noqa: F401
+    from lspi.vector_agents import VectorAolspi
+
+    class Holding(gym.Wrapper):
+        def step(self, action):
+            inside.set()
+            hold()
+            return self.env.step(action)
+
+    inside = threading.Event()
+    env = Holding(gym.make("lspi/TwoLinkArm-v0"))
+    box = dict(action_low=[-1.5, -1.0], action_high=[1.5, 1.0], M=2)
+    a = VectorAolspi([1.0] * 4, seed=9, **box)
+    b = VectorAolspi([1.0] * 4, seed=10, **box)
+    outcomes = run_two(lambda _: a.learn(env, 3, 50), lambda _: b.learn(env, 1, 50), inside)
+    assert outcomes["first"] == "ok" and "in use" in outcomes["second"], outcomes
+    assert all(h["steps"] == 50 for h in a.history) and b.steps == 0
+
+
 def _attempts_from_another_thread(calls):
     """Runs each of `calls` on a new thread (while the caller, a loop's callback, waits) and
     returns what each raised (None if it returned)."""
