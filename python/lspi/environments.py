@@ -183,6 +183,28 @@ class FunctionEnvironment(Environment):
 _GYM_WRAPPERS: "weakref.WeakKeyDictionary[Any, GymEnvironment]" = weakref.WeakKeyDictionary()
 
 
+def is_gym_env(env: Any) -> bool:
+    """Whether ``env`` looks like a gymnasium ``Env`` (observation and action spaces, ``step``)."""
+    return hasattr(env, "observation_space") and hasattr(env, "action_space") and hasattr(env, "step")
+
+
+def cached_wrapper(cache: "weakref.WeakKeyDictionary[Any, Any]", env: Any, make: Any) -> Any:
+    """The one wrapper ``make(env)`` of ``env`` in ``cache``, made on first use: a loop's bindings
+    mark the wrapper in use, so one wrapper per env makes a second loop on it refused instead of
+    interleaving their steps. An env that is not weak-referenceable gets a wrapper of its own
+    each time."""
+    try:
+        return cache[env]
+    except (KeyError, TypeError):
+        pass
+    wrapper = make(env)
+    try:
+        cache[env] = wrapper
+    except TypeError:
+        pass
+    return wrapper
+
+
 def as_environment(env: Any) -> _core.Environment:
     """Return ``env`` as something the C++ loop can drive.
 
@@ -191,19 +213,8 @@ def as_environment(env: Any) -> _core.Environment:
     """
     if isinstance(env, _core.Environment):
         return env
-    if hasattr(env, "observation_space") and hasattr(env, "action_space") and hasattr(env, "step"):
-        # One wrapper per gymnasium env, so that two loops on one env are refused as in use (the
-        # bindings mark the wrapper) instead of interleaving their steps.
-        try:
-            return _GYM_WRAPPERS[env]
-        except (KeyError, TypeError):
-            pass
-        wrapper = GymEnvironment(env)
-        try:
-            _GYM_WRAPPERS[env] = wrapper
-        except TypeError:  # not weak-referenceable: a wrapper of its own each time
-            pass
-        return wrapper
+    if is_gym_env(env):
+        return cached_wrapper(_GYM_WRAPPERS, env, GymEnvironment)
     raise TypeError(
         "env: expected an lspi.Environment or a gymnasium-style Env "
         f"(with observation_space, action_space, reset and step), got {type(env).__name__}"

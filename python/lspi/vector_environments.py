@@ -15,6 +15,7 @@ import numpy as np
 
 from . import _core
 from ._arrays import real_array
+from .environments import cached_wrapper, is_gym_env
 
 __all__ = ["VectorEnvironment", "VectorGymEnvironment", "as_vector_environment"]
 
@@ -99,18 +100,7 @@ def as_vector_environment(env: Any) -> _core.VectorEnvironment:
     :class:`VectorGymEnvironment`."""
     if isinstance(env, _core.VectorEnvironment):
         return env
-    if hasattr(env, "observation_space") and hasattr(env, "action_space") and hasattr(env, "step"):
-        # One wrapper per gymnasium env, as as_environment does: two loops on one env are then
-        # refused as in use (the bindings mark the wrapper) instead of interleaving their steps.
-        try:
-            return _VECTOR_GYM_WRAPPERS[env]
-        except (KeyError, TypeError):
-            pass
-        wrapper = VectorGymEnvironment(env)
-        try:
-            _VECTOR_GYM_WRAPPERS[env] = wrapper
-        except TypeError:  # not weak-referenceable: a wrapper of its own each time
-            pass
-        return wrapper
+    if is_gym_env(env):
+        return cached_wrapper(_VECTOR_GYM_WRAPPERS, env, VectorGymEnvironment)
     raise TypeError("env: expected an lspi VectorEnvironment or a gymnasium-style Env with a Box action space, "
                     f"got {type(env).__name__}")
