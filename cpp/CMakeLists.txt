@@ -7,6 +7,7 @@ add_library(lspi STATIC
   src/kernel.cpp
   src/compact_kernel.cpp
   src/neighbour_index.cpp
+  src/recent_pairs.cpp
   src/sparse_td_system.cpp
   src/dictionary.cpp
   src/sparsification.cpp

@@ -3,6 +3,8 @@
 #include "lspi/memory_budget.hpp"
 #include "lspi/td_system.hpp"
 
+#include "huge_pages.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -78,6 +80,35 @@ double block_bytes(Index block) noexcept {
   return sizeof(double) * static_cast<double>(block) * static_cast<double>(block) + 3.0 * sizeof(Index) +
          4.0 * (sizeof(std::uint64_t) + sizeof(Index));
 }
+// An empty vector with room for `capacity` elements, its pages advised huge before anything touches
+// them (advice given after the first touch does not take until the kernel collapses the pages,
+// which can be never). Per-block arrays are read at random over hundreds of MB (the table, the
+// pool, the column chains): with 4 KiB pages nearly every look-up of a step also misses the TLB.
+template <class T>
+std::vector<T> reserved_huge(std::size_t capacity) {
+  std::vector<T> v;
+  v.reserve(capacity);
+  advise_huge_pages(v.data(), capacity * sizeof(T));
+  return v;
+}
+// A row of the TD update (4): block f[c] += u_i v_c^T for each of v's `columns` entries, the
+// blocks P x P row-major in `pool`. P as a template argument where it is small (0: `runtime_p`),
+// so that the compiler unrolls the block; the arithmetic is the same either way.
+template <Index P>
+inline void add_outer_products(double* pool, const Index* f, Index columns, const double* ui, const double* v,
+                               Index runtime_p = P) noexcept {
+  const Index p = P > 0 ? P : runtime_p;
+  const std::size_t p2 = static_cast<std::size_t>(p * p);
+  for (Index c = 0; c < columns; ++c) {
+    double* a = pool + static_cast<std::size_t>(f[c]) * p2;
+    const double* vc = v + c * p;
+    for (Index r = 0; r < p; ++r)
+      for (Index s = 0; s < p; ++s) a[r * p + s] += ui[r] * vc[s];
+  }
+}
+// Block numbers the update's passes hold at once (pair_blocks_, at least one row of entries()):
+// 64 KiB, the pairs of about 180 rows of a 45-entry v, so a step's whole update is one chunk.
+constexpr Index kPairChunk = 8192;
 // key() packs an entry number in 32 bits.
 constexpr Index kMaxEntries = Index{1} << 32;
 }  // namespace
@@ -105,7 +136,7 @@ double SparseTdSystem::bytes() const noexcept {
          per_index * (static_cast<double>(rows_.capacity() + cols_.capacity() +
                                           diagonal_block_.capacity() + order_.capacity() + pair_blocks_.capacity() +
                                           column_head_.capacity() + next_in_column_.capacity())) +
-         sizeof(Slot) * static_cast<double>(slots_.capacity());
+         sizeof(Slot) * static_cast<double>(slots_.capacity()) + recent_.bytes();
 }
 
 std::size_t SparseTdSystem::first_slot(std::uint64_t k) const noexcept {
@@ -131,7 +162,8 @@ Index SparseTdSystem::find(std::uint64_t k) const noexcept {
 }
 
 void SparseTdSystem::rehash(std::size_t slots) {
-  std::vector<Slot> table(slots, Slot{kEmpty, -1});
+  std::vector<Slot> table = reserved_huge<Slot>(slots);
+  table.assign(slots, Slot{kEmpty, -1});
   table.swap(slots_);  // allocated first, so a bad_alloc changes nothing; the placing cannot fail
   for (std::size_t b = 0; b < rows_.size(); ++b) place(key(rows_[b], cols_[b]), static_cast<Index>(b));
 }
@@ -140,12 +172,14 @@ void SparseTdSystem::ensure_blocks(Index blocks) {
   if (blocks <= static_cast<Index>(rows_.capacity())) return;
   const std::size_t n = static_cast<std::size_t>(grown_capacity(static_cast<Index>(rows_.capacity()), blocks));
   const std::size_t p2 = static_cast<std::size_t>(block_ * block_);
-  std::vector<double> values(values_);
-  std::vector<Index> rows(rows_), cols(cols_), next_in_column(next_in_column_);
-  values.reserve(n * p2);
-  rows.reserve(n);
-  cols.reserve(n);
-  next_in_column.reserve(n);
+  // Reserved (huge pages advised), then filled: assign() within the capacity cannot throw.
+  std::vector<double> values = reserved_huge<double>(n * p2);
+  std::vector<Index> rows = reserved_huge<Index>(n), cols = reserved_huge<Index>(n),
+                     next_in_column = reserved_huge<Index>(n);
+  values.assign(values_.begin(), values_.end());
+  rows.assign(rows_.begin(), rows_.end());
+  cols.assign(cols_.begin(), cols_.end());
+  next_in_column.assign(next_in_column_.begin(), next_in_column_.end());
   values_.swap(values);
   rows_.swap(rows);
   cols_.swap(cols);
@@ -166,10 +200,13 @@ void SparseTdSystem::ensure_entries(Index entries) {
   order.reserve(static_cast<std::size_t>(capacity));
   b.head(size()) = b_.head(size());
   theta.head(size()) = theta_.head(size());
-  std::vector<Index> pair_blocks(static_cast<std::size_t>(capacity));
+  std::vector<Index> pair_blocks(static_cast<std::size_t>(std::max<Index>(capacity, kPairChunk)));
+  RecentPairs recent;
+  recent.reserve(capacity);
   b_.swap(b);
   theta_.swap(theta);
   pair_blocks_.swap(pair_blocks);
+  recent_.swap(recent);  // forgets the last update's pairs (a new room): the next update looks them up
   near_diagonal_.swap(near_diagonal);
   near_b_.swap(near_b);
   diagonal_block_.swap(diagonal_block);
@@ -273,40 +310,62 @@ void SparseTdSystem::update(SparseBlockVector u, SparseBlockVector v, double rew
   require_finite(reward, "reward");
   const Index p = block_;
   const std::size_t p2 = static_cast<std::size_t>(p * p);
-  // A row's pairs (l, m) are scattered over a table and a pool of millions of blocks at
-  // |D| = 10^4: looked up one after the other, each costs a cache miss or two in sequence (about
-  // 110 ns a block, measured). The lookups of a row are therefore made in three passes, so that
-  // the misses overlap: the table slots are fetched together, then the blocks' values, then the
-  // arithmetic runs on what is in cache. pair_blocks_ holds the row's block numbers (at most
-  // entries() of them: v's entries are distinct).
+  // The pairs (l, m) are scattered over a table and a pool of millions of blocks at |D| = 10^4.
+  // Most were touched by the update before (a trajectory's consecutive transitions share most of
+  // their active entries): their block numbers come from recent_, two merges of ascending lists.
+  // The others are looked up in the table in passes over many rows at once, so that their cache
+  // misses overlap (one after the other, each costs a miss or two in sequence, about 110 ns a
+  // block, measured): the table slots are fetched together, then the blocks' values, then the
+  // arithmetic runs on what is in cache. pair_blocks_ holds the block numbers of a chunk of rows
+  // (u's rows times v's columns, at least one row: v's entries are distinct, at most entries()).
   Index* const found = pair_blocks_.data();
-  for (Index i = 0; i < u.count; ++i) {
-    const double* ui = u.values + i * p;
-    const Index l = u.entries[i];
-    for (Index c = 0; c < v.count; ++c) {
-      const std::size_t slot = first_slot(key(l, v.entries[c]));
-      prefetch(&slots_[slot]);
-    }
-    for (Index c = 0; c < v.count; ++c) {
-      Index b = find(key(l, v.entries[c]));
-      if (b < 0) {  // a new pair: inserted (zero); the pool may move, so numbers are kept, not pointers
-        block(l, v.entries[c]);
-        b = blocks() - 1;
+  const Index columns = v.count;
+  const Index chunk = std::max<Index>(1, static_cast<Index>(pair_blocks_.size()) / std::max<Index>(columns, 1));
+  recent_.begin(u.entries, u.count, v.entries, v.count);
+  for (Index first = 0; first < u.count; first += chunk) {
+    const Index last = std::min(u.count, first + chunk);
+    for (Index i = first; i < last; ++i) {
+      const Index l = u.entries[i];
+      const Index* last_row = recent_.row(l);  // rows in ascending order, each once
+      Index* f = found + (i - first) * columns;
+      for (Index c = 0; c < columns; ++c) {
+        f[c] = recent_.known(last_row, c);
+        if (f[c] < 0) prefetch(&slots_[first_slot(key(l, v.entries[c]))]);
       }
-      found[c] = b;
-      const double* values = values_.data() + static_cast<std::size_t>(b) * p2;
-      prefetch_for_write(values);
-      prefetch_for_write(values + p2 - 1);
+    }
+    for (Index i = first; i < last; ++i) {
+      const Index l = u.entries[i];
+      Index* f = found + (i - first) * columns;
+      for (Index c = 0; c < columns; ++c) {
+        if (f[c] < 0) {
+          f[c] = find(key(l, v.entries[c]));
+          if (f[c] < 0) {  // a new pair: inserted (zero); the pool may move, so numbers are kept, not pointers
+            block(l, v.entries[c]);
+            f[c] = blocks() - 1;
+          }
+        }
+        recent_.remember(i, c, f[c]);
+        const double* values = values_.data() + static_cast<std::size_t>(f[c]) * p2;
+        prefetch_for_write(values);
+        prefetch_for_write(values + p2 - 1);
+      }
     }
     double* const pool = values_.data();
-    for (Index c = 0; c < v.count; ++c) {
-      double* a = pool + static_cast<std::size_t>(found[c]) * p2;
-      const double* vc = v.values + c * p;
-      for (Index r = 0; r < p; ++r)
-        for (Index s = 0; s < p; ++s) a[r * p + s] += ui[r] * vc[s];
+    for (Index i = first; i < last; ++i) {
+      const double* ui = u.values + i * p;
+      const Index* f = found + (i - first) * columns;
+      switch (p) {  // the common blocks unrolled by the compiler (M = 0..3), the same arithmetic
+        case 1: add_outer_products<1>(pool, f, columns, ui, v.values); break;
+        case 2: add_outer_products<2>(pool, f, columns, ui, v.values); break;
+        case 3: add_outer_products<3>(pool, f, columns, ui, v.values); break;
+        case 4: add_outer_products<4>(pool, f, columns, ui, v.values); break;
+        default: add_outer_products<0>(pool, f, columns, ui, v.values, p); break;
+      }
+      const Index l = u.entries[i];
+      for (Index r = 0; r < p; ++r) b_[l * p + r] += reward * ui[r];
     }
-    for (Index r = 0; r < p; ++r) b_[l * p + r] += reward * ui[r];
   }
+  recent_.finish();
 }
 
 void SparseTdSystem::assign(const std::vector<Index>& rows, const std::vector<Index>& cols, ConstMatrixRef values,
@@ -366,6 +425,7 @@ void SparseTdSystem::swap(SparseTdSystem& other) noexcept {
   theta_.swap(other.theta_);
   order_.swap(other.order_);
   pair_blocks_.swap(other.pair_blocks_);
+  recent_.swap(other.recent_);  // block numbers travel with the blocks they name
   near_diagonal_.swap(other.near_diagonal_);
   near_b_.swap(other.near_b_);
   grow_a_.swap(other.grow_a_);

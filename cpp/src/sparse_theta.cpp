@@ -1,5 +1,6 @@
 #include "lspi/sparse_theta.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace lspi {
@@ -65,6 +66,12 @@ bool BiCgStabTheta::solve(SparseTdSystem& system, ThetaReport& report) {
 
 // -------------------------------------------------------------------------------------- iLSTD
 
+namespace {
+// Coordinates per chunk of the greedy search (2 KiB of mu: long enough for the reduction to run
+// at full width, short enough that searching the winning chunk for its index costs little).
+constexpr Index kSearchChunk = 256;
+}  // namespace
+
 IlstdTheta::IlstdTheta(int updates) : updates_(updates) {}
 
 void IlstdTheta::reserve(Index features) {
@@ -105,16 +112,27 @@ void IlstdTheta::iterate(SparseTdSystem& system, ThetaReport& report) noexcept {
   const Index p = system.block_size();
   auto theta = system.theta_storage();
   for (int k = 0; k < updates_; ++k) {
-    // The greedy coordinate, the one updated last excepted (see the header): the largest |mu_i|
-    // by a vectorised reduction, then the first index that has it (a loop with an index to track
-    // does not vectorise, and this scan is over all |D| P coordinates at every update).
+    // The greedy coordinate, the one updated last excepted (see the header): the first index of
+    // the largest |mu_i|. Over all |D| P coordinates at every update, so in one vectorised pass:
+    // the largest |mu_i| of each chunk (a reduction without an index, which vectorises), keeping
+    // the first chunk that holds the overall largest; then that chunk alone is searched for the
+    // index. The same coordinate as a plain first-index scan (a scan for the index over the whole
+    // of mu cost about 70 % of this function at |D| = 10^4, measured with perf).
     const double kept = last_ >= 0 ? mu_[last_] : 0.0;
     if (last_ >= 0) mu_[last_] = 0.0;
-    const double largest = mu_.head(size_).cwiseAbs().maxCoeff();
+    double largest = -1.0;
+    Index chunk = 0;
+    bool unordered = false;
+    for (Index c = 0; c < size_; c += kSearchChunk) {
+      const double m = mu_.segment(c, std::min(kSearchChunk, size_ - c)).cwiseAbs().maxCoeff();
+      if (m > largest) largest = m, chunk = c;
+      unordered |= std::isnan(m);
+    }
     if (last_ >= 0) mu_[last_] = kept;
-    Index j = 0;
-    while (j < size_ && (j == last_ || !(std::abs(mu_[j]) == largest))) ++j;
-    if (j == size_) {  // not found (a NaN in mu, which the reduction does not order): the plain scan
+    Index j = chunk;
+    const Index end = std::min(chunk + kSearchChunk, size_);
+    while (!unordered && j < end && (j == last_ || !(std::abs(mu_[j]) == largest))) ++j;
+    if (unordered || j == end) {  // not found (a NaN in mu, which the reduction does not order): the plain scan
       double best = -1.0;
       j = -1;
       for (Index i = 0; i < size_; ++i)

@@ -14,6 +14,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -179,6 +180,48 @@ TEST(SparseTdSystem, WithACompactKernelItIsTheDenseSystemOfThatKernel) {
       }
     }
   }
+}
+
+// A trajectory (s_{t+1} = s'_t, small steps), the stream on which an update reuses the block
+// numbers of the one before (recent_pairs.hpp), with every way the numbers could go stale thrown
+// in along the way: a restore that stores the blocks in another order (reversed), a swap out and
+// back, a larger reservation. The dense system, which has no such cache, is the expectation.
+TEST(SparseTdSystem, OnATrajectoryTheRecentPairsNeverNameAWrongBlock) {
+  const Vector sigma = (Vector(2) << 0.1, 20.0).finished();
+  Pair pair(lspi::make_kernel("wendland", sigma, 2.5), sigma, 2.5, 0.1);
+  std::mt19937_64 gen(5);
+  std::normal_distribution<double> noise(0.0, 1.0);
+  std::uniform_real_distribution<double> action(-3.0, 3.0);
+  Vector s = (Vector(2) << 0.3, -2.0).finished();
+  for (int t = 1; t <= 360; ++t) {
+    Vector s2 = s + (Vector(2) << 0.05 * noise(gen), 4.0 * noise(gen)).finished();
+    s2[0] = std::remainder(s2[0], 2 * kPi);
+    s2[1] = std::clamp(s2[1], -15 * kPi, 15 * kPi);
+    const double a = action(gen);
+    pair.step(s, a, -5 * s[0] * s[0] - 0.1 * s[1] * s[1] - a * a, s2, action(gen), /*compact=*/true);
+    s = s2;
+    lspi::SparseTdSystem& sparse = pair.sparse;
+    if (t % 60 == 20) {  // the same A restored with its blocks reversed: every block renumbered
+      std::vector<Index> rows(sparse.block_rows().rbegin(), sparse.block_rows().rend());
+      std::vector<Index> cols(sparse.block_cols().rbegin(), sparse.block_cols().rend());
+      const Index count = sparse.blocks(), p2 = sparse.block_size() * sparse.block_size();
+      Matrix values(count, p2);
+      for (Index k = 0; k < count; ++k)
+        for (Index j = 0; j < p2; ++j) values(count - 1 - k, j) = sparse.block_values()[k * p2 + j];
+      const Vector b = sparse.b(), theta = sparse.theta();
+      sparse.assign(rows, cols, values, b, theta);
+    } else if (t % 60 == 40) {  // out and back: the cache travels with the blocks it names
+      lspi::SparseTdSystem other(3, 1e-3);
+      sparse.swap(other);
+      sparse.swap(other);
+    } else if (t % 60 == 0) {
+      sparse.reserve(2 * sparse.entries() + 8, 2 * sparse.blocks() + 8);
+    }
+  }
+  EXPECT_GT(pair.sparse.entries(), 10);
+  ASSERT_TRUE(pair.dense.solve());
+  ASSERT_TRUE(pair.sparse.solve());
+  expect_agreement(pair);
 }
 
 TEST(SparseTdSystem, AStepOnPairsSeenBeforeAllocatesNothing) {

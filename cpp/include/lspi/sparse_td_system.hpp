@@ -18,6 +18,7 @@
 // exact solve allocates inside SparseLU (its factors); the per-step TD update does not.
 #pragma once
 
+#include "lspi/recent_pairs.hpp"
 #include "lspi/types.hpp"
 
 #include <Eigen/SparseCore>
@@ -150,6 +151,7 @@ class SparseTdSystem {
   Vector b_, theta_;
   std::vector<Index> order_;       // extrapolation workspace
   std::vector<Index> pair_blocks_; // update workspace: a row's block numbers (capacity entries)
+  RecentPairs recent_;             // the last update's block numbers (a trajectory's next update reuses most)
   Vector near_diagonal_, near_b_, grow_a_, grow_b_;
   Eigen::SparseLU<Eigen::SparseMatrix<double>> lu_;
   Index analysed_blocks_ = -1, analysed_size_ = -1;
