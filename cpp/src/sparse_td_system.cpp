@@ -72,12 +72,15 @@ inline void prefetch_for_write(const void* address) noexcept {
 // Per entry: b, theta and the extrapolation's two vectors (P values each); the diagonal block's
 // number, the column head, the extrapolation order and the update's pair_blocks_ (an Index each).
 double entry_bytes(Index block) noexcept {
-  return 4.0 * sizeof(double) * static_cast<double>(block) + 4.0 * sizeof(Index);
+  return 4.0 * sizeof(double) * static_cast<double>(block) + 4.0 * sizeof(Index) +
+         sizeof(SparseTdSystem::ColumnNode);  // and a column's partly filled node
 }
-// Per block: its P x P values, its row, column and next-in-column numbers, and up to four table
-// slots (the table is a power of two at least twice the blocks: between 2 and 4 slots a block).
+// Per block: its P x P values, its row and column numbers, its share of a column node, and up to
+// four table slots (the table is a power of two at least twice the blocks: between 2 and 4 slots a
+// block).
 double block_bytes(Index block) noexcept {
-  return sizeof(double) * static_cast<double>(block) * static_cast<double>(block) + 3.0 * sizeof(Index) +
+  return sizeof(double) * static_cast<double>(block) * static_cast<double>(block) + 2.0 * sizeof(Index) +
+         static_cast<double>(sizeof(SparseTdSystem::ColumnNode)) / SparseTdSystem::kColumnNodeBlocks +
          4.0 * (sizeof(std::uint64_t) + sizeof(Index));
 }
 // An empty vector with room for `capacity` elements, its pages advised huge before anything touches
@@ -135,7 +138,8 @@ double SparseTdSystem::bytes() const noexcept {
                        2.0 * static_cast<double>(near_diagonal_.size())) +
          per_index * (static_cast<double>(rows_.capacity() + cols_.capacity() +
                                           diagonal_block_.capacity() + order_.capacity() + pair_blocks_.capacity() +
-                                          column_head_.capacity() + next_in_column_.capacity())) +
+                                          column_head_.capacity())) +
+         sizeof(ColumnNode) * static_cast<double>(column_nodes_.capacity()) +
          sizeof(Slot) * static_cast<double>(slots_.capacity()) + recent_.bytes();
 }
 
@@ -174,19 +178,27 @@ void SparseTdSystem::ensure_blocks(Index blocks) {
   const std::size_t p2 = static_cast<std::size_t>(block_ * block_);
   // Reserved (huge pages advised), then filled: assign() within the capacity cannot throw.
   std::vector<double> values = reserved_huge<double>(n * p2);
-  std::vector<Index> rows = reserved_huge<Index>(n), cols = reserved_huge<Index>(n),
-                     next_in_column = reserved_huge<Index>(n);
+  std::vector<Index> rows = reserved_huge<Index>(n), cols = reserved_huge<Index>(n);
+  std::vector<ColumnNode> column_nodes;
+  const bool nodes_grown = column_nodes_grown(b_.size() / block_, static_cast<Index>(n), column_nodes);
   values.assign(values_.begin(), values_.end());
   rows.assign(rows_.begin(), rows_.end());
   cols.assign(cols_.begin(), cols_.end());
-  next_in_column.assign(next_in_column_.begin(), next_in_column_.end());
   values_.swap(values);
   rows_.swap(rows);
   cols_.swap(cols);
-  next_in_column_.swap(next_in_column);
+  if (nodes_grown) column_nodes_.swap(column_nodes);
   std::size_t slots = slots_.size();
   while (slots < 2 * n) slots *= 2;  // at most half full
   if (slots != slots_.size()) rehash(slots);
+}
+
+bool SparseTdSystem::column_nodes_grown(Index entries, Index blocks, std::vector<ColumnNode>& out) const {
+  const std::size_t needed = static_cast<std::size_t>(entries + blocks / kColumnNodeBlocks + 1);
+  if (needed <= column_nodes_.capacity()) return false;
+  out = reserved_huge<ColumnNode>(needed);
+  out.assign(column_nodes_.begin(), column_nodes_.end());
+  return true;
 }
 
 void SparseTdSystem::ensure_entries(Index entries) {
@@ -201,6 +213,8 @@ void SparseTdSystem::ensure_entries(Index entries) {
   b.head(size()) = b_.head(size());
   theta.head(size()) = theta_.head(size());
   std::vector<Index> pair_blocks(static_cast<std::size_t>(std::max<Index>(capacity, kPairChunk)));
+  std::vector<ColumnNode> column_nodes;
+  const bool nodes_grown = column_nodes_grown(capacity, static_cast<Index>(rows_.capacity()), column_nodes);
   RecentPairs recent;
   recent.reserve(capacity);
   b_.swap(b);
@@ -211,6 +225,7 @@ void SparseTdSystem::ensure_entries(Index entries) {
   near_b_.swap(near_b);
   diagonal_block_.swap(diagonal_block);
   column_head_.swap(column_head);
+  if (nodes_grown) column_nodes_.swap(column_nodes);
   order_.swap(order);
 }
 
@@ -239,8 +254,13 @@ double* SparseTdSystem::block(Index l, Index m) {
     found = blocks();
     rows_.push_back(l);
     cols_.push_back(m);
-    next_in_column_.push_back(column_head_[static_cast<std::size_t>(m)]);
-    column_head_[static_cast<std::size_t>(m)] = found;
+    Index& head = column_head_[static_cast<std::size_t>(m)];
+    if (head < 0 || column_nodes_[static_cast<std::size_t>(head)].count == kColumnNodeBlocks) {
+      column_nodes_.push_back(ColumnNode{0, head, {}});  // within the room ensure_blocks made
+      head = static_cast<Index>(column_nodes_.size()) - 1;
+    }
+    ColumnNode& node = column_nodes_[static_cast<std::size_t>(head)];
+    node.blocks[node.count++] = found;
     values_.resize(values_.size() + static_cast<std::size_t>(block_ * block_), 0.0);
     place(k, found);
   }
@@ -420,7 +440,7 @@ void SparseTdSystem::swap(SparseTdSystem& other) noexcept {
   slots_.swap(other.slots_);
   diagonal_block_.swap(other.diagonal_block_);
   column_head_.swap(other.column_head_);
-  next_in_column_.swap(other.next_in_column_);
+  column_nodes_.swap(other.column_nodes_);
   b_.swap(other.b_);
   theta_.swap(other.theta_);
   order_.swap(other.order_);

@@ -70,6 +70,14 @@ namespace {
 // Coordinates per chunk of the greedy search (2 KiB of mu: long enough for the reduction to run
 // at full width, short enough that searching the winning chunk for its index costs little).
 constexpr Index kSearchChunk = 256;
+
+inline void prefetch(const void* address) noexcept {
+#if defined(__GNUC__) || defined(__clang__)
+  __builtin_prefetch(address, 0);
+#else
+  (void)address;
+#endif
+}
 }  // namespace
 
 IlstdTheta::IlstdTheta(int updates) : updates_(updates) {}
@@ -141,16 +149,25 @@ void IlstdTheta::iterate(SparseTdSystem& system, ThetaReport& report) noexcept {
     if (j < 0) return;  // one feature, updated last: nothing else to update
     // Column j of A is column s = j % P of the blocks in column entry m = j / P. The step along e_j
     // that minimises ||mu - step A e_j||: (A e_j)^T mu / ||A e_j||^2, so the residual never grows.
+    // The column's blocks newest first (its nodes from the newest, each from its back): the order
+    // of the sums is the one the column chain had, so theta is the same to the bit.
     const Index m = j / p, s = j % p;
     double dot = 0.0, norm = 0.0;
-    for (Index b = system.column_head(m); b >= 0; b = system.next_in_column(b)) {
-      const double* values = system.block_data(b);
-      const Index row = system.block_row(b) * p;
-      for (Index r = 0; r < p; ++r) {
-        const double a = values[r * p + s];
-        dot += a * mu_[row + r];
-        norm += a * a;
+    for (Index n = system.column_head(m); n >= 0;) {
+      const SparseTdSystem::ColumnNode& node = system.column_node(n);
+      for (Index k = node.count - 1; k >= 0; --k) prefetch(system.block_data(node.blocks[k]) + s);
+      if (node.next >= 0) prefetch(&system.column_node(node.next));
+      for (Index k = node.count - 1; k >= 0; --k) {
+        const Index b = node.blocks[k];
+        const double* values = system.block_data(b);
+        const Index row = system.block_row(b) * p;
+        for (Index r = 0; r < p; ++r) {
+          const double a = values[r * p + s];
+          dot += a * mu_[row + r];
+          norm += a * a;
+        }
       }
+      n = node.next;
     }
     const double step = dot / norm;
     ++report.solves;
@@ -161,10 +178,15 @@ void IlstdTheta::iterate(SparseTdSystem& system, ThetaReport& report) noexcept {
     }
     last_ = j;
     theta[j] += step;
-    for (Index b = system.column_head(m); b >= 0; b = system.next_in_column(b)) {
-      const double* values = system.block_data(b);
-      const Index row = system.block_row(b) * p;
-      for (Index r = 0; r < p; ++r) mu_[row + r] -= step * values[r * p + s];
+    for (Index n = system.column_head(m); n >= 0;) {
+      const SparseTdSystem::ColumnNode& node = system.column_node(n);
+      for (Index k = node.count - 1; k >= 0; --k) {
+        const Index b = node.blocks[k];
+        const double* values = system.block_data(b);
+        const Index row = system.block_row(b) * p;
+        for (Index r = 0; r < p; ++r) mu_[row + r] -= step * values[r * p + s];
+      }
+      n = node.next;
     }
   }
 }

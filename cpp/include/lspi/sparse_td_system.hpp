@@ -77,10 +77,20 @@ class SparseTdSystem {
   const std::vector<Index>& block_cols() const noexcept { return cols_; }
   const double* block_values() const noexcept { return values_.data(); }
 
-  // Column access for the iterative theta options (sparse_theta.hpp): the blocks of column entry m
-  // are column_head(m), next_in_column(of it), ... until -1; block_row(k) is block k's row entry.
+  // Column access for the iterative theta options (sparse_theta.hpp). The blocks of column entry
+  // m are held in nodes of up to kColumnNodeBlocks block numbers each, chained from the newest:
+  // column_head(m), then column_node(it).next, ... until -1; within a node, blocks[0..count) in
+  // the order they were made. A walk reads a column's block numbers kColumnNodeBlocks at a time,
+  // independent loads that overlap, where a chain of one block per hop waited on each miss in
+  // turn. block_row(k) is block k's row entry.
+  static constexpr Index kColumnNodeBlocks = 14;
+  struct ColumnNode {
+    Index count;  // blocks held, at most kColumnNodeBlocks
+    Index next;   // the column's previous (older) node, or -1
+    Index blocks[kColumnNodeBlocks];
+  };
   Index column_head(Index m) const noexcept { return column_head_[static_cast<std::size_t>(m)]; }
-  Index next_in_column(Index k) const noexcept { return next_in_column_[static_cast<std::size_t>(k)]; }
+  const ColumnNode& column_node(Index node) const noexcept { return column_nodes_[static_cast<std::size_t>(node)]; }
   Index block_row(Index k) const noexcept { return rows_[static_cast<std::size_t>(k)]; }
   const double* block_data(Index k) const noexcept { return values_.data() + static_cast<std::size_t>(k * block_ * block_); }
   // theta, writable by the theta solvers (sparse_theta.hpp); size() entries.
@@ -129,6 +139,11 @@ class SparseTdSystem {
   void rehash(std::size_t slots);
   void ensure_blocks(Index blocks);
   void ensure_entries(Index entries);
+  // Room for every column's nodes at `entries` entries and `blocks` blocks (a column of c blocks
+  // takes ceil(c / kColumnNodeBlocks) nodes), so that appending a block never reallocates past a
+  // reserve: false if there is room already, else true with `out` holding the nodes in a larger
+  // buffer, to be swapped in.
+  bool column_nodes_grown(Index entries, Index blocks, std::vector<ColumnNode>& out) const;
   static std::uint64_t key(Index l, Index m) noexcept {
     return (static_cast<std::uint64_t>(l) << 32) | static_cast<std::uint64_t>(m);
   }
@@ -146,8 +161,8 @@ class SparseTdSystem {
   };
   std::vector<Slot> slots_;
   std::vector<Index> diagonal_block_;  // per entry: the block of (l, l)
-  std::vector<Index> column_head_;     // per entry m: its last block (l, m), chained through next_in_column_
-  std::vector<Index> next_in_column_;  // per block: the previous block of its column, or -1
+  std::vector<Index> column_head_;        // per entry m: the newest node of its blocks, or -1
+  std::vector<ColumnNode> column_nodes_;  // the columns' nodes (room for every column's, see ensure_column_nodes)
   Vector b_, theta_;
   std::vector<Index> order_;       // extrapolation workspace
   std::vector<Index> pair_blocks_; // update workspace: a row's block numbers (capacity entries)
