@@ -5,8 +5,10 @@ runs it at |D| = 10^3, 3 x 10^3 and 10^4 (4-D state, M = 2, a Wendland kernel wi
 active per state), times the same kernel vector and the dense rank-one update in NumPy in this
 process, prints one table with the ratios and writes everything to bench-results/sparse.json. A
 second table gives the learning step with the theta options of sparse_theta.hpp (iLSTD's TD and
-theta parts timed step by step, separately and together; one BiCGSTAB + incomplete-LU call), with
-NumPy's argmax |mu| (iLSTD's O(n) greedy choice) beside it.
+theta parts timed step by step, separately and together; one BiCGSTAB + incomplete-LU call), the
+agent's own step (``SparseAolspi``: ``act`` then ``update`` with iLSTD, the online loop's learning
+step, which also reuses k(s') for the next step), with NumPy's argmax |mu| (iLSTD's O(n) greedy
+choice) beside it.
 
     python bench/sparse.py [--sizes 1000,3000,10000] [--solve-max 1000] [--ilstd-updates 2]
                            [--stream random|trajectory|both] [--bench-binary PATH] [--out FILE]
@@ -101,7 +103,8 @@ def theta_table(rows: List[Dict[str, Any]]) -> None:
     print("Learning step with the theta options (targets at 10^4 with the incremental option: together p50 <= 50 us, "
           "p99 <= 200 us)")
     print(f"{'|D|':>6} | {'iLSTD: TD p50/p99':>19} | {'theta p50/p99':>17} | {'together p50/p99':>18} | "
-          f"{'residual':>8} | {'NumPy argmax|mu|':>16} | {'BiCGSTAB+ILUT 1 call':>22} | {'SparseLU 1 call':>15}")
+          f"{'residual':>8} | {'agent act+update p50/p99':>24} | {'NumPy argmax|mu|':>16} | "
+          f"{'BiCGSTAB+ILUT 1 call':>22} | {'SparseLU 1 call':>15}")
     for row in rows:
         ilstd, bicg = row["ilstd"], row["bicgstab"]
         ref = numpy_greedy_coordinate(int(row["entries"]))
@@ -111,7 +114,18 @@ def theta_table(rows: List[Dict[str, Any]]) -> None:
         print(f"{row['entries']:>6} | {ilstd['td_update']['p50_us']:>7.1f} / {ilstd['td_update']['p99_us']:>7.1f} us | "
               f"{ilstd['theta_update']['p50_us']:>6.1f} / {ilstd['theta_update']['p99_us']:>6.1f} us | "
               f"{ilstd['learning_step']['p50_us']:>6.1f} / {ilstd['learning_step']['p99_us']:>7.1f} us | "
-              f"{ilstd['relative_residual']:>8.2g} | {ref['p50_us']:>13.1f} us | {bicg_text:>22} | {solve_text(row):>15}")
+              f"{ilstd['relative_residual']:>8.2g} | {agent_text(row):>24} | {ref['p50_us']:>13.1f} us | "
+              f"{bicg_text:>22} | {solve_text(row):>15}")
+
+
+def agent_text(row: Dict[str, Any]) -> str:
+    """The agent's own step (SparseAolspi: act, then update with iLSTD), and the growths among them."""
+    agent = row.get("agent_step")
+    if agent is None:
+        return "-"
+    step = agent["act_and_update"]
+    grown = f", {agent['growths']} gr." if agent["growths"] else ""
+    return f"{step['p50_us']:.1f} / {step['p99_us']:.1f} us{grown}"
 
 
 def solve_text(row: Dict[str, Any]) -> str:

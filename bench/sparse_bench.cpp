@@ -10,6 +10,7 @@
 #include "lspi/action_space.hpp"
 #include "lspi/compact_kernel.hpp"
 #include "lspi/neighbour_index.hpp"
+#include "lspi/sparse_agents.hpp"
 #include "lspi/sparse_td_system.hpp"
 #include "lspi/sparse_theta.hpp"
 #include "lspi/td_system.hpp"
@@ -255,6 +256,40 @@ int main(int argc, char** argv) {
     const Summary ilstd_theta = lspi_bench::summarise(theta_part);
     const Summary ilstd_step = lspi_bench::summarise(both);
     const double ilstd_residual = ilstd.residual().norm() / std::max(local.system.b().norm(), 1e-300);
+    // The agent itself (sparse_agents.hpp), the online loop's learning step: a = act(s, 0.1), then
+    // update(s, a, r, s') with iLSTD, on the same designed dictionary (restored) after the same
+    // warm-up. Beside the parts above it adds the checks of every argument, the exploration, the
+    // greedy action for act(), and it keeps k(s') for act(s') and the next update
+    // (carried_kernel_vector.hpp). A coherence threshold of 1e-9 admits a point only where no
+    // entry is active: the steps timed grow the dictionary rarely (counted).
+    Summary agent_step;
+    Index agent_growths = 0;
+    {
+      lspi::LearningParameters learning;
+      learning.gamma = kGamma;
+      learning.beta = 1e-3;
+      learning.seed = 1;
+      lspi::ThetaOptions theta;
+      theta.solver = lspi::ThetaSolver::Ilstd;
+      theta.updates = ilstd_updates;
+      const lspi::DictionaryParameters dictionary{"coherence", 1e-9, 1.0, "wendland", radius};
+      lspi::SparseAolspi agent(kDim, std::make_unique<lspi::ChebyshevActions>(-1.0, 1.0, 2), local.sigma, learning,
+                               dictionary, theta);
+      agent.reserve(entries + 64, entries * 300);
+      agent.restore_dictionary(points);
+      for (const auto& t : warm) agent.update(t.s, t.a, t.r, t.s2, false);
+      const Index before = agent.dictionary_size();
+      std::vector<double> step_ns;
+      for (std::size_t i = 0; i < ilstd_steps; ++i) {
+        const auto& t = timed[i % timed.size()];
+        const auto t0 = lspi_bench::Clock::now();
+        const double a = agent.act(t.s, 0.1);
+        agent.update(t.s, a, t.r, t.s2, false);
+        step_ns.push_back(std::chrono::duration<double, std::nano>(lspi_bench::Clock::now() - t0).count());
+      }
+      agent_step = lspi_bench::summarise(step_ns);
+      agent_growths = agent.dictionary_size() - before;
+    }
     // BiCGSTAB + incomplete LU (deviates from the paper): one warm-started call per size (it builds
     // the matrix and the preconditioner, as the exact solve does), timed once; up to --solve-max.
     double bicgstab_us = -1.0;
@@ -339,6 +374,8 @@ int main(int argc, char** argv) {
                 bicgstab_us >= 0 ? (std::to_string(bicgstab_us * 1e-6).substr(0, 6) + " s").c_str() : "not run",
                 bicgstab_report.last_iterations, bicgstab_report.last_residual,
                 bicgstab_us < 0 ? "not run" : bicgstab_report.failures == 0 ? "converged" : "NOT converged");
+    std::printf("%7s %6s %6s   the agent's step (SparseAolspi, act + update, iLSTD): p50 %.2f p99 %.2f us (%ld growths in %zu steps)\n",
+                "", "", "", agent_step.p50_us, agent_step.p99_us, static_cast<long>(agent_growths), ilstd_steps);
     if (si > 0) rows << ",\n";
     rows << "  {\"entries\": " << entries << ", \"features\": " << n << ", \"radius\": " << radius
          << ", \"active_mean\": " << active << ", \"blocks\": " << local.system.blocks()
@@ -348,6 +385,8 @@ int main(int argc, char** argv) {
          << ", \"theta_update\": " << json(ilstd_theta)
          << ", \"learning_step\": " << json(ilstd_step) << ", \"relative_residual\": " << ilstd_residual
          << ", \"skipped\": " << ilstd_report.failures << "}"
+         << ",\n   \"agent_step\": {\"act_and_update\": " << json(agent_step) << ", \"growths\": " << agent_growths
+         << ", \"steps\": " << ilstd_steps << "}"
          << ",\n   \"bicgstab\": {\"tolerance\": " << bicgstab_tolerance << ", \"max_iterations\": " << bicgstab_iterations
          << ", \"call_us\": " << bicgstab_us << ", \"iterations\": " << bicgstab_report.last_iterations
          << ", \"relative_residual\": " << bicgstab_report.last_residual << ", \"converged\": "

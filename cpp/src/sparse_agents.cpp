@@ -82,6 +82,7 @@ void SparseKernelAgent::ensure_capacity(Index entries) {
   v_values_.resize(2 * n * p);
   best_entries_.resize(n);
   best_values_.resize(n);
+  carried_.reserve(static_cast<Index>(n), dictionary_.dimension());
   if (theta_options_.solver == ThetaSolver::Ilstd) ilstd_.reserve((entries + 1) * system_.block_size());
 }
 
@@ -100,11 +101,11 @@ ThetaReport SparseKernelAgent::theta_report() const {
 void SparseKernelAgent::reserve(Index entries, Index blocks) {
   if (entries < 0) throw_invalid("entries", "a non-negative number of dictionary entries");
   // The agent's own per-entry storage beside the system's (which system_.reserve checks): the
-  // step's workspace (ensure_capacity: four index and value pairs, three of P values, iLSTD's P),
+  // step's workspace (ensure_capacity: five index and value pairs, three of P values, iLSTD's P),
   // the dictionary's point and the index's slot. Counted so that a size the machine cannot hold is
   // refused by name before any of it is allocated.
   const double p = static_cast<double>(system_.block_size());
-  const double per_entry = sizeof(double) * (10.0 + 5.0 * p + static_cast<double>(dictionary_.dimension()) + 4.0);
+  const double per_entry = sizeof(double) * (12.0 + 5.0 * p + static_cast<double>(dictionary_.dimension()) + 4.0);
   require_fits_in_memory(per_entry * static_cast<double>(entries), "entries",
                          std::to_string(entries) + " dictionary entries' workspace, points and index");
   // All of it at once: each part may fit where the sum does not.
@@ -133,7 +134,14 @@ Index SparseKernelAgent::kernel_vector(ConstVectorRef x, Index* entries, double*
 
 void SparseKernelAgent::consider(ConstVectorRef point) {
   const Index n = dictionary_.size();
-  active_count_ = kernel_vector(point, active_entries_.data(), active_values_.data());
+  const Index carried = carried_.recall(point, n);  // the last update's k(s'), if point is that s'
+  if (carried >= 0) {
+    std::copy(carried_.entries(), carried_.entries() + carried, active_entries_.begin());
+    std::copy(carried_.values(), carried_.values() + carried, active_values_.begin());
+    active_count_ = carried;
+  } else {
+    active_count_ = kernel_vector(point, active_entries_.data(), active_values_.data());
+  }
   const Eigen::Map<const Vector> active(active_values_.data(), active_count_);
   if (!rule_->admits_local(active)) return;  // coherence (18) / Babel on the non-zero similarities
   // Before anything changes: a point the index cannot hold (a coordinate that overflows once
@@ -226,6 +234,7 @@ void SparseKernelAgent::restore_dictionary(ConstMatrixRef points) {
   rule_.swap(rule);
   system_.swap(system);
   active_count_ = 0;
+  carried_.forget();  // a dictionary of the same size may hold other points
   if (theta_options_.solver == ThetaSolver::Ilstd) ilstd_.reset(system_);
 }
 
@@ -258,6 +267,8 @@ double SparseAolspi::greedy_at(const Index* entries, const double* values, Index
 }
 
 double SparseAolspi::greedy_unchecked(ConstVectorRef state) const {
+  const Index carried = carried_.recall(state, dictionary_.size());  // act(s') after update(s, a, r, s')
+  if (carried >= 0) return greedy_at(carried_.entries(), carried_.values(), carried);
   const Index count = kernel_vector(state, query_entries_.data(), query_values_.data());
   return greedy_at(query_entries_.data(), query_values_.data(), count);
 }
@@ -285,6 +296,7 @@ void SparseAolspi::step_vectors(double action, ConstVectorRef next_state, bool t
   if (terminal) return;
   // next = k_S(s') (x) psi(pi(s')) with the greedy action (1) under the current theta.
   const Index count = kernel_vector(next_state, query_entries_.data(), query_values_.data());
+  carried_.keep(next_state, query_entries_.data(), query_values_.data(), count, dictionary_.size());
   actions_->basis(greedy_at(query_entries_.data(), query_values_.data(), count), psi_);
   for (Index i = 0; i < count; ++i)
     for (Index j = 0; j < p; ++j) next_values_[static_cast<std::size_t>(i * p + j)] = query_values_[static_cast<std::size_t>(i)] * psi_[j];

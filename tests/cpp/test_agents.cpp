@@ -443,6 +443,41 @@ TEST(SparseAgents, LearnTheDenseAgentsDictionaryAndThetaOnAPendulumStream) {
   for (const auto& x : {stream[10], stream[690]}) EXPECT_EQ(sparse.greedy(x.s), dense.greedy(x.s));
 }
 
+// The kernel vector of the last s' is kept for act(s') and the next update (carried_kernel_vector.hpp);
+// a restored dictionary of the same size holds other points, so a restore must forget it: the
+// restored agent then acts and learns exactly as a fresh agent restored the same way.
+TEST(SparseAgents, ARestoreForgetsTheCarriedKernelVector) {
+  LearningParameters p;
+  p.gamma = 0.98;
+  p.seed = 5;
+  const Vector sigma = vec2(0.3, 40.0);
+  const DictionaryParameters d{"coherence", 0.5, 1.0, "wendland", 2.5};
+  const auto make = [&] { return SparseAolspi(2, std::make_unique<ChebyshevActions>(-3.0, 3.0, 2), sigma, p, d); };
+  SparseAolspi learnt = make(), fresh = make();
+  Aolspi driver(2, std::make_unique<ChebyshevActions>(-3.0, 3.0, 2), sigma, p, d);
+  const auto stream = pendulum_stream(driver, 300, 7);
+  for (const auto& x : stream) learnt.update(x.s, x.a, x.r, x.s2, false);
+  const Vector last = stream.back().s2;  // its kernel vector is the one carried
+  // The same number of points, moved, with a system on them (the learnt one's arrays).
+  const Matrix moved = (Matrix(learnt.dictionary().points()).rowwise() + vec2(0.05, 1.0).transpose()).eval();
+  const SparseTdSystem& a = learnt.system();
+  const Index blocks = a.blocks(), p2 = a.block_size() * a.block_size();
+  const Matrix values = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(
+      a.block_values(), blocks, p2);
+  const std::vector<Index> rows = a.block_rows(), cols = a.block_cols();
+  const Vector b = a.b(), theta = a.theta();
+  for (SparseAolspi* agent : {&learnt, &fresh}) {
+    agent->restore_dictionary(moved);
+    agent->restore_sparse_system(rows, cols, values, b, theta, 300);
+  }
+  EXPECT_EQ(learnt.greedy(last), fresh.greedy(last));
+  const Vector next = last + vec2(0.01, 0.5);
+  learnt.update(last, 1.0, -1.0, next, false);
+  fresh.update(last, 1.0, -1.0, next, false);
+  EXPECT_EQ(learnt.system().b(), fresh.system().b());
+  EXPECT_EQ(learnt.system().dense_A(), fresh.system().dense_A());
+}
+
 TEST(SparseAgents, RefuseWhatTheSparseSystemCannotDoNamingTheArgument) {
   LearningParameters p;
   const auto make = [&](const DictionaryParameters& d, const LearningParameters& q = LearningParameters{}) {

@@ -25,6 +25,7 @@
 #pragma once
 
 #include "lspi/agents.hpp"
+#include "lspi/carried_kernel_vector.hpp"
 #include "lspi/compact_kernel.hpp"
 #include "lspi/neighbour_index.hpp"
 #include "lspi/sparse_td_system.hpp"
@@ -115,6 +116,8 @@ class SparseKernelAgent : public OnlineAgent {
   std::vector<Index> v_entries_;
   std::vector<double> u_values_, next_values_, v_values_;
   mutable std::vector<Index> best_entries_;  // OKLSPI: the kernel vector of the best action
+  // AOLSPI: k(s') of the last update, for act(s') and the next update's lines 8-12 (consider()).
+  CarriedKernelVector carried_;
   mutable std::vector<double> best_values_;
 
  private:
