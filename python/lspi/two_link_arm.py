@@ -144,7 +144,7 @@ class FmpyArmEnvironment:
         self.task = task
         self._low, self._high = np.asarray(task.action_low()), np.asarray(task.action_high())
         self.plant = FmuPlant(fmu if fmu is not None else path("two_link_arm"), list(INPUTS), list(OUTPUTS))
-        self._state = np.zeros(4)
+        self._state: Optional[np.ndarray] = None  # no trial until reset: the plant's state is not the task's
 
     def reset(self, seed: int) -> np.ndarray:
         """Start from the task's initial state for ``seed`` (the one the C++ environment draws)."""
@@ -158,6 +158,11 @@ class FmpyArmEnvironment:
         return self._state.copy()
 
     def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool]:
+        if self._state is None:
+            from .plants.errors import PlantError
+
+            raise PlantError("FmpyArmEnvironment.step: no trial has started; call reset(seed) or "
+                             "reset_to(initial_state) first")
         a = np.asarray(action, dtype=np.float64).reshape(-1)
         if a.shape != (2,) or not np.all(np.isfinite(a)):
             raise ValueError(f"action: expected 2 finite values, got {action!r}")

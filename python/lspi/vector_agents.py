@@ -28,9 +28,23 @@ from ._arrays import real_array as _real
 from .agents import Aolspi, Olspi, _common, _dictionary, _learning, _number, _sigma, _text, _vector
 from .vector_environments import as_vector_environment
 
+
 __all__ = ["VectorOlspi", "VectorAolspi", "ParallelInstances", "ACTION_BASES", "load"]
 
 ArrayLike = Union[Sequence[float], np.ndarray]
+
+
+def _predicted(observation: ArrayLike, action_dim: int, action: Any) -> np.ndarray:
+    """``action(row)`` for one observation (shape ``(action_dim,)``) or each row of a batch (shape
+    ``(n, action_dim)``, also for n = 0), as stable-baselines3's ``predict`` returns them."""
+    obs = _real(observation, "observation")
+    if obs.ndim not in (1, 2):
+        raise ValueError(f"observation: expected shape (state_dim,) or (n, state_dim), got {obs.shape}")
+    rows = [obs] if obs.ndim == 1 else list(obs)
+    actions = np.array([action(r) for r in rows], dtype=float).reshape(len(rows), action_dim)
+    return actions if obs.ndim == 2 else actions[0]
+
+
 PathLike = Union[str, "os.PathLike[str]"]
 _FORMAT = "lspi-vector-agent-v1"
 
@@ -142,16 +156,9 @@ class _VectorAgent:
         """Action(s) in stable-baselines3's form: ``(action_dim,)`` for one observation,
         ``(n, action_dim)`` for a batch. Greedy if ``deterministic``, else epsilon-greedy with
         ``epsilon_min``."""
-        obs = _real(observation, "observation")
-        if obs.ndim == 1:
-            rows = [obs]
-        elif obs.ndim == 2:
-            rows = list(obs)
-        else:
-            raise ValueError(f"observation: expected shape (state_dim,) or (n, state_dim), got {obs.shape}")
-        actions = np.array([self.greedy(r) if deterministic else self.act(r, self._config["epsilon_min"])
-                            for r in rows])
-        return (actions if obs.ndim == 2 else actions[0]), None
+        eps = self._config["epsilon_min"]
+        return _predicted(observation, self.action_dim,
+                          lambda r: self.greedy(r) if deterministic else self.act(r, eps)), None
 
     def update(self, state: ArrayLike, action: ArrayLike, reward: float, next_state: ArrayLike,
                terminal: bool = False) -> None:
@@ -455,11 +462,9 @@ class ParallelInstances:
     def predict(self, observation: ArrayLike, state: Any = None, episode_start: Any = None,
                 deterministic: bool = True) -> Tuple[np.ndarray, None]:
         """Action(s) in stable-baselines3's form, as :meth:`VectorOlspi.predict`."""
-        obs = _real(observation, "observation")
-        rows = [obs] if obs.ndim == 1 else list(obs)
         eps = min(a.config["epsilon_min"] for a in self.agents)
-        actions = np.array([self.greedy(r) if deterministic else self.act(r, eps) for r in rows])
-        return (actions if obs.ndim == 2 else actions[0]), None
+        return _predicted(observation, len(self.agents),
+                          lambda r: self.greedy(r) if deterministic else self.act(r, eps)), None
 
     def update(self, state: ArrayLike, action: ArrayLike, reward: float, next_state: ArrayLike,
                terminal: bool = False) -> None:

@@ -16,6 +16,7 @@ import lspi.envs  # noqa: F401  (registers the environments)
 from lspi import _core, plants
 from lspi import two_link_arm as arm
 from lspi.plants import PlantValueError
+from lspi.plants.errors import PlantError
 from lspi.plants.fmu import FmuPlant
 from lspi.plants.native import ARM_OUTPUTS, ARM_STARTS, NativeFmuVectorPlant, arm_simulator
 
@@ -136,6 +137,8 @@ def test_task_reward_box_and_environment_on_both_hosts():
     np.testing.assert_array_equal(task.action_high(), [1.5, 1.0])
     native, fm = arm.make_arm_environment("native"), arm.make_arm_environment("fmpy")
     try:
+        with pytest.raises(PlantError, match="reset"):  # no trial yet: the task's state is unknown
+            fm.step(np.zeros(2))
         # the fmpy environment starts where the C++ one does for a seed
         np.testing.assert_array_equal(native.reset(7), fm.reset(7))
         for k in range(20):

@@ -130,6 +130,10 @@ def test_learns_on_a_python_vector_environment_and_on_a_gymnasium_box():
     assert agent.evaluate(env, start, 20) > 0.5 * still
     action, _ = agent.predict(np.array([[0.5, 0.5], [-0.5, 0.2]]))
     assert action.shape == (2, 2)
+    np.testing.assert_array_equal(action[1], agent.greedy([-0.5, 0.2]))
+    assert agent.predict(np.zeros((0, 2)))[0].shape == (0, 2)  # an empty batch keeps its action axis
+    with pytest.raises(ValueError, match="observation"):
+        agent.predict(np.zeros((1, 1, 2)))
 
     class Gym(gym.Env):
         observation_space = gym.spaces.Box(-1.0, 1.0, (2,), dtype=np.float64)
@@ -172,6 +176,9 @@ def test_parallel_instances_learn_each_from_its_own_action_variable():
         assert np.array_equal(baseline.agents[i].theta, alone[i].theta)
     s = np.array([0.1, 0.4])
     assert np.array_equal(baseline.greedy(s), [alone[0].greedy(s), alone[1].greedy(s)])
+    batch, _ = baseline.predict(np.stack([s, -s]))
+    np.testing.assert_array_equal(batch, [baseline.greedy(s), baseline.greedy(-s)])
+    assert baseline.predict(np.zeros((0, 2)))[0].shape == (0, 2)
     baseline.learn(Planar(), 3, 10)
     assert len(baseline.history) == 3 and baseline.agents[0].steps == 60 + 30
     assert np.isfinite(baseline.evaluate(Planar(), np.array([[0.5, 0.5]]), 10))
