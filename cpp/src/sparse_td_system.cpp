@@ -341,6 +341,17 @@ void SparseTdSystem::update(SparseBlockVector u, SparseBlockVector v, double rew
   Index* const found = pair_blocks_.data();
   const Index columns = v.count;
   const Index chunk = std::max<Index>(1, static_cast<Index>(pair_blocks_.size()) / std::max<Index>(columns, 1));
+  // Nothing half-changed: a new pair is inserted as a zero block (A unchanged) and the pool may
+  // then grow (bad_alloc). With one chunk every insertion comes before any arithmetic; with more,
+  // the room for all the new pairs is made first, so that no insertion can fail after a chunk's
+  // arithmetic has run. (Counting them costs a look-up per pair: only for updates of more than
+  // kPairChunk pairs.)
+  if (chunk < u.count) {
+    Index missing = 0;
+    for (Index i = 0; i < u.count; ++i)
+      for (Index c = 0; c < columns; ++c) missing += find(key(u.entries[i], v.entries[c])) < 0;
+    ensure_blocks(blocks() + missing);
+  }
   recent_.begin(u.entries, u.count, v.entries, v.count);
   for (Index first = 0; first < u.count; first += chunk) {
     const Index last = std::min(u.count, first + chunk);

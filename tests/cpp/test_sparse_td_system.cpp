@@ -224,6 +224,61 @@ TEST(SparseTdSystem, OnATrajectoryTheRecentPairsNeverNameAWrongBlock) {
   expect_agreement(pair);
 }
 
+// An update whose new pairs make the block pool grow, with every allocation in turn made to fail:
+// each refused update leaves A and b exactly as they were (new pairs enter as zero blocks, and
+// with more than one chunk of pairs the room is made before any arithmetic), and the update then
+// succeeds as if nothing had failed. Small (one chunk) and large (u and v of 200 entries: 4 x 10^4
+// pairs looked up 8192 at a time; the pool, about 4 x 10^4 blocks before, must grow by 1.5x more
+// than once to double, so it grows after the first chunk's arithmetic: the case the room made up
+// front is for).
+TEST(SparseTdSystem, AFailedAllocationInAnUpdateChangesNothing) {
+  for (const Index active : {Index{6}, Index{200}}) {
+    SCOPED_TRACE(active);
+    const auto grow = [&](lspi::SparseTdSystem& system) {
+      const double none[1] = {0.0};
+      for (Index l = 0; l < 2 * active; ++l) system.grow(SparseBlockVector{nullptr, none, 0}, 1.0);
+    };
+    std::vector<Index> first(static_cast<std::size_t>(active)), second(static_cast<std::size_t>(active));
+    std::vector<double> values(static_cast<std::size_t>(3 * active));
+    for (Index i = 0; i < active; ++i) {
+      first[static_cast<std::size_t>(i)] = i;             // pairs seen in the first update
+      second[static_cast<std::size_t>(i)] = active + i;   // all new in the second
+    }
+    for (Index k = 0; k < 3 * active; ++k) values[static_cast<std::size_t>(k)] = 0.01 * static_cast<double>(k % 17) - 0.05;
+    const SparseBlockVector u{first.data(), values.data(), active}, v{second.data(), values.data(), active};
+    lspi::SparseTdSystem reference(3, 1e-3);
+    grow(reference);
+    reference.update(u, u, 1.0);
+    reference.update(u, v, 0.5);
+    int failures = 0;
+    for (long long allowed = 0;; ++allowed) {
+      lspi::SparseTdSystem system(3, 1e-3);
+      grow(system);
+      system.update(u, u, 1.0);
+      const Matrix a = system.dense_A();
+      const Vector b = system.b();
+      bool threw = false;
+      {
+        lspi_test::FailAllocationsAfter budget(allowed);
+        try {
+          system.update(u, v, 0.5);
+        } catch (const std::bad_alloc&) {
+          threw = true;
+        }
+      }
+      if (!threw) break;
+      ++failures;
+      ASSERT_EQ(system.dense_A(), a) << "allocation " << allowed;
+      ASSERT_EQ(system.b(), b) << "allocation " << allowed;
+      system.update(u, v, 0.5);  // and it still works
+      ASSERT_EQ(system.dense_A(), reference.dense_A()) << "allocation " << allowed;
+      ASSERT_EQ(system.b(), reference.b());
+      ASSERT_LT(allowed, 1000);
+    }
+    EXPECT_GT(failures, 0);  // the update did allocate (the pool grew): the check above ran
+  }
+}
+
 TEST(SparseTdSystem, AStepOnPairsSeenBeforeAllocatesNothing) {
   lspi::SparseTdSystem system(3, 1e-3);
   system.reserve(8, 64);
