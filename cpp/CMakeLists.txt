@@ -48,6 +48,7 @@ add_library(lspi STATIC
   src/fmu_library.cpp
   src/discrete_values.cpp
   src/real_bounds.cpp
+  src/input_bounds.cpp
   src/fmi2_instance.cpp
   src/fmi_host.cpp
   src/fmi_vector_host.cpp

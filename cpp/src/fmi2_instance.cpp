@@ -95,6 +95,7 @@ void Fmi2Instance::open(const std::string& extracted_dir, const std::string& inp
     input_vr = in.value_reference;
     input_type = in.type;
     if (input_type != VariableType::Real) input_values = detail::discrete_values(in, who());
+    else input_bounds.add(in, who());
   }
   output_vrs = references(state_outputs, "output", "state_outputs");
   for (std::size_t i = 0; i < state_start_parameters.size(); ++i) {

@@ -7,6 +7,7 @@
 #pragma once
 
 #include "discrete_values.hpp"
+#include "input_bounds.hpp"
 #include "real_bounds.hpp"
 #include "fmu_library.hpp"
 #include "lspi/fmi_host.hpp"
@@ -199,6 +200,7 @@ struct Fmi2Instance {
   fmi2::ValueReference input_vr = 0;
   VariableType input_type = VariableType::Real;
   detail::DiscreteValues input_values;  // what an Integer or Boolean input takes
+  detail::InputBounds input_bounds;     // a Real input's declared range (none for the others)
   std::vector<fmi2::ValueReference> output_vrs, start_vrs;
   std::vector<const ScalarVariable*> start_variables;  // in md, one per start_vrs
   std::vector<detail::RealBounds> start_bounds;         // their declared ranges, checked by initialize

@@ -62,6 +62,7 @@ void FmuModelExchangeSimulator::step(double action, VectorRef next_state) {
   if (!std::isfinite(action)) require_finite(action, "action");
   d.log.text[0] = '\0';
   if (!d.input.empty()) {  // an autonomous plant has no input: the action is ignored
+    d.input_bounds.check(&action, "action", [&d] { return d.who(); });  // before any FMI call
     const fmi2::Status status = d.set_real(d.component, &d.input_vr, 1, &action);
     if (failed(status)) d.fail("fmi2SetReal", status, "setting " + d.input + " = " + std::to_string(action));
   }

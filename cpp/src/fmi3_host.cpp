@@ -1,6 +1,7 @@
 #include "lspi/fmi3_host.hpp"
 
 #include "discrete_values.hpp"
+#include "input_bounds.hpp"
 #include "real_bounds.hpp"
 #include "fmu_library.hpp"
 
@@ -152,6 +153,7 @@ struct Fmi3Simulator::Impl {
   fmi3::ValueReference input_vr = 0;
   Settable input_type = kNone;          // kNone: no input
   detail::DiscreteValues input_values;  // what an integer or Boolean input takes
+  detail::InputBounds input_bounds;     // a Float64 input's declared range (none for the others)
   std::vector<fmi3::ValueReference> output_vrs, start_vrs;
   std::vector<const ScalarVariable*> start_variables;  // in md, one per start_vrs
   std::vector<detail::RealBounds> start_bounds;         // their declared ranges, checked by set_state
@@ -379,6 +381,7 @@ Fmi3Simulator::Fmi3Simulator(const std::string& extracted_dir, const std::string
     d.input_vr = in.value_reference;
     d.input_type = settable(in.type_name);
     if (d.input_type != kFloat64) d.input_values = detail::discrete_values(in, d.who());
+    else d.input_bounds.add(in, d.who());
   }
   for (std::size_t i = 0; i < state_outputs.size(); ++i) {
     for (std::size_t j = 0; j < i; ++j)
@@ -480,6 +483,7 @@ void Fmi3Simulator::step(double action, VectorRef next_state) {
   d.log.text[0] = '\0';
   fmi3::Status status = fmi3::OK;
   if (d.input_type == kFloat64) {
+    d.input_bounds.check(&action, "action", [&d] { return d.who(); });  // before any FMI call
     status = d.set_float64(d.instance, &d.input_vr, 1, &action, 1);
     if (failed(status)) d.fail("fmi3SetFloat64", status, "setting " + d.input + " = " + std::to_string(action));
   } else if (d.input_type != kNone) {  // integer or Boolean: the action must be one of its values

@@ -115,6 +115,7 @@ void FmuSimulator::step(double action, VectorRef next_state) {
     if (!d.input_values.accepts(action)) d.input_values.refuse_action(action, d.input, d.who());  // before any FMI call
     d.set_value(d.input_vr, d.input_type, action, d.input);
   } else if (!d.input.empty()) {  // an autonomous plant has no input: the action is ignored
+    d.input_bounds.check(&action, "action", [&d] { return d.who(); });  // before any FMI call
     status = d.set_real(d.component, &d.input_vr, 1, &action);
     if (failed(status)) d.fail("fmi2SetReal", status, "setting " + d.input + " = " + std::to_string(action));
   }

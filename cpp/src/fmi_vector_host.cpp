@@ -47,6 +47,7 @@ FmuVectorSimulator::FmuVectorSimulator(const std::string& extracted_dir, std::ve
       if (d.input_vrs[i] == d.input_vrs[j])
         throw_invalid("inputs", "distinct input variables of " + d.who() + ", got '" + inputs[j] + "' and '" +
                                     inputs[i] + "', which share the valueReference " + std::to_string(d.input_vrs[i]));
+  for (const std::string& name : inputs) d.input_bounds.add(d.variable(name, "input", "inputs"), d.who());
   d.inputs = std::move(inputs);
   d.do_step = d.symbol<fmi2::DoStepFn>("fmi2DoStep");
   d.instantiate();
@@ -72,6 +73,7 @@ void FmuVectorSimulator::step(ConstVectorRef action, VectorRef next_state) {
   if (action.size() != action_dim()) require_size(action, action_dim(), "action");
   if (next_state.size() != state_dim()) require_size(next_state, state_dim(), "next_state");
   if (!action.allFinite()) require_finite(action, "action");
+  d.input_bounds.check(action.data(), "action", [&d] { return d.who(); });  // before any FMI call
   d.log.text[0] = '\0';
   // ConstVectorRef has unit inner stride: action.data() is the contiguous array fmi2SetReal reads.
   fmi2::Status status = d.set_real(d.component, d.input_vrs.data(), d.input_vrs.size(), action.data());

@@ -365,13 +365,15 @@ def make_environment(task: str = "pendulum_swingup", backend: str = "native",
 
 def _attach_action_check(env: Any, fmu: Union[str, "os.PathLike[str]"], spec: PlantSpec) -> None:
     """Give ``env`` a ``check_actions`` (lspi.agents calls it in learn / evaluate) when the FMU's
-    input is Integer or Boolean, so that an agent whose actions do not fit it is refused up front."""
+    input is Integer or Boolean, or a Real one with a declared min or max, so that an agent whose
+    actions do not fit it is refused up front."""
     if not spec.input:
         return
     from .plants.integer_inputs import action_check
+    from .plants.real_inputs import real_action_check
 
     try:
-        check = action_check(os.fspath(fmu), spec.input)
+        check = action_check(os.fspath(fmu), spec.input) or real_action_check(os.fspath(fmu), spec.input)
     except Exception:  # noqa: BLE001 - an FMU fmpy cannot read: the simulator's own checks stay
         return
     if check is not None:

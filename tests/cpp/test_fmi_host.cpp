@@ -2,6 +2,8 @@
 // FMUs of plants/ (extracted into the build tree by tests/cpp/CMakeLists.txt) and against an RK4
 // of the pendulum written here from eq. (36). Without the plants the FMU tests skip themselves.
 #include "lspi/agents.hpp"
+#include "lspi/fmi2_me_host.hpp"
+#include "lspi/fmi3_host.hpp"
 #include "lspi/fmi_host.hpp"
 #include "lspi/fmi_vector_host.hpp"
 #include "lspi/learning.hpp"
@@ -799,4 +801,104 @@ TEST(TwoLinkArmTask, TaskEnvironmentOnTheNativeArm) {
   const Eigen::Vector4d expected = arm_rk4(Eigen::Vector4d(0.5, 0.0, -0.5, 0.0), Eigen::Vector2d(-1.0, 0.5));
   for (int i = 0; i < 4; ++i) EXPECT_NEAR(next[i], expected[i], 1e-12 * (1.0 + std::abs(expected[i])));
   EXPECT_THROW(env.step(Eigen::Vector2d(2.0, 0.0), next), InvalidArgument);  // outside the task's box
+}
+
+// --- a Real input's declared min and max, checked at step time by every native host ----------
+//
+// The same binary with and without min="-2" max="2.5" on its input u: inside the range (bounds
+// included) the bounded FMU steps exactly as the plain one; outside, the step is refused with
+// InvalidArgument naming the FMU, the input, the value and the range, before any FMI call (time
+// and state unchanged, the next good step again the plain one's), where the plain FMU, which
+// declares no range, takes the value (its saturation is inside the model, as in the paper).
+
+namespace {
+
+void expect_input_range_checked(Simulator& bounded, Simulator& plain, const std::string& model) {
+  Vector a(2), b(2);
+  bounded.set_state(vec2(0.3, -1.0));
+  plain.set_state(vec2(0.3, -1.0));
+  for (const double u : {2.5, -2.0, 0.7}) {
+    bounded.step(u, a);
+    plain.step(u, b);
+    EXPECT_EQ(a, b) << model << " u " << u;
+  }
+  const long long before = lspi_test::heap_allocations();
+  for (int i = 0; i < 100; ++i) bounded.step(i % 2 ? 2.5 : -2.0, a);
+  EXPECT_EQ(lspi_test::heap_allocations() - before, 0) << model;
+  for (int i = 0; i < 100; ++i) plain.step(i % 2 ? 2.5 : -2.0, b);
+  const Vector kept = a;
+  for (const double u : {2.6, -2.0000001, 1e300}) {
+    const std::string m = message_of([&] { bounded.step(u, a); });
+    EXPECT_NE(m.find("invalid action"), std::string::npos) << m;
+    EXPECT_NE(m.find("input 'u'"), std::string::npos) << m;
+    EXPECT_NE(m.find(model), std::string::npos) << m;
+    EXPECT_NE(m.find("[-2, 2.5]"), std::string::npos) << m;
+    EXPECT_THROW(bounded.step(u, a), InvalidArgument);
+    EXPECT_EQ(a, kept) << model;  // next_state untouched
+  }
+  bounded.step(1.0, a);
+  plain.step(1.0, b);
+  EXPECT_EQ(a, b) << model;  // the refusals changed nothing: same time, same state
+}
+
+}  // namespace
+
+TEST(FmuInputBounds, EveryNativeHostRefusesAnInputOutsideItsDeclaredRangeBeforeTheFmu) {
+  REQUIRE_FMU(cs, "dc_motor_pendulum");
+  REQUIRE_FMU(me, "pendulum_me");
+  REQUIRE_FMU(v3, "pendulum_fmi3");
+  const std::vector<std::string> outs{"alpha", "alpha_dot"}, starts{"alpha0", "alpha_dot0"};
+  const std::string range = "min=\"-2\" max=\"2.5\"";
+  {
+    FmuSimulator bounded(lspi_test::with_attributes(cs, "bounds_cs", "u", range), "u", outs, starts);
+    FmuSimulator plain(cs, "u", outs, starts);
+    expect_input_range_checked(bounded, plain, "FMU '" + bounded.model_name() + "'");
+    EXPECT_EQ(bounded.time(), plain.time());
+    Vector next(2);
+    plain.step(2.6, next);  // no declared range: any finite value, as before
+  }
+  {
+    FmuModelExchangeSimulator bounded(lspi_test::with_attributes(me, "bounds_me", "u", range), "u", outs, {});
+    FmuModelExchangeSimulator plain(me, "u", outs, {});
+    expect_input_range_checked(bounded, plain, "FMU '" + bounded.model_name() + "'");
+    EXPECT_EQ(bounded.time(), plain.time());
+  }
+  {
+    Fmi3Simulator bounded(lspi_test::with_attributes(v3, "bounds_fmi3", "u", range), "u", outs, starts);
+    Fmi3Simulator plain(v3, "u", outs, starts);
+    expect_input_range_checked(bounded, plain, "FMU '" + bounded.model_name() + "'");
+    EXPECT_EQ(bounded.time(), plain.time());
+  }
+  // A range that takes no value is the FMU's fault: FmuError at construction, naming the input.
+  const std::string m = message_of([&] {
+    FmuSimulator s(lspi_test::with_attributes(cs, "bounds_empty", "u", "min=\"1\" max=\"-1\""), "u", outs, starts);
+  });
+  EXPECT_NE(m.find("'u' takes no value"), std::string::npos) << m;
+  for (const char* tag : {"bounds_cs", "bounds_me", "bounds_fmi3", "bounds_empty"}) fs::remove_all(scratch(tag));
+}
+
+TEST(FmuInputBounds, TheVectorHostChecksEachInputAgainstItsOwnRange) {
+  REQUIRE_FMU(dir, "two_link_arm");
+  const std::string copy = lspi_test::with_attributes(dir, "bounds_arm", "tau1", "min=\"-1\" max=\"1\"");
+  const std::vector<std::string> outs{"alpha1", "alpha1_dot", "alpha2", "alpha2_dot"};
+  const std::vector<std::string> starts{"alpha1_0", "alpha1_dot0", "alpha2_0", "alpha2_dot0"};
+  FmuVectorSimulator bounded(copy, {"tau1", "tau2"}, outs, starts);
+  FmuVectorSimulator plain(dir, {"tau1", "tau2"}, outs, starts);
+  Vector a(4), b(4);
+  bounded.set_state(Eigen::Vector4d(0.2, 0.0, -0.2, 0.0));
+  plain.set_state(Eigen::Vector4d(0.2, 0.0, -0.2, 0.0));
+  bounded.step(Eigen::Vector2d(1.0, 5.0), a);  // tau2 declares no range: 5 is taken (saturated inside)
+  plain.step(Eigen::Vector2d(1.0, 5.0), b);
+  EXPECT_EQ(a, b);
+  const double t = bounded.time();
+  const std::string m = message_of([&] { bounded.step(Eigen::Vector2d(-1.25, 0.0), a); });
+  EXPECT_NE(m.find("input 'tau1'"), std::string::npos) << m;
+  EXPECT_NE(m.find("[-1, 1]"), std::string::npos) << m;
+  EXPECT_NE(m.find("-1.25"), std::string::npos) << m;
+  EXPECT_THROW(bounded.step(Eigen::Vector2d(1.5, 0.0), a), InvalidArgument);
+  EXPECT_EQ(bounded.time(), t);
+  bounded.step(Eigen::Vector2d(-1.0, 0.5), a);
+  plain.step(Eigen::Vector2d(-1.0, 0.5), b);
+  EXPECT_EQ(a, b);
+  fs::remove_all(copy);
 }

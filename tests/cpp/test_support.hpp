@@ -10,6 +10,7 @@
 #include <exception>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include <unistd.h>
@@ -92,6 +93,29 @@ inline std::string required_fmu_dir(const char* name) {
   if (!dir.empty()) return dir;
   ADD_FAILURE() << "the test FMU " << name << " is not built (configure with fmpy installed)";
   return "/nonexistent";
+}
+
+// A copy (in scratch(tag)) of the extracted FMU in `dir` whose variable `name` declares
+// `attributes` too (e.g. min="-2" max="2.5"), written right after the start attribute of its
+// element (FMI 2.0: the <Real> child; FMI 3.0: the <Float64> element): the same binary with a
+// model description as an exporting tool might write it.
+inline std::string with_attributes(const std::string& dir, const std::string& tag, const std::string& name,
+                                   const std::string& attributes) {
+  const std::filesystem::path copy = scratch(tag);
+  std::filesystem::copy(dir, copy, std::filesystem::copy_options::recursive);
+  const std::filesystem::path xml = copy / "modelDescription.xml";
+  std::ifstream in(xml);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::size_t at = text.find("name=\"" + name + "\"");
+  const std::size_t start = at == std::string::npos ? at : text.find("start=\"", at);
+  const std::size_t end = start == std::string::npos ? start : text.find('"', start + 7);
+  if (end == std::string::npos) {
+    ADD_FAILURE() << "no start attribute of " << name << " in " << dir;
+    return dir;
+  }
+  text.insert(end + 1, " " + attributes);
+  std::ofstream(xml, std::ios::trunc) << text;
+  return copy.string();
 }
 
 // Skips the test when the FMU `name` is not built.

@@ -66,7 +66,8 @@ class FmuModelExchangeSimulator final : public Simulator {
   // Initialises the FMU with its start variables = state (see above); time() becomes 0.
   void set_state(ConstVectorRef state) override;
   // fmi2SetReal(input), then the solver over one sampling period with the events on the way, then
-  // fmi2GetReal(state outputs) into next_state. Allocates nothing unless it throws.
+  // fmi2GetReal(state outputs) into next_state. Allocates nothing unless it throws. An input value
+  // outside the input's declared min and max is refused as by FmuSimulator::step.
   void step(double action, VectorRef next_state) override;
 
   // As FmuSimulator::set_parameter. A tunable parameter of an initialised instance is set in

@@ -60,7 +60,8 @@ class Fmi3Simulator final : public Simulator {
   void set_state(ConstVectorRef state) override;
   // fmi3SetFloat64 (fmi3SetInt32, fmi3SetBoolean, ...)(input), fmi3DoStep(time, step),
   // fmi3GetFloat64(state outputs) into next_state. Allocates nothing unless it throws. Needs a successful set_state since the last
-  // failure.
+  // failure. A Float64 input value outside the input's declared min and max is refused as by
+  // FmuSimulator::step.
   void step(double action, VectorRef next_state) override;
 
   // Sets a parameter of a type the input may have (Float64, integer, Boolean; checked by the same

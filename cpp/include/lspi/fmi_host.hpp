@@ -61,6 +61,9 @@ class FmuSimulator final : public Simulator {
   void set_state(ConstVectorRef state) override;
   // fmi2SetReal(input), fmi2DoStep(time, step), fmi2GetReal(state outputs) into next_state.
   // Allocates nothing unless it throws. Needs a successful set_state since the last failure.
+  // A Real input that declares a min and max (its own or its declaredType's) takes values within
+  // them only: another is InvalidArgument naming the FMU, the input, the value and the range,
+  // before any FMI call (nothing changes; cpp/src/input_bounds.hpp). So do the other hosts.
   void step(double action, VectorRef next_state) override;
 
   // Sets a Real, Integer or Boolean parameter and keeps it for every later episode (fmi2Reset

@@ -42,8 +42,9 @@ class FmuVectorSimulator final : public VectorSimulator {
   // As FmuSimulator::set_state: fmi2Reset (unless fresh), parameters, start values, initialisation.
   void set_state(ConstVectorRef state) override;
   // fmi2SetReal(inputs, action), fmi2DoStep, fmi2GetReal(state outputs) into next_state. `action`
-  // must have action_dim() finite values (InvalidArgument naming "action" otherwise, before any FMI
-  // call). Allocates nothing unless it throws.
+  // must have action_dim() finite values, each within its input's declared min and max where it
+  // declares them (InvalidArgument naming "action" otherwise, and the input and its range, before
+  // any FMI call). Allocates nothing unless it throws.
   void step(ConstVectorRef action, VectorRef next_state) override;
 
   // As FmuSimulator::set_parameter.

@@ -70,7 +70,8 @@ from .exclusive import busy, exclusive
 from .errors import PlantError, PlantNotFoundError, PlantValueError, status_label as _status_label
 from .fmi2_session import Fmi2Session, Resources as _Resources, read_fmi_version as _read_fmi_version
 from .fmi3_session import Fmi3Session
-from .integer_inputs import check_integral, input_setter, integer_bounds, setter_name
+from .integer_inputs import DISCRETE_TYPES, check_integral, input_setter, integer_bounds, setter_name
+from .real_inputs import RealInputBounds
 from .start_snapshots import StartSnapshots
 from .variable_rules import VariableRules, finite, finite_positive
 
@@ -128,7 +129,8 @@ class FmuPlant:
         scalar, unclocked variables), or instantiation or initialization failed.
     PlantValueError
         A name in ``inputs``, ``outputs`` or ``parameters`` is unknown, has the wrong causality or
-        type, or a value is not finite.
+        type, or a value is not finite; an input's declared min or max is not a number or
+        min > max.
 
     Notes
     -----
@@ -234,6 +236,8 @@ class FmuPlant:
         self._vars: Dict[str, Any] = self._rules.variables
         self._inputs = self._resolve(inputs, "input", "inputs")
         self._outputs = self._resolve(outputs, "output", "outputs")
+        real_bounds = RealInputBounds(self._path.name, self._vars, self._inputs)  # before the binary is loaded
+        self._real_bounds = real_bounds if real_bounds.bounded else None
 
         if step_size is None:
             default = md.defaultExperiment.stepSize if md.defaultExperiment is not None else None
@@ -283,7 +287,8 @@ class FmuPlant:
         # Integer and Boolean inputs (integer_inputs.py): their types, and a setter for each type
         input_types = tuple(self._vars[n].type for n in self._inputs)
         self._input_kinds: Tuple[str, ...] = input_types if any(t != kind.REAL for t in input_types) else ()
-        self._input_bounds = tuple(integer_bounds(self._vars[n]) if t != "Boolean" else (0, 1)
+        # (a Real input's range is real_inputs.py's: read as integers it would refuse min="-2.5")
+        self._input_bounds = tuple(integer_bounds(self._vars[n]) if t in DISCRETE_TYPES and t != "Boolean" else (0, 1)
                                    for n, t in zip(self._inputs, input_types))
         if self._input_kinds:  # co-simulation only (the sessions' integer_inputs)
             self._set_inputs = input_setter(session.dll, session.component,
@@ -471,7 +476,9 @@ class FmuPlant:
         Raises
         ------
         PlantValueError
-            ``u`` has the wrong length or a NaN or infinite element.
+            ``u`` has the wrong length or a NaN or infinite element, or a Real input's value is
+            outside the input's declared min and max (:mod:`lspi.plants.real_inputs`; nothing
+            is set then).
         PlantError
             An FMU call failed (the message says which and when), or an earlier one did and
             :meth:`reset` has not been called since.
@@ -521,6 +528,8 @@ class FmuPlant:
                         f"t = {self._time:.9g} s; inputs must be finite"
                     )
                 self._in_np[:] = a
+        if self._real_bounds is not None:  # the declared min and max of Real inputs (real_inputs.py)
+            self._real_bounds.check(self._in_buf, self._time)
         if self._input_kinds:
             check_integral(f"{self._path.name}: step(u) at t = {self._time:.9g} s", self._inputs, self._input_kinds,
                            self._in_np, self._input_bounds)
