@@ -302,3 +302,72 @@ TEST(FmuModelExchangeHost, StateEventsAreLocatedAsTheCoSimulationWrapperLocatesS
   }
   EXPECT_GT(crossings, 4u);  // the trajectories cross p = 0, each time a state event
 }
+
+// A state event exactly on a communication point (tests/fmus/ramp_me: x' = u below x_switch = 1,
+// 2u at or above it, so x(t) is piecewise linear and RK4 exact). From x = 0 with u = 1 and a
+// 0.25 s period, x reaches 1 at the end of step 4: the indicator has left its domain there, so the
+// event is taken at that step's end (t = 1 exactly, no sliver of a step), and the next steps run
+// at speed 2, bit for bit x(t) = 1 + 2 (t - 1). From x = 2 with u = -1, x reaches 1 at t = 0.5
+// still in the upper (closed) region: no event at that step's end; the next step leaves it at once
+// and the bisection puts the event within 1e-15 of a sub-step after t = 0.5, so x(0.75) = 0.75 to
+// that precision. The same with 2 sub-steps, whose boundaries include the event.
+TEST(FmuModelExchangeHost, AStateEventExactlyAtAStepsEndIsTakenThereOrJustAfterAsItsDomainSays) {
+  REQUIRE_FMU(dir, "ramp_me");
+  for (const int n : {1, 2}) {
+    FmuModelExchangeSimulator sim(dir, "u", {"x"}, {}, 0.0, n);
+    ASSERT_EQ(sim.event_indicators(), 1u);
+    ASSERT_EQ(sim.step_size(), 0.25);
+    Vector x(1);
+    sim.set_state(Vector::Zero(1));
+    for (int i = 1; i <= 8; ++i) {
+      sim.step(1.0, x);
+      const double t = 0.25 * i;
+      EXPECT_EQ(x[0], t <= 1.0 ? t : 1.0 + 2.0 * (t - 1.0)) << "n " << n << " t " << t;
+      EXPECT_EQ(sim.time(), t);
+      EXPECT_EQ(sim.events(), t < 1.0 ? 0u : 1u) << "n " << n << " t " << t;
+    }
+    EXPECT_EQ(sim.last_event_time(), 1.0);
+
+    sim.set_state(Vector::Constant(1, 2.0));
+    for (int i = 1; i <= 4; ++i) {
+      sim.step(-1.0, x);
+      const double t = 0.25 * i;
+      const double expected = t <= 0.5 ? 2.0 - 2.0 * t : 1.0 - (t - 0.5);
+      if (t <= 0.5) {
+        EXPECT_EQ(x[0], expected) << "n " << n << " t " << t;
+        EXPECT_EQ(sim.events(), 0u);
+      } else {
+        EXPECT_NEAR(x[0], expected, 4e-15) << "n " << n << " t " << t;
+        EXPECT_EQ(sim.events(), 1u);
+      }
+      EXPECT_EQ(sim.time(), t);
+    }
+    EXPECT_GT(sim.last_event_time(), 0.5);
+    EXPECT_LE(sim.last_event_time(), 0.5 + 1e-15 * 0.25 / n + 1e-16);
+  }
+#ifdef LSPI_WITH_CVODE
+  // CVODE stops at every communication point and finds the indicator's root; its x(1) is 1 to
+  // rounding (measured: 1 - 4e-16), so the one event is taken at step 4's end or at once in step
+  // 5, within its tolerance of t = 1, and the trajectory is x(t) to that tolerance.
+  MeSolverOptions cvode;
+  cvode.solver = MeSolver::cvode;
+  FmuModelExchangeSimulator sim(dir, "u", {"x"}, {}, 0.0, cvode);
+  Vector x(1);
+  sim.set_state(Vector::Zero(1));
+  for (int i = 1; i <= 8; ++i) {
+    sim.step(1.0, x);
+    const double t = 0.25 * i;
+    EXPECT_NEAR(x[0], t <= 1.0 ? t : 1.0 + 2.0 * (t - 1.0), 1e-9) << "cvode t " << t;
+    if (t != 1.0) EXPECT_EQ(sim.events(), t < 1.0 ? 0u : 1u) << "cvode t " << t;
+  }
+  EXPECT_NEAR(sim.last_event_time(), 1.0, 1e-9);
+  sim.set_state(Vector::Constant(1, 2.0));
+  for (int i = 1; i <= 4; ++i) {
+    sim.step(-1.0, x);
+    const double t = 0.25 * i;
+    EXPECT_NEAR(x[0], t <= 0.5 ? 2.0 - 2.0 * t : 1.0 - (t - 0.5), 1e-9) << "cvode t " << t;
+    if (t != 0.5) EXPECT_EQ(sim.events(), t < 0.5 ? 0u : 1u) << "cvode t " << t;
+  }
+  EXPECT_NEAR(sim.last_event_time(), 0.5, 1e-9);
+#endif
+}

@@ -288,3 +288,70 @@ def test_a_step_far_longer_than_the_event_period_is_refused_not_endless(me_fmu):
     sim.set_state(np.array([0.3, 0.0]))
     with pytest.raises(_core.FmuError, match="more than 1000000 time or state events in one step"):
         sim.step(1.0)
+
+
+# --- a state event exactly on a communication point (tests/fmus/ramp_me) ---------------------
+#
+# x' = u below x_switch = 1 and 2u at or above it: x(t) is piecewise linear, which RK4 integrates
+# exactly. From 0 with u = 1 and the 0.25 s period, x reaches 1 exactly at the end of step 4: the
+# indicator has left its domain there, so the event is taken at that step's end and the next steps
+# run at speed 2, bit for bit. From 2 with u = -1, x reaches 1 at t = 0.5 still inside the upper
+# (closed) region: no event at that step's end; the next step leaves it at once and the bisection
+# puts the event within 1e-15 of a sub-step after 0.5 (x(0.75) = 0.75 to that precision).
+
+@pytest.fixture(scope="module")
+def ramp_fmu(tmp_path_factory):
+    return build_fmu("ramp_me", tmp_path_factory.mktemp("ramp"), wrapper="me")
+
+
+def ramp_up(t: float) -> float:
+    return t if t <= 1.0 else 1.0 + 2.0 * (t - 1.0)
+
+
+def ramp_down(t: float) -> float:
+    return 2.0 - 2.0 * t if t <= 0.5 else 1.0 - (t - 0.5)
+
+
+def test_the_ramp_fmu_passes_fmpy_validate(ramp_fmu):
+    from fmpy.validation import validate_fmu
+
+    assert validate_fmu(str(ramp_fmu)) == []
+
+
+@pytest.mark.parametrize("substeps", [1, 2])
+def test_a_state_event_exactly_at_a_steps_end_is_taken_there_through_fmpy_as_natively(ramp_fmu, substeps):
+    native = NativeFmuModelExchangePlant(ramp_fmu, "u", ("x",), (), substeps=substeps)
+    with FmuModelExchangePlant(ramp_fmu, inputs=["u"], outputs=["x"], substeps=substeps) as plant:
+        plant.reset({"x": 0.0})
+        native.set_state(np.zeros(1))
+        for i in range(1, 9):
+            t = 0.25 * i
+            x = plant.step(1.0)[0]
+            assert x == ramp_up(t), (substeps, t)
+            assert plant.events == (0 if t < 1.0 else 1), (substeps, t)
+            assert native.step(1.0)[0] == x and native.events == plant.events
+        assert native.last_event_time == 1.0
+        plant.reset({"x": 2.0})
+        native.set_state(np.array([2.0]))
+        for i in range(1, 5):
+            t = 0.25 * i
+            x = plant.step(-1.0)[0]
+            if t <= 0.5:
+                assert x == ramp_down(t) and plant.events == 0, (substeps, t)
+            else:
+                assert abs(x - ramp_down(t)) <= 4e-15 and plant.events == 1, (substeps, t)
+            assert native.step(-1.0)[0] == x and native.events == plant.events
+        assert 0.5 < native.last_event_time <= 0.5 + 1e-15 * 0.25 / substeps + 1e-16
+
+
+def test_a_state_event_at_a_steps_end_through_fmpys_cvode(ramp_fmu):
+    """CVODE's x(1) is 1 to rounding only: the one event is taken at step 4's end or at once in step
+    5, within its tolerance of t = 1; the trajectory is x(t) to the tolerance."""
+    with FmuModelExchangePlant(ramp_fmu, inputs=["u"], outputs=["x"], solver="cvode") as plant:
+        for start, u, exact, switch in ((0.0, 1.0, ramp_up, 1.0), (2.0, -1.0, ramp_down, 0.5)):
+            plant.reset({"x": start})
+            for i in range(1, 9):
+                t = 0.25 * i
+                assert abs(plant.step(u)[0] - exact(t)) < 1e-9, (start, t)
+                if t != switch:
+                    assert plant.events == (0 if t < switch else 1), (start, t)

@@ -15,7 +15,10 @@
 //   domains (z > 0, z <= 0) at the last event; a change is located by bisection on the step length
 //   to 1e-15 of the sub-step, the step taken just across, and event mode entered there (the search
 //   and restart of fmi2_cosim.c's switch of mode, so a plant whose ME FMU reports its mode changes
-//   as an event indicator reproduces its CS FMU: tests/fmus/car_me);
+//   as an event indicator reproduces its CS FMU: tests/fmus/car_me); an indicator that leaves its
+//   domain exactly at a sub-step's end (a communication point) gives the event at that end, one
+//   that reaches 0 from z <= 0 there gives it at once in the next step (tests/fmus/ramp_me, against
+//   its analytic solution);
 // - event mode is fmi2EnterEventMode, fmi2NewDiscreteStates until no new discrete states are
 //   needed, fmi2EnterContinuousTimeMode, and the states read again when the FMU changed them. An
 //   FMU that asks to terminate the simulation raises FmuError.
