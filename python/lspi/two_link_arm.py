@@ -21,6 +21,7 @@ steps).
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 from typing import Any, Callable, Optional, Tuple
 
@@ -176,12 +177,18 @@ class FmpyArmEnvironment:
 def make_arm_environment(backend: str = "native", gamma: float = 0.98, fmu: Optional[Any] = None) -> Any:
     """The arm's task on a host: ``"native"`` (``lspi._core.VectorTaskEnvironment`` over
     :class:`lspi.plants.native.NativeFmuVectorPlant`; ``.task`` and ``.simulator`` attached) or
-    ``"fmpy"`` (:class:`FmpyArmEnvironment`)."""
+    ``"fmpy"`` (:class:`FmpyArmEnvironment`). A user's ``fmu`` whose torque inputs declare a min and
+    max narrower than the task's action box raises :class:`lspi.plants.PlantValueError` naming the
+    input and both ranges."""
     task = _core.TwoLinkArmTask(gamma)
+    if backend not in ("native", "fmpy"):
+        raise ValueError(f"backend: expected 'native' or 'fmpy', got {backend!r}")
+    if fmu is not None:  # a user's arm whose torques declare a range: the task's box must fit in it
+        from .plants.real_inputs import check_action_box
+
+        check_action_box(os.fspath(fmu), INPUTS, task.action_low(), task.action_high(), "the arm task's action box")
     if backend == "fmpy":
         return FmpyArmEnvironment(task, fmu)
-    if backend != "native":
-        raise ValueError(f"backend: expected 'native' or 'fmpy', got {backend!r}")
     from .plants import path
     from .plants.native import NativeFmuVectorPlant
 

@@ -139,3 +139,37 @@ def test_an_agent_whose_action_range_is_wider_than_the_input_is_refused_up_front
     # the plain FMU declares no range: the agent's range is its own business
     plain_env = fmu_environment(fmus["cs"][0], SPEC, task, backend)
     assert len(lspi.Aolspi([0.05, 0.5], action_range=(-3.0, 3.0), seed=1).learn(plain_env, 1, 5).history) == 1
+
+
+def arm_with_torque_range(folder: Path, attributes: str) -> Path:
+    """The shipped two-link arm with ``attributes`` (a min and max) on its input tau1."""
+    import zipfile
+
+    source = lspi.plants.path("two_link_arm")
+    target = folder / "two_link_arm.fmu"
+    with zipfile.ZipFile(source) as zin, zipfile.ZipFile(target, "w", zipfile.ZIP_DEFLATED) as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            if item.filename == "modelDescription.xml":
+                xml = data.decode("utf-8")
+                at = xml.index('name="tau1"')
+                end = xml.index('"', xml.index('start="', at) + 7) + 1
+                data = (xml[:end] + " " + attributes + xml[end:]).encode("utf-8")
+            zout.writestr(item, data)
+    return target
+
+
+@pytest.mark.parametrize("backend", ["fmpy", "native"])
+def test_a_task_whose_action_box_is_wider_than_the_inputs_range_is_refused_when_it_is_made(tmp_path, backend):
+    from lspi.two_link_arm import make_arm_environment
+
+    narrow = arm_with_torque_range(tmp_path, 'min="-1" max="1"')  # the task drives tau1 in [-1.5, 1.5]
+    with pytest.raises(PlantValueError, match=r"two_link_arm\.fmu: the arm task's action box gives the input "
+                                              r"'tau1' the range \[-1\.5, 1\.5\], wider than its declared range "
+                                              r"\[-1, 1\]"):
+        make_arm_environment(backend, fmu=narrow)
+    (tmp_path / "wide").mkdir()
+    wide = arm_with_torque_range(tmp_path / "wide", 'min="-2" max="2"')
+    env = make_arm_environment(backend, fmu=wide)
+    env.reset_to(np.zeros(4))
+    env.step(np.array([1.5, -1.0]))  # the task's box fits inside the declared range

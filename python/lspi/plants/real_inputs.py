@@ -8,17 +8,19 @@ them a usage error whose outcome is up to the FMU; refusing it says so at once. 
 inputs declare no range (the paper's plants, whose saturation is inside the model) steps as before.
 
 :func:`real_action_check` refuses up front an agent whose action range is wider than the input's
-declared range, the counterpart of :func:`lspi.plants.integer_inputs.action_check`."""
+declared range, the counterpart of :func:`lspi.plants.integer_inputs.action_check`;
+:func:`check_action_box` a task whose own action box is (the two-link arm's)."""
 
 from __future__ import annotations
 
 import math
+import pathlib
 from typing import Any, Callable, Mapping, Optional, Sequence, Tuple
 
 from .declared_bounds import declared_bound
 from .errors import PlantValueError
 
-__all__ = ["real_range", "RealInputBounds", "real_action_check"]
+__all__ = ["real_range", "RealInputBounds", "real_action_check", "check_action_box"]
 
 _REAL_TYPES = ("Real", "Float64")
 
@@ -111,3 +113,24 @@ def real_action_check(fmu_path: str, name: str) -> Optional[Callable[..., None]]
                 f"span [{lowest:.17g}, {highest:.17g}], wider than it (give an action range within the input's)")
 
     return check_actions
+
+
+def check_action_box(fmu_path: str, names: Sequence[str], low: Any, high: Any, what: str) -> None:
+    """Raise :class:`PlantValueError` when the action box ``[low, high]`` that a task drives the
+    inputs ``names`` of the FMU at ``fmu_path`` with (``what`` names it: "the arm task's action
+    box") reaches outside an input's declared range, so that such a task is refused when it is
+    put on the FMU rather than at the first step out there. Inputs without a range, and names the
+    FMU does not have (the host's own checks name those), pass."""
+    from fmpy import read_model_description
+
+    variables = {v.name: v for v in read_model_description(fmu_path).modelVariables}
+    fmu = pathlib.Path(fmu_path).name
+    for name, lo, hi in zip(names, (float(x) for x in low), (float(x) for x in high)):
+        variable = variables.get(name)
+        if variable is None or variable.type not in _REAL_TYPES:
+            continue
+        declared_low, declared_high = real_range(variable, fmu)
+        if lo < declared_low or hi > declared_high:
+            raise PlantValueError(
+                f"{fmu}: {what} gives the input {name!r} the range {_range_text(lo, hi)}, wider than its "
+                f"declared range {_range_text(declared_low, declared_high)} (the min and max of the model description)")
