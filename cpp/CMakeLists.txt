@@ -52,9 +52,12 @@ add_library(lspi STATIC
   src/fmi2_instance.cpp
   src/fmi_host.cpp
   src/fmi_vector_host.cpp
+  src/fmi2_real_inputs.cpp
   src/fmi2_me_model.cpp
   src/fmi2_start_snapshots.cpp
+  src/fmi2_me_run.cpp
   src/fmi2_me_host.cpp
+  src/fmi2_me_vector_host.cpp
   src/me_solver.cpp
   src/me_rk4.cpp
   src/model_description_fmi3.cpp

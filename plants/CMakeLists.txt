@@ -112,7 +112,7 @@ set(_lspi_test_fmu_dir "${CMAKE_CURRENT_SOURCE_DIR}/../tests/fmus")
 set(LSPI_TEST_FMU_NAMES "")
 # Model Exchange test FMUs are linked with fmi2_me.c instead of fmi2_cosim.c; the FMI 3.0 ones with
 # the FMI 3.0 wrapper (common/fmi3_cosim.c).
-set(_lspi_me_test_fmus pendulum_me car_me pendulum_stiff_me ramp_me)
+set(_lspi_me_test_fmus pendulum_me car_me pendulum_stiff_me ramp_me arm_me)
 set(_lspi_fmi3_fmus pendulum_fmi3 pendulum_fmi3_integer_input pendulum_fmi3_switch)
 foreach(_test_fmu pendulum_start_values pendulum_free pendulum_fmu_state pendulum_integer_input pendulum_switch
         ${_lspi_me_test_fmus} ${_lspi_fmi3_fmus})
@@ -161,7 +161,8 @@ foreach(_name IN LISTS LSPI_PLANT_NAMES LSPI_TEST_FMU_NAMES)
     POSITION_INDEPENDENT_CODE ON)
   target_include_directories(${_lib} PRIVATE "${CMAKE_CURRENT_SOURCE_DIR}/common"
                              "${CMAKE_CURRENT_SOURCE_DIR}/dc_motor_pendulum"   # pendulum_equations.h
-                             "${CMAKE_CURRENT_SOURCE_DIR}/car_on_hill")        # car_equations.h
+                             "${CMAKE_CURRENT_SOURCE_DIR}/car_on_hill"         # car_equations.h
+                             "${CMAKE_CURRENT_SOURCE_DIR}/two_link_arm")       # arm_model.h
   # SYSTEM: fmi3FunctionTypes.h declares two callbacks without a prototype (-Wstrict-prototypes).
   target_include_directories(${_lib} SYSTEM PRIVATE "${_lspi_fmi_dir}")
   if(CMAKE_C_COMPILER_ID MATCHES "GNU|Clang")

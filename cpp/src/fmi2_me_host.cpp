@@ -3,8 +3,7 @@
 // instants in the chosen solver (me_integrator.hpp: me_rk4.cpp, cvode_integrator.cpp).
 #include "lspi/fmi2_me_host.hpp"
 
-#include "fmi2_me_model.hpp"
-#include "me_integrator.hpp"
+#include "fmi2_me_run.hpp"
 
 #include <cmath>
 #include <string>
@@ -12,10 +11,8 @@
 
 namespace lspi {
 
-struct FmuModelExchangeSimulator::Impl : Fmi2MeModel {
-  MeSolverOptions options;
-  std::unique_ptr<MeIntegrator> integrator;
-};
+// The shared part (fmi2_me_run.hpp) with the single input of Fmi2Instance.
+struct FmuModelExchangeSimulator::Impl : Fmi2MeRun {};
 
 FmuModelExchangeSimulator::FmuModelExchangeSimulator(const std::string& extracted_dir, const std::string& input,
                                                      std::vector<std::string> state_outputs,
@@ -33,10 +30,7 @@ FmuModelExchangeSimulator::FmuModelExchangeSimulator(const std::string& extracte
   check_me_solver_options(solver);
   Impl& d = *impl_;
   d.open(extracted_dir, input, std::move(state_outputs), std::move(state_start_parameters), step_size);
-  d.bind();
-  d.options = solver;
-  d.integrator = make_me_integrator(d, solver);
-  d.instantiate();
+  d.start_up(solver);
 }
 
 FmuModelExchangeSimulator::~FmuModelExchangeSimulator() = default;
@@ -47,12 +41,7 @@ void FmuModelExchangeSimulator::set_state(ConstVectorRef state) {
   Impl& d = *impl_;
   require_size(state, state_dim(), "state");
   require_finite(state, "state");
-  d.require_usable();
-  d.events = 0;
-  d.initialize(state);  // leaves the FMU in event mode (FMI 2.0 ME)
-  d.initialized = true;  // from here on fmi2Terminate is allowed, and a failure clears it again
-  d.settle_events(true);
-  d.integrator->restart();
+  d.start_episode(state);
 }
 
 void FmuModelExchangeSimulator::step(double action, VectorRef next_state) {
@@ -66,33 +55,11 @@ void FmuModelExchangeSimulator::step(double action, VectorRef next_state) {
     const fmi2::Status status = d.set_real(d.component, &d.input_vr, 1, &action);
     if (failed(status)) d.fail("fmi2SetReal", status, "setting " + d.input + " = " + std::to_string(action));
   }
-  d.events_at_step_start = d.events;
-  d.integrator->restart();  // the held input has a new value: a discontinuity of the right-hand side
-  d.integrator->integrate(d.h);
-  const fmi2::Status status = d.get_real(d.component, d.output_vrs.data(), d.output_vrs.size(), next_state.data());
-  if (failed(status)) d.fail("fmi2GetReal", status, "reading " + joined(d.outputs));
-  // A model that broke down (NaN or inf outputs with fmi2OK): never hand them to a learner.
-  for (Index i = 0; i < next_state.size(); ++i)
-    if (!std::isfinite(next_state[i])) d.non_finite_output(static_cast<std::size_t>(i), next_state[i]);
+  d.advance(next_state);
 }
 
 void FmuModelExchangeSimulator::set_parameter(const std::string& name, double value) {
-  Impl& d = *impl_;
-  const ScalarVariable& v = d.parameter_variable(name);
-  detail::check_parameter_value(v, value, d.who());
-  d.require_usable();
-  if (d.parameter_now(v)) {
-    d.log.text[0] = '\0';
-    if (d.initialized) {  // continuous-time mode: FMI 2.0 lets a tunable parameter change in event mode only
-      d.check(d.enter_event_mode(d.component), "fmi2EnterEventMode");
-      d.set_value(v.value_reference, v.type, value, name);
-      d.settle_events(false);
-      d.integrator->restart();
-    } else {
-      d.set_value(v.value_reference, v.type, value, name);
-    }
-  }
-  d.keep_parameter(v, value);
+  impl_->set_parameter(name, value);
 }
 
 double FmuModelExchangeSimulator::time() const noexcept { return impl_->time; }

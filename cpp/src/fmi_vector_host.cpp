@@ -1,33 +1,22 @@
 #include "lspi/fmi_vector_host.hpp"
 
 #include "fmi2_instance.hpp"
+#include "fmi2_real_inputs.hpp"
 
 #include <cmath>
-#include <sstream>
 #include <string>
 #include <utility>
 
 namespace lspi {
 
-// The shared part (fmi2_instance.hpp) opened with no single input; the inputs are resolved here.
+// The shared part (fmi2_instance.hpp) opened with no single input; the inputs are Fmi2RealInputs.
 struct FmuVectorSimulator::Impl : Fmi2Instance {
   fmi2::DoStepFn* do_step = nullptr;
-  std::vector<std::string> inputs;
-  std::vector<fmi2::ValueReference> input_vrs;
+  Fmi2RealInputs inputs;
 
   Impl() noexcept : Fmi2Instance("FmuVectorSimulator", fmi2::CoSimulation) {}
   Impl(const Impl&) = delete;
   Impl& operator=(const Impl&) = delete;
-
-  // For a failed fmi2SetReal: the inputs and the values they were asked to take.
-  std::string setting(ConstVectorRef action) const {
-    std::ostringstream os;
-    os.precision(17);
-    os << "setting ";
-    for (std::size_t i = 0; i < inputs.size(); ++i)
-      os << (i ? ", " : "") << inputs[i] << " = " << action[static_cast<Index>(i)];
-    return os.str();
-  }
 };
 
 FmuVectorSimulator::FmuVectorSimulator(const std::string& extracted_dir, std::vector<std::string> inputs,
@@ -38,17 +27,7 @@ FmuVectorSimulator::FmuVectorSimulator(const std::string& extracted_dir, std::ve
   // open() reads and checks the model description before it loads the library; the inputs are
   // checked against it right after, before fmi2Instantiate.
   d.open(extracted_dir, "", std::move(state_outputs), std::move(state_start_parameters), step_size);
-  if (inputs.empty()) throw_invalid("inputs", "at least one Real input name of " + d.who());
-  d.input_vrs = d.references(inputs, "input", "inputs");
-  // Two names of one variable (FMI 2.0 aliases share a value reference) would set it twice in one
-  // fmi2SetReal, the last value winning: one action component silently lost.
-  for (std::size_t i = 0; i < inputs.size(); ++i)
-    for (std::size_t j = 0; j < i; ++j)
-      if (d.input_vrs[i] == d.input_vrs[j])
-        throw_invalid("inputs", "distinct input variables of " + d.who() + ", got '" + inputs[j] + "' and '" +
-                                    inputs[i] + "', which share the valueReference " + std::to_string(d.input_vrs[i]));
-  for (const std::string& name : inputs) d.input_bounds.add(d.variable(name, "input", "inputs"), d.who());
-  d.inputs = std::move(inputs);
+  d.inputs.resolve(d, std::move(inputs));
   d.do_step = d.symbol<fmi2::DoStepFn>("fmi2DoStep");
   d.instantiate();
 }
@@ -56,7 +35,7 @@ FmuVectorSimulator::FmuVectorSimulator(const std::string& extracted_dir, std::ve
 FmuVectorSimulator::~FmuVectorSimulator() = default;
 
 Index FmuVectorSimulator::state_dim() const { return static_cast<Index>(impl_->outputs.size()); }
-Index FmuVectorSimulator::action_dim() const { return static_cast<Index>(impl_->inputs.size()); }
+Index FmuVectorSimulator::action_dim() const { return static_cast<Index>(impl_->inputs.names.size()); }
 
 void FmuVectorSimulator::set_state(ConstVectorRef state) {
   Impl& d = *impl_;
@@ -73,11 +52,8 @@ void FmuVectorSimulator::step(ConstVectorRef action, VectorRef next_state) {
   if (action.size() != action_dim()) require_size(action, action_dim(), "action");
   if (next_state.size() != state_dim()) require_size(next_state, state_dim(), "next_state");
   if (!action.allFinite()) require_finite(action, "action");
-  d.input_bounds.check(action.data(), "action", [&d] { return d.who(); });  // before any FMI call
   d.log.text[0] = '\0';
-  // ConstVectorRef has unit inner stride: action.data() is the contiguous array fmi2SetReal reads.
-  fmi2::Status status = d.set_real(d.component, d.input_vrs.data(), d.input_vrs.size(), action.data());
-  if (failed(status)) d.fail("fmi2SetReal", status, d.setting(action));
+  d.inputs.set(d, action);
   d.co_simulation_step(d.do_step, next_state);
 }
 
@@ -89,7 +65,7 @@ void FmuVectorSimulator::set_parameter(const std::string& name, double value) {
 double FmuVectorSimulator::time() const noexcept { return impl_->time; }
 double FmuVectorSimulator::step_size() const noexcept { return impl_->h; }
 const std::string& FmuVectorSimulator::model_name() const noexcept { return impl_->md.model_name; }
-const std::vector<std::string>& FmuVectorSimulator::inputs() const noexcept { return impl_->inputs; }
+const std::vector<std::string>& FmuVectorSimulator::inputs() const noexcept { return impl_->inputs.names; }
 const std::vector<std::string>& FmuVectorSimulator::state_outputs() const noexcept { return impl_->outputs; }
 const std::vector<std::string>& FmuVectorSimulator::state_start_parameters() const noexcept { return impl_->starts; }
 const std::string& FmuVectorSimulator::extracted_dir() const noexcept { return impl_->dir; }

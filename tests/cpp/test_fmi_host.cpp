@@ -3,6 +3,7 @@
 // of the pendulum written here from eq. (36). Without the plants the FMU tests skip themselves.
 #include "lspi/agents.hpp"
 #include "lspi/fmi2_me_host.hpp"
+#include "lspi/fmi2_me_vector_host.hpp"
 #include "lspi/fmi3_host.hpp"
 #include "lspi/fmi_host.hpp"
 #include "lspi/fmi_vector_host.hpp"
@@ -901,4 +902,84 @@ TEST(FmuInputBounds, TheVectorHostChecksEachInputAgainstItsOwnRange) {
   plain.step(Eigen::Vector2d(-1.0, 0.5), b);
   EXPECT_EQ(a, b);
   fs::remove_all(copy);
+}
+
+// --- several Real inputs on the native Model Exchange host ------------------------------------
+//
+// tests/fmus/arm_me is the shipped arm's table and equations (plants/two_link_arm/arm_model.h) as
+// an ME FMU whose wrap and clip happen at a time event every 0.05 s: with the CS wrapper's 10 RK4
+// sub-steps the ME vector host gives the co-simulation arm's trajectories bit for bit.
+TEST(FmuModelExchangeVectorHost, TheArmAsModelExchangeGivesTheCoSimulationArmsTrajectoriesBitForBit) {
+  REQUIRE_FMU(cs_dir, "two_link_arm");
+  REQUIRE_FMU(me_dir, "arm_me");
+  const std::vector<std::string> outs{"alpha1", "alpha1_dot", "alpha2", "alpha2_dot"};
+  const std::vector<std::string> starts{"alpha1_0", "alpha1_dot0", "alpha2_0", "alpha2_dot0"};
+  MeSolverOptions rk4;
+  rk4.substeps = 10;
+  FmuModelExchangeVectorSimulator me(me_dir, {"tau1", "tau2"}, outs, starts, 0.0, rk4);
+  auto cs = arm(cs_dir);
+  EXPECT_EQ(me.action_dim(), 2);
+  EXPECT_EQ(me.state_dim(), 4);
+  EXPECT_EQ(me.step_size(), 0.05);
+  Vector a(4), b(4);
+  for (const Eigen::Vector4d& x : {Eigen::Vector4d(0.0, 0.0, 0.0, 0.0), Eigen::Vector4d(1.0, -2.0, -0.5, 3.0),
+                                   Eigen::Vector4d(-3.0, 6.0, 2.5, -6.0)}) {
+    me.set_state(x);
+    cs->set_state(x);
+    for (int i = 0; i < 120; ++i) {
+      const Eigen::Vector2d tau(2.0 * std::sin(i / 7.0), -1.3 * std::cos(i / 5.0));  // saturating at times
+      me.step(tau, a);
+      cs->step(tau, b);
+      ASSERT_EQ(a, b) << "step " << i << " from " << x.transpose();
+    }
+    EXPECT_EQ(me.events(), 120u);  // the wrap-and-clip time event at every step's end
+    EXPECT_EQ(me.time(), cs->time());
+  }
+  const long long before = lspi_test::heap_allocations();
+  for (int i = 0; i < 100; ++i) me.step(Eigen::Vector2d(0.3, -0.2), a);
+  EXPECT_EQ(lspi_test::heap_allocations() - before, 0);
+  // Bad actions are refused before the FMU, naming "action"; a bad name lists the Real inputs.
+  const double t = me.time();
+  EXPECT_THROW(me.step(Vector::Zero(3), a), InvalidArgument);
+  EXPECT_THROW(me.step(Eigen::Vector2d(0.0, std::nan("")), a), InvalidArgument);
+  EXPECT_EQ(me.time(), t);
+  const std::string m = message_of([&] { FmuModelExchangeVectorSimulator s(me_dir, {"tau1", "alpha1"}, outs, starts); });
+  EXPECT_NE(m.find("inputs"), std::string::npos) << m;
+  EXPECT_NE(m.find("tau2"), std::string::npos) << m;
+  EXPECT_THROW(FmuModelExchangeVectorSimulator(me_dir, {}, outs, starts), InvalidArgument);
+  EXPECT_THROW(FmuModelExchangeVectorSimulator(cs_dir, {"tau1", "tau2"}, outs, starts), FmuError);  // CS only
+  // A declared range on one input is checked there as on the other hosts.
+  const std::string bounded = lspi_test::with_attributes(me_dir, "bounds_arm_me", "tau2", "min=\"-0.5\" max=\"0.5\"");
+  FmuModelExchangeVectorSimulator limited(bounded, {"tau1", "tau2"}, outs, starts, 0.0, rk4);
+  limited.set_state(Eigen::Vector4d(0.2, 0.0, -0.2, 0.0));
+  limited.step(Eigen::Vector2d(3.0, 0.5), a);
+  const std::string r = message_of([&] { limited.step(Eigen::Vector2d(0.0, -0.75), a); });
+  EXPECT_NE(r.find("input 'tau2'"), std::string::npos) << r;
+  EXPECT_NE(r.find("[-0.5, 0.5]"), std::string::npos) << r;
+  fs::remove_all(bounded);
+  // A parameter reaches both alike (tunable: in event mode on ME).
+  me.set_parameter("b1", 0.3);
+  cs->set_parameter("b1", 0.3);
+  me.set_state(Eigen::Vector4d(0.5, 1.0, 0.0, -1.0));
+  cs->set_state(Eigen::Vector4d(0.5, 1.0, 0.0, -1.0));
+  for (int i = 0; i < 20; ++i) {
+    me.step(Eigen::Vector2d(0.5, 0.5), a);
+    cs->step(Eigen::Vector2d(0.5, 0.5), b);
+    ASSERT_EQ(a, b) << "step " << i << " with b1 = 0.3";
+  }
+#ifdef LSPI_WITH_CVODE
+  MeSolverOptions cvode;
+  cvode.solver = MeSolver::cvode;
+  cvode.rtol = 1e-10;
+  cvode.atol = 1e-12;
+  FmuModelExchangeVectorSimulator stiff(me_dir, {"tau1", "tau2"}, outs, starts, 0.0, cvode);
+  stiff.set_state(Eigen::Vector4d(1.0, -2.0, -0.5, 3.0));
+  cs->set_parameter("b1", 0.08);
+  cs->set_state(Eigen::Vector4d(1.0, -2.0, -0.5, 3.0));
+  for (int i = 0; i < 10; ++i) {
+    stiff.step(Eigen::Vector2d(1.0, -0.5), a);
+    cs->step(Eigen::Vector2d(1.0, -0.5), b);
+  }
+  EXPECT_LT((a - b).norm(), 1e-6) << a.transpose() << " vs " << b.transpose();
+#endif
 }

@@ -80,7 +80,8 @@ def build_fmu(name: str, folder: Path, wrapper: str = "cs", *,
                if wrapper_file is not None else [str(p) for p in sorted(source.glob("*.c"))])
     subprocess.run([compiler, "-std=c99", "-O2", "-shared", "-fPIC", "-fvisibility=hidden", *extra_flags,
                     f"-I{ROOT / 'plants' / 'common'}", f"-I{ROOT / 'plants' / 'dc_motor_pendulum'}",
-                    f"-I{ROOT / 'plants' / 'car_on_hill'}", f"-I{headers}", *sources,
+                    f"-I{ROOT / 'plants' / 'car_on_hill'}", f"-I{ROOT / 'plants' / 'two_link_arm'}", f"-I{headers}",
+                    *sources,
                     "-o", str(binary), "-lm"], check=True, capture_output=True, text=True)
     with zipfile.ZipFile(fmu, "w", zipfile.ZIP_DEFLATED) as archive:
         archive.write(model_description or source / "modelDescription.xml", "modelDescription.xml")

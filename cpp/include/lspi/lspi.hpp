@@ -22,6 +22,7 @@
 #include "lspi/features.hpp"
 #include "lspi/fmi_host.hpp"
 #include "lspi/fmi_vector_host.hpp"
+#include "lspi/fmi2_me_vector_host.hpp"
 #include "lspi/interrupt.hpp"
 #include "lspi/kernel.hpp"
 #include "lspi/learning.hpp"
