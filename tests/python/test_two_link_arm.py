@@ -13,6 +13,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import lspi.envs  # noqa: F401  (registers the environments)
+import lspi
 from lspi import _core, plants
 from lspi import two_link_arm as arm
 from lspi.plants import PlantValueError
@@ -278,3 +279,40 @@ def test_the_gym_arm_refuses_a_non_finite_or_misshaped_action() -> None:
     for action in ([np.inf, 0.0], [np.nan, 0.0], [[0.1, 0.2]], [0.1]):
         with pytest.raises(ValueError, match="action: expected 2 finite torques"):
             env.step(np.asarray(action))
+
+
+# --- the arm as a Model Exchange FMU (tests/fmus/arm_me: the shipped table and equations) ------
+
+def test_the_arm_as_model_exchange_gives_the_cs_arms_trajectories_natively_and_through_fmpy(tmp_path):
+    """With the CS wrapper's 10 RK4 sub-steps and the wrap-and-clip at a time event every 0.05 s,
+    the native ME vector host and fmpy's ME path both reproduce the shipped CS arm bit for bit; a
+    learning run on the native ME arm gives the same agent as on the CS arm."""
+    from fmu_builder import build_fmu
+    from lspi.plants.fmi2_me_session import FmuModelExchangePlant
+    from lspi.plants.native import NativeFmuModelExchangeVectorPlant
+
+    me_fmu = build_fmu("arm_me", tmp_path, wrapper="me")
+    inputs = list(arm.INPUTS)
+    cs = NativeFmuVectorPlant(plants.path("two_link_arm"), inputs, ARM_OUTPUTS, ARM_STARTS)
+    me = NativeFmuModelExchangeVectorPlant(me_fmu, inputs, ARM_OUTPUTS, ARM_STARTS, substeps=10)
+    assert me.action_dim() == 2 and me.substeps == 10 and me.solver == "rk4"
+    start = np.array([1.0, -2.0, -0.5, 3.0])
+    with FmuModelExchangePlant(me_fmu, inputs=inputs, outputs=list(ARM_OUTPUTS), substeps=10) as fmpy_me:
+        fmpy_me.reset(dict(zip(ARM_STARTS, start)))
+        cs.set_state(start)
+        me.set_state(start)
+        for i in range(60):
+            tau = np.array([2.0 * math.sin(i / 7.0), -1.3 * math.cos(i / 5.0)])
+            expected = cs.step(tau)
+            assert np.array_equal(me.step(tau), expected), i
+            assert np.array_equal(fmpy_me.step(tau), expected), i
+        assert me.events == 60 and fmpy_me.events == 60
+    with pytest.raises(ValueError, match="action"):
+        me.step(np.zeros(3))
+    task = _core.TwoLinkArmTask(0.98)
+    agents = []
+    for sim in (cs, me):
+        agent = lspi.VectorAolspi([1.0] * 4, action_low=task.action_low(), action_high=task.action_high(), seed=4)
+        agent.learn(_core.VectorTaskEnvironment(task, sim), 2, 30)
+        agents.append(agent)
+    assert np.array_equal(agents[0].theta, agents[1].theta) and agents[0].dictionary_size > 1

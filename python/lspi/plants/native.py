@@ -35,7 +35,8 @@ from typing import Any, Mapping, Optional, Sequence, Union
 
 from .. import _core
 
-__all__ = ["NativeFmuPlant", "NativeFmuVectorPlant", "NativeFmuModelExchangePlant", "NativeFmi3Plant", "native_simulator",
+__all__ = ["NativeFmuPlant", "NativeFmuVectorPlant", "NativeFmuModelExchangePlant",
+           "NativeFmuModelExchangeVectorPlant", "NativeFmi3Plant", "native_simulator",
            "me_solver_options", "pendulum_simulator", "car_simulator", "arm_simulator", "choose_interface", "FmuError"]
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -357,6 +358,49 @@ class NativeFmuVectorPlant(_NativeFiles, _core.FmuVectorSimulator):
             return "<NativeFmuVectorPlant (not opened)>"
         return (f"<NativeFmuVectorPlant {self.model_name} inputs={list(self.inputs)} outputs={list(self.state_outputs)} "
                 f"step_size={self.step_size:g} t={self.time:g}{' closed' if self.closed else ''}>")
+
+
+class NativeFmuModelExchangeVectorPlant(_NativeFiles, _core.FmuModelExchangeVectorSimulator):
+    """An FMI 2.0 Model Exchange FMU with several Real inputs run by the native host
+    (:class:`lspi._core.FmuModelExchangeVectorSimulator`); a :class:`lspi._core.VectorSimulator` for
+    a :class:`lspi._core.VectorTask`.
+
+    :class:`NativeFmuVectorPlant`'s ``inputs`` with :class:`NativeFmuModelExchangePlant`'s solver
+    (``substeps``, ``solver``, ``rtol``, ``atol``, ``max_steps``), the same errors as both. The
+    two-link arm as an ME FMU (tests/fmus/arm_me) with ``substeps=10`` gives the shipped
+    co-simulation arm's trajectories bit for bit.
+    """
+
+    def __init__(
+        self,
+        fmu_path: PathLike,
+        inputs: Sequence[str],
+        outputs: Sequence[str],
+        start_parameters: Sequence[str],
+        step_size: Optional[float] = None,
+        *,
+        substeps: Optional[int] = None,
+        solver: str = "rk4",
+        rtol: Optional[float] = None,
+        atol: Optional[float] = None,
+        max_steps: Optional[int] = None,
+        parameters: Optional[Mapping[str, float]] = None,
+    ) -> None:
+        if isinstance(inputs, str):
+            raise ValueError(f"inputs: expected a sequence of input names, got the string {inputs!r}")
+        me_solver_options("me", solver, substeps, rtol, atol, max_steps)  # as NativeFmuModelExchangePlant
+        self._open(fmu_path, list(inputs), outputs, start_parameters, step_size, parameters,  # type: ignore[arg-type]
+                   1 if substeps is None else substeps, solver, rtol, atol, max_steps)
+
+    def __enter__(self) -> "NativeFmuModelExchangeVectorPlant":
+        return self
+
+    def __repr__(self) -> str:
+        if not hasattr(self, "_finalizer"):
+            return "<NativeFmuModelExchangeVectorPlant (not opened)>"
+        return (f"<NativeFmuModelExchangeVectorPlant {self.model_name} inputs={list(self.inputs)} "
+                f"outputs={list(self.state_outputs)} step_size={self.step_size:g} t={self.time:g}"
+                f"{' closed' if self.closed else ''}>")
 
 
 class NativeFmuModelExchangePlant(_NativeFiles, _core.FmuModelExchangeSimulator):
