@@ -82,8 +82,9 @@ class RealInputBounds:
             x = staged[k]
             if not low <= x <= high:
                 raise PlantValueError(
-                    f"{self._fmu}: step(u) at t = {time:.9g} s: input {name!r} is {x!r}, outside its declared range {_range_text(low, high)} "
-                    "(the min and max of the model description); nothing was set and the step not taken")
+                    f"{self._fmu}: step(u) at t = {time:.9g} s: input {name!r} is {x!r}, outside its declared range "
+                    f"{_range_text(low, high)} (the min and max of the model description); nothing was set and the "
+                    "step not taken")
 
 
 def real_action_check(fmu_path: str, name: str) -> Optional[Callable[..., None]]:
