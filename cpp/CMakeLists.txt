@@ -49,12 +49,16 @@ add_library(lspi STATIC
   src/fmu_library.cpp
   src/discrete_values.cpp
   src/real_bounds.cpp
+  src/input_bounds.cpp
   src/fmi2_instance.cpp
   src/fmi_host.cpp
   src/fmi_vector_host.cpp
+  src/fmi2_real_inputs.cpp
   src/fmi2_me_model.cpp
   src/fmi2_start_snapshots.cpp
+  src/fmi2_me_run.cpp
   src/fmi2_me_host.cpp
+  src/fmi2_me_vector_host.cpp
   src/me_solver.cpp
   src/me_rk4.cpp
   src/model_description_fmi3.cpp
