@@ -14,7 +14,10 @@
 //
 // Allocation: update() allocates only when a pair of entries becomes active together for the first
 // time and the block pool is full (it then grows by a factor; reserve() sizes it up front); a step
-// on pairs seen before allocates nothing. grow() allocates only past the reserved entries. The
+// on pairs seen before allocates nothing. A bad_alloc in an update leaves A and b as they were (new
+// pairs enter as zero blocks before any arithmetic). The per-block arrays are advised onto huge
+// pages (a random access over hundreds of MB otherwise misses the TLB too), and an update reuses
+// the block numbers of the one before for the pairs they share (recent_pairs.hpp). grow() allocates only past the reserved entries. The
 // exact solve allocates inside SparseLU (its factors); the per-step TD update does not.
 #pragma once
 
