@@ -229,6 +229,7 @@ void SparseKernelAgent::restore_dictionary(ConstMatrixRef points) {
     index.insert(point);
   }
   ensure_capacity(capacity);
+  const Index reserved_entries = system_.entry_capacity(), reserved_blocks = system_.block_capacity();
   dictionary_.swap(dictionary);  // the commit: swaps only
   std::swap(index_, index);
   rule_.swap(rule);
@@ -236,6 +237,17 @@ void SparseKernelAgent::restore_dictionary(ConstMatrixRef points) {
   active_count_ = 0;
   carried_.forget();  // a dictionary of the same size may hold other points
   if (theta_options_.solver == ThetaSolver::Ilstd) ilstd_.reset(system_);
+  // The room reserve() made survives a restore (load, rollback, selection), made again once the
+  // old system is gone; where the memory is not there, the restore stands without it (room is
+  // a speed promise, not a state: the next growth allocates, as without reserve()).
+  {
+    SparseTdSystem released(system_.block_size(), system_.beta());
+    system.swap(released);  // the old system's memory freed here, before the room is made again
+  }
+  try {
+    reserve(std::max(reserved_entries, m), std::max(reserved_blocks, system_.blocks()));
+  } catch (const std::exception&) {
+  }
 }
 
 void SparseKernelAgent::restore_sparse_system(const std::vector<Index>& rows, const std::vector<Index>& cols,

@@ -129,7 +129,9 @@ SparseTdSystem::SparseTdSystem(Index block, double beta) : block_(block), beta_(
 }
 
 double SparseTdSystem::reservation_bytes(Index block, Index entries, Index blocks) noexcept {
-  return entry_bytes(block) * static_cast<double>(entries) + block_bytes(block) * static_cast<double>(blocks);
+  // And the fixed workspaces: the update's chunk of block numbers and the last update's pairs.
+  return entry_bytes(block) * static_cast<double>(entries) + block_bytes(block) * static_cast<double>(blocks) +
+         sizeof(Index) * static_cast<double>(kPairChunk) + RecentPairs::room_bytes_for(entries);
 }
 
 double SparseTdSystem::bytes() const noexcept {

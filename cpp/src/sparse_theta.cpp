@@ -150,7 +150,9 @@ void IlstdTheta::iterate(SparseTdSystem& system, ThetaReport& report) noexcept {
     // Column j of A is column s = j % P of the blocks in column entry m = j / P. The step along e_j
     // that minimises ||mu - step A e_j||: (A e_j)^T mu / ||A e_j||^2, so the residual never grows.
     // The column's blocks newest first (its nodes from the newest, each from its back): the order
-    // of the sums is the one the column chain had, so theta is the same to the bit.
+    // of the sums the column chain had. The rounding may still differ from that build where the
+    // compiler now pairs the products into vector instructions instead of fusing each into its sum
+    // (found in review for P = 1: theta 1.7e-13 apart, relative, after 700 steps; P = 3 bit for bit).
     const Index m = j / p, s = j % p;
     double dot = 0.0, norm = 0.0;
     for (Index n = system.column_head(m); n >= 0;) {

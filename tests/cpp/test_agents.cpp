@@ -478,6 +478,22 @@ TEST(SparseAgents, ARestoreForgetsTheCarriedKernelVector) {
   EXPECT_EQ(learnt.system().dense_A(), fresh.system().dense_A());
 }
 
+// reserve()'s room outlives a restore (load, rollback and selection restore through it): found in
+// review, the restore used to swap in a system with room for the restored entries only.
+TEST(SparseAgents, ARestoreKeepsTheReservedRoom) {
+  LearningParameters p;
+  const DictionaryParameters d{"coherence", 0.5, 1.0, "wendland", 2.5};
+  SparseAolspi agent(2, std::make_unique<ChebyshevActions>(-3.0, 3.0, 2), vec2(0.3, 40.0), p, d);
+  agent.reserve(500, 20000);
+  ASSERT_GE(agent.system().block_capacity(), 20000);
+  Matrix points(30, 2);
+  for (Index i = 0; i < 30; ++i) points.row(i) << 0.2 * static_cast<double>(i) - 3.0, 2.0 * static_cast<double>(i);
+  agent.restore_dictionary(points);
+  EXPECT_EQ(agent.dictionary_size(), 30);
+  EXPECT_GE(agent.system().entry_capacity(), 500);
+  EXPECT_GE(agent.system().block_capacity(), 20000);
+}
+
 TEST(SparseAgents, RefuseWhatTheSparseSystemCannotDoNamingTheArgument) {
   LearningParameters p;
   const auto make = [&](const DictionaryParameters& d, const LearningParameters& q = LearningParameters{}) {

@@ -231,6 +231,38 @@ TEST(SparseTdSystem, OnATrajectoryTheRecentPairsNeverNameAWrongBlock) {
 // pairs looked up 8192 at a time; the pool, about 4 x 10^4 blocks before, must grow by 1.5x more
 // than once to double, so it grows after the first chunk's arithmetic: the case the room made up
 // front is for).
+// Updates larger than the pairs the last update remembers (u of 200 entries, v of 300: beyond
+// kMaxRows = 128 and kMaxCols = 256), repeated and overlapping, so that part of each update's
+// blocks come from recent_pairs and part from the table: A against a dense accumulation of the same
+// outer products (the expectation, with no cache).
+TEST(SparseTdSystem, UpdatesBeyondTheRememberedPairsAreTheDenseOnes) {
+  constexpr Index kEntries = 420, kP = 2;
+  lspi::SparseTdSystem system(kP, 1e-3);
+  const double none[1] = {0.0};
+  for (Index l = 0; l < kEntries; ++l) system.grow(SparseBlockVector{nullptr, none, 0}, 1.0);
+  Matrix expected = 1e-3 * Matrix::Identity(kP * kEntries, kP * kEntries);
+  Vector expected_b = Vector::Zero(kP * kEntries);
+  std::mt19937_64 gen(9);
+  std::uniform_real_distribution<double> value(-1.0, 1.0);
+  for (int t = 0; t < 4; ++t) {
+    const Index shift = t < 2 ? 0 : 60 * t;  // twice the same entries, then overlapping ones
+    std::vector<Index> ue(200), ve(300);
+    for (Index i = 0; i < 200; ++i) ue[static_cast<std::size_t>(i)] = shift / 2 + i;
+    for (Index i = 0; i < 300; ++i) ve[static_cast<std::size_t>(i)] = shift / 3 + i;
+    std::vector<double> uv(static_cast<std::size_t>(200 * kP)), vv(static_cast<std::size_t>(300 * kP));
+    for (double& x : uv) x = value(gen);
+    for (double& x : vv) x = value(gen);
+    Vector u = Vector::Zero(kP * kEntries), v = Vector::Zero(kP * kEntries);
+    for (Index i = 0; i < 200; ++i) u.segment(kP * ue[static_cast<std::size_t>(i)], kP) = Eigen::Map<const Vector>(&uv[static_cast<std::size_t>(kP * i)], kP);
+    for (Index i = 0; i < 300; ++i) v.segment(kP * ve[static_cast<std::size_t>(i)], kP) = Eigen::Map<const Vector>(&vv[static_cast<std::size_t>(kP * i)], kP);
+    system.update(SparseBlockVector{ue.data(), uv.data(), 200}, SparseBlockVector{ve.data(), vv.data(), 300}, 0.5);
+    expected += u * v.transpose();
+    expected_b += 0.5 * u;
+  }
+  EXPECT_LT(relative_difference(system.dense_A(), expected), 1e-14);
+  EXPECT_LT(relative_difference(system.b(), expected_b), 1e-14);
+}
+
 TEST(SparseTdSystem, AFailedAllocationInAnUpdateChangesNothing) {
   for (const Index active : {Index{6}, Index{200}}) {
     SCOPED_TRACE(active);

@@ -25,10 +25,11 @@ class RecentPairs {
   // numbers, twice); forgets what it held when the room changes. Allocates; strong guarantee.
   void reserve(Index entries);
   void clear() noexcept { rows_ = cols_ = 0; }
-  // Bytes of the room (allocated, though only the part an update uses is ever touched).
-  double bytes() const noexcept {
-    return sizeof(Index) * (2.0 * static_cast<double>(max_rows_) * static_cast<double>(stride_ + 1) +
-                            3.0 * static_cast<double>(stride_));
+  // Bytes of the room (allocated, though only the part an update uses is ever touched), and of the
+  // room reserve(entries) makes.
+  double bytes() const noexcept { return room_bytes(max_rows_, stride_); }
+  static double room_bytes_for(Index entries) noexcept {
+    return room_bytes(entries < kMaxRows ? entries : kMaxRows, entries < kMaxCols ? entries : kMaxCols);
   }
   void swap(RecentPairs& other) noexcept;
 
@@ -50,6 +51,10 @@ class RecentPairs {
   void finish() noexcept;
 
  private:
+  static double room_bytes(Index max_rows, Index stride) noexcept {
+    return sizeof(Index) * (2.0 * static_cast<double>(max_rows) * static_cast<double>(stride + 1) +
+                            3.0 * static_cast<double>(stride));
+  }
   Index stride_ = 0, max_rows_ = 0;          // the room: max_rows_ x stride_ block numbers
   Index rows_ = 0, cols_ = 0;                // the last update's remembered rows and columns
   Index next_rows_ = 0, next_cols_ = 0;      // this update's

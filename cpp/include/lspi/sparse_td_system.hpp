@@ -113,6 +113,9 @@ class SparseTdSystem {
   // Room for `entries` dictionary entries and `blocks` blocks of A without reallocating (strong
   // guarantee).
   void reserve(Index entries, Index blocks);
+  // The room: entries and blocks the system holds without reallocating.
+  Index entry_capacity() const noexcept { return b_.size() / block_; }
+  Index block_capacity() const noexcept { return static_cast<Index>(rows_.capacity()); }
   // The bytes reserve(entries, blocks) may hold at most (the block table at its largest).
   static double reservation_bytes(Index block, Index entries, Index blocks) noexcept;
 
