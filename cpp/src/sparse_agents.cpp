@@ -92,8 +92,10 @@ ThetaReport SparseKernelAgent::theta_report() const {
   // only the iterative options use).
   if (theta_options_.solver == ThetaSolver::Exact) report.failures = system_.failed_solves();
   if (theta_options_.solver == ThetaSolver::Ilstd) {  // from the kept residual mu = b - A theta
-    const double b = system_.b().norm();
-    report.last_residual = b > 0.0 ? ilstd_.residual().norm() / b : ilstd_.residual().norm();
+    // stableNorm: rewards of 1e300 give a b whose plain norm overflows (inf / inf: a silent NaN,
+    // found in review), where theta and b are finite.
+    const double b = system_.b().stableNorm();
+    report.last_residual = b > 0.0 ? ilstd_.residual().stableNorm() / b : ilstd_.residual().stableNorm();
   }
   return report;
 }

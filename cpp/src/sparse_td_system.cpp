@@ -490,8 +490,8 @@ double SparseTdSystem::relative_residual() const {
     residual.segment(rows_[static_cast<std::size_t>(k)] * block_, block_).noalias() -=
         a * theta_.segment(cols_[static_cast<std::size_t>(k)] * block_, block_);
   }
-  const double scale = b().norm();
-  return scale > 0.0 ? residual.norm() / scale : residual.norm();
+  const double scale = b().stableNorm();  // no overflow of the squares for a huge but finite b
+  return scale > 0.0 ? residual.stableNorm() / scale : residual.stableNorm();
 }
 
 bool SparseTdSystem::solve() {

@@ -294,3 +294,23 @@ def test_a_refused_restore_of_an_ilstd_agent_goes_on_learning_bit_for_bit():
     for agent in twins:
         agent.learn(env, 1, 60)
     np.testing.assert_array_equal(twins[0].theta, twins[1].theta)
+
+
+@pytest.mark.parametrize("solver", ["ilstd", "exact"])
+def test_the_reported_residual_is_finite_for_huge_finite_rewards(solver):
+    # Rewards of -1e300 keep theta and b finite, but ||b||^2 overflows: the relative residual was a
+    # silent NaN (inf / inf) before it was computed with stableNorm (found in review).
+    agent = lspi.Aolspi([0.5] * 3, action_range=(-1, 1), M=2, kernel="wendland", kernel_radius=3.0, system="sparse",
+                        mu0=0.5, theta_solver=solver, k_theta=3, seed=4)
+    rng = np.random.default_rng(7)
+    s = rng.uniform(-1, 1, 3)
+    for _ in range(120):
+        s2 = np.clip(s + rng.normal(0, 0.08, 3), -1, 1)
+        agent.update(s, rng.uniform(-1, 1), -1e300, s2, False)
+        s = s2
+    assert np.all(np.isfinite(agent.b)) and np.all(np.isfinite(agent.theta))
+    residual = agent.theta_report["last_residual"]
+    a, b, theta = agent.A, agent.b, agent.theta
+    scale = np.abs(b).max()  # the same ratio computed afresh, scaled so that nothing overflows
+    assert np.isfinite(residual) and residual == pytest.approx(
+        np.linalg.norm((b - a @ theta) / scale) / np.linalg.norm(b / scale), rel=1e-6, abs=1e-12)
