@@ -62,6 +62,7 @@ add_library(lspi STATIC
   src/me_solver.cpp
   src/me_rk4.cpp
   src/model_description_fmi3.cpp
+  src/fmi3_instance.cpp
   src/fmi3_host.cpp
 )
 add_library(lspi::lspi ALIAS lspi)
