@@ -64,6 +64,7 @@ add_library(lspi STATIC
   src/model_description_fmi3.cpp
   src/fmi3_instance.cpp
   src/fmi3_host.cpp
+  src/fmi3_vector_host.cpp
 )
 add_library(lspi::lspi ALIAS lspi)
 # The Model Exchange host's RK4 must round as the plants' C99 wrapper does: no fused multiply-add

@@ -113,7 +113,7 @@ set(LSPI_TEST_FMU_NAMES "")
 # Model Exchange test FMUs are linked with fmi2_me.c instead of fmi2_cosim.c; the FMI 3.0 ones with
 # the FMI 3.0 wrapper (common/fmi3_cosim.c).
 set(_lspi_me_test_fmus pendulum_me car_me pendulum_stiff_me ramp_me arm_me)
-set(_lspi_fmi3_fmus pendulum_fmi3 pendulum_fmi3_integer_input pendulum_fmi3_switch)
+set(_lspi_fmi3_fmus pendulum_fmi3 pendulum_fmi3_integer_input pendulum_fmi3_switch arm_fmi3)
 foreach(_test_fmu pendulum_start_values pendulum_free pendulum_fmu_state pendulum_integer_input pendulum_switch
         ${_lspi_me_test_fmus} ${_lspi_fmi3_fmus})
   if(EXISTS "${_lspi_test_fmu_dir}/${_test_fmu}/model.c")

@@ -5,7 +5,9 @@
 // the same numbers bit for bit.
 #include "lspi/agents.hpp"
 #include "lspi/fmi3_host.hpp"
+#include "lspi/fmi3_vector_host.hpp"
 #include "lspi/fmi_host.hpp"
+#include "lspi/fmi_vector_host.hpp"
 #include "lspi/learning.hpp"
 #include "lspi/model_description.hpp"
 #include "lspi/task.hpp"
@@ -636,4 +638,101 @@ TEST(Fmi3HostCalls, AfterFmi3FatalTheHostCallsNoFmiFunctionNotEvenFreeInstance) 
   sim.reset();
   EXPECT_EQ(fake.calls("after fatal"), 0);
   EXPECT_EQ(fake.calls("fmi3FreeInstance"), 0);
+}
+
+// --- several Float64 inputs on the native FMI 3.0 host ----------------------------------------
+//
+// tests/fmus/arm_fmi3 is the shipped arm's table and equations (plants/two_link_arm/arm_model.h)
+// built with the FMI 3.0 wrapper; both wrappers integrate with plant_integrate.h, so the FMI 3.0
+// vector host must give the FMI 2.0 vector host's arm trajectories bit for bit.
+TEST(Fmi3VectorHost, TheArmAsFmi3GivesTheFmi2ArmsTrajectoriesBitForBit) {
+  const std::vector<std::string> outs{"alpha1", "alpha1_dot", "alpha2", "alpha2_dot"};
+  const std::vector<std::string> starts{"alpha1_0", "alpha1_dot0", "alpha2_0", "alpha2_dot0"};
+  Fmi3VectorSimulator v3(fmu_dir("arm_fmi3"), {"tau1", "tau2"}, outs, starts);
+  FmuVectorSimulator v2(fmu_dir("two_link_arm"), {"tau1", "tau2"}, outs, starts);
+  EXPECT_EQ(v3.action_dim(), 2);
+  EXPECT_EQ(v3.state_dim(), 4);
+  EXPECT_EQ(v3.step_size(), 0.05);
+  EXPECT_EQ(v3.inputs(), (std::vector<std::string>{"tau1", "tau2"}));
+  Vector a(4), b(4);
+  for (const Eigen::Vector4d& x : {Eigen::Vector4d(0.0, 0.0, 0.0, 0.0), Eigen::Vector4d(1.0, -2.0, -0.5, 3.0),
+                                   Eigen::Vector4d(-3.0, 6.0, 2.5, -6.0)}) {
+    v3.set_state(x);
+    v2.set_state(x);
+    for (int i = 0; i < 120; ++i) {
+      const Eigen::Vector2d tau(2.0 * std::sin(i / 7.0), -1.3 * std::cos(i / 5.0));  // saturating at times
+      v3.step(tau, a);
+      v2.step(tau, b);
+      ASSERT_EQ(a, b) << "step " << i << " from " << x.transpose();
+    }
+    EXPECT_EQ(v3.time(), v2.time());
+  }
+  EXPECT_NE(a, Vector::Zero(4));  // the arm moved
+  const long long before = lspi_test::heap_allocations();
+  for (int i = 0; i < 100; ++i) v3.step(Eigen::Vector2d(0.3, -0.2), a);
+  EXPECT_EQ(lspi_test::heap_allocations() - before, 0);
+  // A parameter (tunable Float64, and the fixed Int32 n_substeps at the next episode) reaches both alike.
+  v3.set_parameter("b1", 0.3);
+  v2.set_parameter("b1", 0.3);
+  v3.set_parameter("n_substeps", 3);
+  v2.set_parameter("n_substeps", 3);
+  v3.set_state(Eigen::Vector4d(0.5, 1.0, 0.0, -1.0));
+  v2.set_state(Eigen::Vector4d(0.5, 1.0, 0.0, -1.0));
+  for (int i = 0; i < 20; ++i) {
+    v3.step(Eigen::Vector2d(0.5, 0.5), a);
+    v2.step(Eigen::Vector2d(0.5, 0.5), b);
+    ASSERT_EQ(a, b) << "step " << i << " with b1 = 0.3, 3 sub-steps";
+  }
+  // Bad actions are refused before the FMU, naming "action"; the episode goes on unchanged.
+  const double t = v3.time();
+  EXPECT_NE(message_of([&] { v3.step(Vector::Zero(3), a); }).find("action"), std::string::npos);
+  EXPECT_THROW(v3.step(Eigen::Vector2d(0.0, std::nan("")), a), InvalidArgument);
+  EXPECT_EQ(v3.time(), t);
+  v3.step(Eigen::Vector2d(0.5, 0.5), a);
+  v2.step(Eigen::Vector2d(0.5, 0.5), b);
+  EXPECT_EQ(a, b);
+}
+
+TEST(Fmi3VectorHost, BadInputsAreRefusedAndDeclaredRangesChecked) {
+  const std::string dir = fmu_dir("arm_fmi3");
+  const std::vector<std::string> outs{"alpha1", "alpha1_dot", "alpha2", "alpha2_dot"};
+  const std::vector<std::string> starts{"alpha1_0", "alpha1_dot0", "alpha2_0", "alpha2_dot0"};
+  // Not an input: InvalidArgument naming "inputs" and listing the Float64 inputs.
+  const std::string m = message_of([&] { Fmi3VectorSimulator s(dir, {"tau1", "alpha1"}, outs, starts); });
+  EXPECT_NE(m.find("inputs"), std::string::npos) << m;
+  EXPECT_NE(m.find("tau2 (Float64)"), std::string::npos) << m;
+  EXPECT_THROW(Fmi3VectorSimulator(dir, {}, outs, starts), InvalidArgument);
+  const std::string twice = message_of([&] { Fmi3VectorSimulator s(dir, {"tau1", "tau1"}, outs, starts); });
+  EXPECT_NE(twice.find("distinct input variables"), std::string::npos) << twice;
+  // An FMI 2.0 FMU is not for this host: FmuError, as for Fmi3Simulator.
+  EXPECT_THROW(Fmi3VectorSimulator(fmu_dir("two_link_arm"), {"tau1", "tau2"}, outs, starts), FmuError);
+  // A declared range on one input is checked there, before the FMU, as on the other hosts.
+  const std::string bounded = lspi_test::with_attributes(dir, "bounds_arm_fmi3", "tau2", "min=\"-0.5\" max=\"0.5\"");
+  Fmi3VectorSimulator limited(bounded, {"tau1", "tau2"}, outs, starts);
+  Fmi3VectorSimulator plain(dir, {"tau1", "tau2"}, outs, starts);
+  Vector a(4), b(4);
+  limited.set_state(Eigen::Vector4d(0.2, 0.0, -0.2, 0.0));
+  plain.set_state(Eigen::Vector4d(0.2, 0.0, -0.2, 0.0));
+  limited.step(Eigen::Vector2d(3.0, 0.5), a);  // tau1 declares no range: any finite value
+  plain.step(Eigen::Vector2d(3.0, 0.5), b);
+  const std::string r = message_of([&] { limited.step(Eigen::Vector2d(0.0, -0.75), a); });
+  EXPECT_NE(r.find("input 'tau2'"), std::string::npos) << r;
+  EXPECT_NE(r.find("[-0.5, 0.5]"), std::string::npos) << r;
+  EXPECT_NE(r.find("action"), std::string::npos) << r;
+  EXPECT_EQ(limited.time(), plain.time());  // refused before any FMI call
+  limited.step(Eigen::Vector2d(0.1, -0.4), a);
+  plain.step(Eigen::Vector2d(0.1, -0.4), b);
+  EXPECT_EQ(a, b);
+  fs::remove_all(bounded);
+  // One Float64 input: the same numbers as Fmi3Simulator (the shared step).
+  Fmi3VectorSimulator one(fmu_dir("pendulum_fmi3"), {"u"}, {"alpha", "alpha_dot"}, {"alpha0", "alpha_dot0"});
+  auto single = pendulum3();
+  Vector p(2), q(2);
+  one.set_state(vec2(-kPi, 0.0));
+  single->set_state(vec2(-kPi, 0.0));
+  for (int i = 0; i < 50; ++i) {
+    one.step(Vector::Constant(1, 2.0 * std::sin(i / 9.0)), p);
+    single->step(2.0 * std::sin(i / 9.0), q);
+    ASSERT_EQ(p, q) << "step " << i;
+  }
 }

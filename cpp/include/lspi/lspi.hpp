@@ -23,6 +23,7 @@
 #include "lspi/fmi_host.hpp"
 #include "lspi/fmi_vector_host.hpp"
 #include "lspi/fmi2_me_vector_host.hpp"
+#include "lspi/fmi3_vector_host.hpp"
 #include "lspi/interrupt.hpp"
 #include "lspi/kernel.hpp"
 #include "lspi/learning.hpp"
