@@ -4,6 +4,7 @@
 #include "lspi/fmi2_me_host.hpp"
 #include "lspi/fmi2_me_vector_host.hpp"
 #include "lspi/fmi3_host.hpp"
+#include "lspi/fmi3_vector_host.hpp"
 #include "lspi/fmi_host.hpp"
 #include "lspi/fmi_vector_host.hpp"
 #include "lspi/me_solver.hpp"
@@ -162,6 +163,17 @@ void expose_vector_hosts(py::module_& m) {
              return std::make_unique<FmuVectorSimulator>(extracted_dir.string(), std::move(inputs),
                                                          std::move(state_outputs), std::move(state_start_parameters),
                                                          step_size.value_or(0.0));
+           }),
+           py::arg("extracted_dir"), py::arg("inputs"), py::arg("state_outputs"), py::arg("state_start_parameters"),
+           py::arg("step_size") = py::none());
+  expose_vector_host<Fmi3VectorSimulator>(m, "Fmi3VectorSimulator")
+      .def(py::init([](const std::filesystem::path& extracted_dir, std::vector<std::string> inputs,
+                       std::vector<std::string> state_outputs, std::vector<std::string> state_start_parameters,
+                       std::optional<double> step_size) {
+             py::gil_scoped_release release;
+             return std::make_unique<Fmi3VectorSimulator>(extracted_dir.string(), std::move(inputs),
+                                                          std::move(state_outputs), std::move(state_start_parameters),
+                                                          step_size.value_or(0.0));
            }),
            py::arg("extracted_dir"), py::arg("inputs"), py::arg("state_outputs"), py::arg("state_start_parameters"),
            py::arg("step_size") = py::none());

@@ -9,7 +9,7 @@ import numpy
 import numpy.typing
 import os
 import typing
-__all__: list[str] = ['ActionNoise', 'ActionSpace', 'AgentPopulation', 'Aolspi', 'BatchLearner', 'BatchParameters', 'CarOnHill', 'CartPoleBalance', 'CartPoleSwingup', 'ChebyshevActions', 'ContinuousOklspi', 'DeclaredTask', 'DeployedController', 'DictionaryParameters', 'DiscreteActions', 'Environment', 'ExplorationClock', 'ExplorationSchedule', 'Fmi3Simulator', 'FmuError', 'FmuModelExchangeSimulator', 'FmuModelExchangeVectorSimulator', 'FmuSimulator', 'FmuVectorSimulator', 'GaussianKernel', 'KernelAgent', 'Klspi', 'LearningParameters', 'Lspi', 'MAX_CHEBYSHEV_DEGREE', 'Oklspi', 'Olspi', 'OnlineAgent', 'PendulumSwingup', 'PopulationParameters', 'ResidualEnvironment', 'RunningLearner', 'SafetyLayer', 'SegmentRecord', 'Simulator', 'SparseAolspi', 'SparseKernelAgent', 'SparseOklspi', 'SparsificationRule', 'StateEnvelope', 'TaperedGaussianKernel', 'Task', 'TaskEnvironment', 'ThetaOptions', 'TransitionDataset', 'TrialRecord', 'TwoLinkArmTask', 'VectorActions', 'VectorAolspi', 'VectorEnvironment', 'VectorOlspi', 'VectorOnlineAgent', 'VectorSimulator', 'VectorTask', 'VectorTaskEnvironment', 'WendlandKernel', 'chebyshev_argmax', 'chebyshev_values', 'collect_epsilon_greedy', 'collect_uniform', 'collect_with', 'cvode_available', 'deployed_return', 'evaluate', 'evaluate_vector', 'extrapolate_new_entry', 'gaussian_sum_argmax', 'greedy_return', 'learn', 'learn_trial', 'learn_vector', 'load_agent', 'load_vector_agent', 'make_sparsification_rule', 'rbf_grid', 'relative_sigma', 'require_fits_in_memory', 'same_configuration', 'save_agent', 'save_vector_agent', 'score', 'two_link_arm_reward']
+__all__: list[str] = ['ActionNoise', 'ActionSpace', 'AgentPopulation', 'Aolspi', 'BatchLearner', 'BatchParameters', 'CarOnHill', 'CartPoleBalance', 'CartPoleSwingup', 'ChebyshevActions', 'ContinuousOklspi', 'DeclaredTask', 'DeployedController', 'DictionaryParameters', 'DiscreteActions', 'Environment', 'ExplorationClock', 'ExplorationSchedule', 'Fmi3Simulator', 'Fmi3VectorSimulator', 'FmuError', 'FmuModelExchangeSimulator', 'FmuModelExchangeVectorSimulator', 'FmuSimulator', 'FmuVectorSimulator', 'GaussianKernel', 'KernelAgent', 'Klspi', 'LearningParameters', 'Lspi', 'MAX_CHEBYSHEV_DEGREE', 'Oklspi', 'Olspi', 'OnlineAgent', 'PendulumSwingup', 'PopulationParameters', 'ResidualEnvironment', 'RunningLearner', 'SafetyLayer', 'SegmentRecord', 'Simulator', 'SparseAolspi', 'SparseKernelAgent', 'SparseOklspi', 'SparsificationRule', 'StateEnvelope', 'TaperedGaussianKernel', 'Task', 'TaskEnvironment', 'ThetaOptions', 'TransitionDataset', 'TrialRecord', 'TwoLinkArmTask', 'VectorActions', 'VectorAolspi', 'VectorEnvironment', 'VectorOlspi', 'VectorOnlineAgent', 'VectorSimulator', 'VectorTask', 'VectorTaskEnvironment', 'WendlandKernel', 'chebyshev_argmax', 'chebyshev_values', 'collect_epsilon_greedy', 'collect_uniform', 'collect_with', 'cvode_available', 'deployed_return', 'evaluate', 'evaluate_vector', 'extrapolate_new_entry', 'gaussian_sum_argmax', 'greedy_return', 'learn', 'learn_trial', 'learn_vector', 'load_agent', 'load_vector_agent', 'make_sparsification_rule', 'rbf_grid', 'relative_sigma', 'require_fits_in_memory', 'same_configuration', 'save_agent', 'save_vector_agent', 'score', 'two_link_arm_reward']
 class WendlandKernel:
     def __call__(self, x: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], y: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> float:
         ...
@@ -899,6 +899,40 @@ class Fmi3Simulator(Simulator):
     def time(self) -> float:
         ...
 class FmuVectorSimulator(VectorSimulator):
+    def __init__(self, extracted_dir: os.PathLike | str | bytes, inputs: collections.abc.Sequence[str], state_outputs: collections.abc.Sequence[str], state_start_parameters: collections.abc.Sequence[str], step_size: typing.SupportsFloat | typing.SupportsIndex | None = None) -> None:
+        ...
+    def __repr__(self) -> str:
+        ...
+    def set_parameter(self, name: str, value: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def extracted_dir(self) -> str:
+        ...
+    @property
+    def fmi_version(self) -> str:
+        ...
+    @property
+    def initialized(self) -> bool:
+        ...
+    @property
+    def inputs(self) -> list[str]:
+        ...
+    @property
+    def model_name(self) -> str:
+        ...
+    @property
+    def state_outputs(self) -> list[str]:
+        ...
+    @property
+    def state_start_parameters(self) -> list[str]:
+        ...
+    @property
+    def step_size(self) -> float:
+        ...
+    @property
+    def time(self) -> float:
+        ...
+class Fmi3VectorSimulator(VectorSimulator):
     def __init__(self, extracted_dir: os.PathLike | str | bytes, inputs: collections.abc.Sequence[str], state_outputs: collections.abc.Sequence[str], state_start_parameters: collections.abc.Sequence[str], step_size: typing.SupportsFloat | typing.SupportsIndex | None = None) -> None:
         ...
     def __repr__(self) -> str:

@@ -6,6 +6,7 @@ reference against the zero-torque policy."""
 from __future__ import annotations
 
 import math
+import zipfile
 
 import gymnasium
 import numpy as np
@@ -319,3 +320,59 @@ def test_the_arm_as_model_exchange_gives_the_cs_arms_trajectories_natively_and_t
         agent.learn(_core.VectorTaskEnvironment(task, sim), 2, 30)
         agents.append(agent)
     assert np.array_equal(agents[0].theta, agents[1].theta) and agents[0].dictionary_size > 1
+
+
+# --- the arm as an FMI 3.0 co-simulation FMU (tests/fmus/arm_fmi3: the shipped table and equations) --
+
+def test_the_arm_as_fmi3_gives_the_fmi2_arms_trajectories_natively_and_through_fmpy(tmp_path):
+    """The FMI 3.0 wrapper integrates with the FMI 2.0 one's code, so the native FMI 3.0 vector host
+    and fmpy's FMU3Slave path (FmuPlant with two Float64 inputs) both reproduce the shipped FMI 2.0
+    arm bit for bit; a learning run on the FMI 3.0 arm gives the same agent as on the FMI 2.0 arm;
+    bad actions and a declared input range are refused before the FMU."""
+    from fmu_builder import ROOT, build_fmu
+    from lspi.plants.native import NativeFmi3VectorPlant
+
+    fmu3 = build_fmu("arm_fmi3", tmp_path, wrapper="fmi3")
+    inputs = list(arm.INPUTS)
+    cs = NativeFmuVectorPlant(plants.path("two_link_arm"), inputs, ARM_OUTPUTS, ARM_STARTS)
+    v3 = NativeFmi3VectorPlant(fmu3, inputs, ARM_OUTPUTS, ARM_STARTS)
+    assert v3.action_dim() == 2 and v3.fmi_version == "3.0" and list(v3.inputs) == inputs
+    assert "NativeFmi3VectorPlant arm_fmi3 inputs=['tau1', 'tau2']" in repr(v3)
+    start = np.array([1.0, -2.0, -0.5, 3.0])
+    with FmuPlant(fmu3, inputs, list(ARM_OUTPUTS)) as fmpy3:
+        fmpy3.reset(dict(zip(ARM_STARTS, start)))
+        cs.set_state(start)
+        v3.set_state(start)
+        for i in range(60):
+            tau = np.array([2.0 * math.sin(i / 7.0), -1.3 * math.cos(i / 5.0)])
+            expected = cs.step(tau)
+            assert np.array_equal(v3.step(tau), expected), i
+            assert np.array_equal(fmpy3.step(tau), expected), i
+    with pytest.raises(ValueError, match="action"):
+        v3.step(np.zeros(3))
+    with pytest.raises(ValueError, match="inputs"):
+        NativeFmi3VectorPlant(fmu3, "tau1", ARM_OUTPUTS, ARM_STARTS)
+    with pytest.raises(ValueError, match="tau2 \\(Float64\\)"):
+        NativeFmi3VectorPlant(fmu3, ["tau1", "alpha1"], ARM_OUTPUTS, ARM_STARTS)
+    task = _core.TwoLinkArmTask(0.98)
+    agents = []
+    for sim in (cs, v3):
+        agent = lspi.VectorAolspi([1.0] * 4, action_low=task.action_low(), action_high=task.action_high(), seed=4)
+        agent.learn(_core.VectorTaskEnvironment(task, sim), 2, 30)
+        agents.append(agent)
+    assert np.array_equal(agents[0].theta, agents[1].theta) and agents[0].dictionary_size > 1
+    v3.close()
+    # A declared range on tau2 (the same binary, another model description) is checked natively.
+    text = (ROOT / "tests" / "fmus" / "arm_fmi3" / "modelDescription.xml").read_text(encoding="utf-8")
+    tau2 = 'name="tau2" valueReference="18" causality="input" variability="continuous" unit="N.m" start="0"'
+    assert tau2 in text
+    bounded = tmp_path / "bounded.fmu"
+    with zipfile.ZipFile(fmu3) as built, zipfile.ZipFile(bounded, "w") as out:
+        for item in built.namelist():
+            out.writestr(item, built.read(item) if item != "modelDescription.xml"
+                         else text.replace(tau2, tau2 + ' min="-0.5" max="0.5"'))
+    with NativeFmi3VectorPlant(bounded, inputs, ARM_OUTPUTS, ARM_STARTS) as limited:
+        limited.set_state(start)
+        limited.step(np.array([3.0, 0.5]))
+        with pytest.raises(ValueError, match=r"input 'tau2'.*\[-0.5, 0.5\]|\[-0.5, 0.5\].*input 'tau2'"):
+            limited.step(np.array([0.0, -0.75]))

@@ -21,7 +21,9 @@ bad names or values raise :class:`ValueError`.
 :func:`native_simulator` picks the host from the model description's fmiVersion and the
 interface: :class:`NativeFmuPlant` for FMI 2.0 co-simulation, :class:`NativeFmuModelExchangePlant`
 for FMI 2.0 Model Exchange, :class:`NativeFmi3Plant` for FMI 3.0 (co-simulation only); all have the
-same interface.
+same interface. An FMU with several Real (FMI 3.0: Float64) inputs runs on
+:class:`NativeFmuVectorPlant`, :class:`NativeFmuModelExchangeVectorPlant` or
+:class:`NativeFmi3VectorPlant`, whose ``step`` takes one value per input.
 """
 
 from __future__ import annotations
@@ -36,7 +38,7 @@ from typing import Any, Mapping, Optional, Sequence, Union
 from .. import _core
 
 __all__ = ["NativeFmuPlant", "NativeFmuVectorPlant", "NativeFmuModelExchangePlant",
-           "NativeFmuModelExchangeVectorPlant", "NativeFmi3Plant", "native_simulator",
+           "NativeFmuModelExchangeVectorPlant", "NativeFmi3Plant", "NativeFmi3VectorPlant", "native_simulator",
            "me_solver_options", "pendulum_simulator", "car_simulator", "arm_simulator", "choose_interface", "FmuError"]
 
 PathLike = Union[str, "os.PathLike[str]"]
@@ -491,6 +493,69 @@ class NativeFmi3Plant(_NativeFiles, _core.Fmi3Simulator):
 
     def __enter__(self) -> "NativeFmi3Plant":
         return self
+
+
+class NativeFmi3VectorPlant(_NativeFiles, _core.Fmi3VectorSimulator):
+    """An FMI 3.0 co-simulation FMU with several Float64 inputs run by the native host
+    (:class:`lspi._core.Fmi3VectorSimulator`); a :class:`lspi._core.VectorSimulator` for a
+    :class:`lspi._core.VectorTask`.
+
+    As :class:`NativeFmuVectorPlant` for an FMI 3.0 FMU: ``inputs`` are its Float64 inputs in the
+    order of the action vector, and :meth:`step` takes one value per input, each refused (ValueError
+    naming ``action``) outside its input's declared min and max before the FMU is called. The
+    states and parameters follow :class:`NativeFmi3Plant`'s rules.
+
+    Parameters
+    ----------
+    fmu_path : path
+        An FMI 3.0 co-simulation ``.fmu`` with a binary for this platform.
+    inputs : sequence of str
+        The Float64 inputs that carry the action, in the action vector's order (at least one).
+    outputs : sequence of str
+        The Float64 outputs that make up the state, in the agent's order.
+    start_parameters : sequence of str
+        The Float64 variables whose start values set the initial state, one per output (empty: the
+        outputs' own start values).
+    step_size : float, optional
+        Sampling period in seconds; default the FMU's ``DefaultExperiment/stepSize``.
+    parameters : mapping of str to float, optional
+        Parameters to set, kept for every episode.
+
+    Raises
+    ------
+    FileNotFoundError
+        ``fmu_path`` does not exist (:class:`lspi.plants.PlantNotFoundError`).
+    lspi._core.FmuError
+        The file is not an FMI 3.0 co-simulation FMU for this platform, or an FMI call failed.
+    ValueError
+        A name is not a Float64 input (the message lists the FMU's), an output or a start variable
+        of the FMU; ``step`` with the wrong number of values, a NaN or infinite one, or one outside
+        its input's declared range.
+    """
+
+    def __init__(
+        self,
+        fmu_path: PathLike,
+        inputs: Sequence[str],
+        outputs: Sequence[str],
+        start_parameters: Sequence[str],
+        step_size: Optional[float] = None,
+        *,
+        parameters: Optional[Mapping[str, float]] = None,
+    ) -> None:
+        if isinstance(inputs, str):
+            raise ValueError(f"inputs: expected a sequence of input names, got the string {inputs!r}")
+        self._open(fmu_path, list(inputs), outputs, start_parameters, step_size, parameters)  # type: ignore[arg-type]
+
+    def __enter__(self) -> "NativeFmi3VectorPlant":
+        return self
+
+    def __repr__(self) -> str:
+        if not hasattr(self, "_finalizer"):
+            return "<NativeFmi3VectorPlant (not opened)>"
+        return (f"<NativeFmi3VectorPlant {self.model_name} inputs={list(self.inputs)} "
+                f"outputs={list(self.state_outputs)} step_size={self.step_size:g} t={self.time:g}"
+                f"{' closed' if self.closed else ''}>")
 
 
 def native_simulator(
