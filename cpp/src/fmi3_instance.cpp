@@ -208,11 +208,11 @@ void Fmi3Instance::open(const std::string& extracted_dir, const std::string& inp
                         double step_size) {
   Fmi3Instance& d = *this;
   std::error_code ec;
-  const fs::path dir = fs::absolute(fs::path(extracted_dir), ec).lexically_normal();
-  if (ec || !fs::is_directory(dir, ec))
+  const fs::path folder = fs::absolute(fs::path(extracted_dir), ec).lexically_normal();
+  if (ec || !fs::is_directory(folder, ec))
     throw FmuError("FMU folder " + extracted_dir + ": no such directory (expected an extracted .fmu)");
-  d.dir = dir.string();
-  const fs::path xml = dir / "modelDescription.xml";
+  d.dir = folder.string();
+  const fs::path xml = folder / "modelDescription.xml";
   if (!fs::is_regular_file(xml, ec))
     throw FmuError("FMU folder " + d.dir + ": no modelDescription.xml (is it an extracted .fmu?)");
   try {
@@ -272,7 +272,7 @@ void Fmi3Instance::open(const std::string& extracted_dir, const std::string& inp
   }
   d.h = step_size;
 
-  d.library = std::make_unique<detail::FmuLibrary>(dir, detail::fmi3_platform_folder(), d.md.model_identifier, d.who());
+  d.library = std::make_unique<detail::FmuLibrary>(folder, detail::fmi3_platform_folder(), d.md.model_identifier, d.who());
   const detail::FmuLibrary& lib = *d.library;
   d.get_version = lib.function<fmi3::GetVersionFn>("fmi3GetVersion");
   d.instantiate_fn = lib.function<fmi3::InstantiateCoSimulationFn>("fmi3InstantiateCoSimulation");
