@@ -399,9 +399,10 @@ class FmuPlant:
                 raise self._fail(
                     self._session.GET_REAL, status, detail="reading " + ", ".join(self._outputs)
                 )
-            finite = np.isfinite(self._out_np)
-            if not finite.all():  # a model that broke down: never hand NaN or inf to a learner
-                k = int(np.argmin(finite))
+            # The check on Python floats: np.isfinite(...).all() on a handful of outputs costs about
+            # 1 us, a tenth of a Model Exchange step through fmpy (measured, bench/fmu_step.py).
+            if not all(map(math.isfinite, self._out_buf)):  # a model that broke down: never hand NaN or inf to a learner
+                k = int(np.argmin(np.isfinite(self._out_np)))
                 self._res.in_step_mode = False
                 raise PlantError(self._describe(self._session.GET_REAL, f"gave {self._outputs[k]} = {self._out_np[k]}",
                                                 "outputs must be finite") + ". Call reset() to start a new episode.")
