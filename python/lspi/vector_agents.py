@@ -34,12 +34,12 @@ __all__ = ["VectorOlspi", "VectorAolspi", "ParallelInstances", "ACTION_BASES", "
 ArrayLike = Union[Sequence[float], np.ndarray]
 
 
-def _predicted(observation: ArrayLike, action_dim: int, action: Any) -> np.ndarray:
+def _predicted(observation: ArrayLike, state_dim: int, action_dim: int, action: Any) -> np.ndarray:
     """``action(row)`` for one observation (shape ``(action_dim,)``) or each row of a batch (shape
     ``(n, action_dim)``, also for n = 0), as stable-baselines3's ``predict`` returns them."""
     obs = _real(observation, "observation")
-    if obs.ndim not in (1, 2):
-        raise ValueError(f"observation: expected shape (state_dim,) or (n, state_dim), got {obs.shape}")
+    if obs.ndim not in (1, 2) or obs.shape[-1] != state_dim:
+        raise ValueError(f"observation: expected shape ({state_dim},) or (n, {state_dim}), got {obs.shape}")
     rows = [obs] if obs.ndim == 1 else list(obs)
     actions = np.array([action(r) for r in rows], dtype=float).reshape(len(rows), action_dim)
     return actions if obs.ndim == 2 else actions[0]
@@ -157,7 +157,7 @@ class _VectorAgent:
         ``(n, action_dim)`` for a batch. Greedy if ``deterministic``, else epsilon-greedy with
         ``epsilon_min``."""
         eps = self._config["epsilon_min"]
-        return _predicted(observation, self.action_dim,
+        return _predicted(observation, self.state_dim, self.action_dim,
                           lambda r: self.greedy(r) if deterministic else self.act(r, eps)), None
 
     def update(self, state: ArrayLike, action: ArrayLike, reward: float, next_state: ArrayLike,
@@ -463,7 +463,7 @@ class ParallelInstances:
                 deterministic: bool = True) -> Tuple[np.ndarray, None]:
         """Action(s) in stable-baselines3's form, as :meth:`VectorOlspi.predict`."""
         eps = min(a.config["epsilon_min"] for a in self.agents)
-        return _predicted(observation, len(self.agents),
+        return _predicted(observation, self.agents[0].state_dim, len(self.agents),
                           lambda r: self.greedy(r) if deterministic else self.act(r, eps)), None
 
     def update(self, state: ArrayLike, action: ArrayLike, reward: float, next_state: ArrayLike,

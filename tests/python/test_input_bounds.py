@@ -113,14 +113,29 @@ def test_fmu_plant_names_the_time_and_keeps_it(fmus):
         assert math.isclose(plant.time, 2 * t)
 
 
-def test_a_declared_range_that_takes_no_value_is_refused_at_construction(fmus, tmp_path):
+# min > max, and (found in review) ranges with no finite value, which were not checked at all.
+@pytest.mark.parametrize("declared", ['min="1" max="-1"', 'max="-INF"', 'min="INF"', 'min="INF" max="INF"'])
+def test_a_declared_range_that_takes_no_value_is_refused_at_construction(fmus, tmp_path, declared):
     xml = bounded_description("pendulum_start_values", tmp_path).read_text(encoding="utf-8")
     broken = tmp_path / "empty.xml"
-    broken.write_text(xml.replace(RANGE, 'min="1" max="-1"'), encoding="utf-8")
+    broken.write_text(xml.replace(RANGE, declared), encoding="utf-8")
     fmu = build_fmu("pendulum_start_values", tmp_path / "empty", model_description=broken)
-    with pytest.raises(PlantValueError, match="'u' takes no value"):
+    with pytest.raises(PlantValueError, match="'u' takes no (finite )?value"):
         FmuPlant(fmu, inputs=["u"], outputs=["alpha", "alpha_dot"])
-    with pytest.raises(Exception, match="'u' takes no value"):
+    with pytest.raises(Exception, match="'u' takes no (finite )?value"):
+        fmu_simulator(fmu, SPEC, "native")
+
+
+def test_a_hexadecimal_bound_is_refused_by_both_hosts(tmp_path):
+    # strtod read "0x10" as 16 where fmpy refuses the model description (found in review): the
+    # native host now parses bounds as xs:double, in every locale (std::from_chars).
+    xml = bounded_description("pendulum_start_values", tmp_path).read_text(encoding="utf-8")
+    hexadecimal = tmp_path / "hex.xml"
+    hexadecimal.write_text(xml.replace(RANGE, 'min="-2" max="0x10"'), encoding="utf-8")
+    fmu = build_fmu("pendulum_start_values", tmp_path / "hex", model_description=hexadecimal)
+    with pytest.raises(Exception):
+        FmuPlant(fmu, inputs=["u"], outputs=["alpha", "alpha_dot"])
+    with pytest.raises(Exception, match=r'max="0x10", which is not a number'):
         fmu_simulator(fmu, SPEC, "native")
 
 

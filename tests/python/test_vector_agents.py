@@ -134,6 +134,8 @@ def test_learns_on_a_python_vector_environment_and_on_a_gymnasium_box():
     assert agent.predict(np.zeros((0, 2)))[0].shape == (0, 2)  # an empty batch keeps its action axis
     with pytest.raises(ValueError, match="observation"):
         agent.predict(np.zeros((1, 1, 2)))
+    with pytest.raises(ValueError, match="observation"):  # an empty batch of the wrong width too
+        agent.predict(np.zeros((0, 3)))
 
     class Gym(gym.Env):
         observation_space = gym.spaces.Box(-1.0, 1.0, (2,), dtype=np.float64)

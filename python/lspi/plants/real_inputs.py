@@ -46,8 +46,10 @@ def real_range(variable: Any, fmu: str) -> Tuple[float, float]:
         bounds.append(default if declared is None else
                       _number(declared, f"{fmu}: variable {name!r} declares {attribute}={declared!r}"))
     low, high = bounds
-    if low > high:
-        raise PlantValueError(f"{fmu}: variable {name!r} takes no value: its declared min {low:.17g} > max {high:.17g}")
+    if low > high or low == math.inf or high == -math.inf:  # no finite value at all (found in review)
+        raise PlantValueError(f"{fmu}: variable {name!r} takes no value: its declared min {low:.17g} > max {high:.17g}"
+                              if low > high else f"{fmu}: variable {name!r} takes no finite value: its declared "
+                              f"min {low:.17g}, max {high:.17g}")
     return low, high
 
 
