@@ -131,7 +131,11 @@ void expose_vector_env(py::module_& m) {
              Vector s(e.state_dim());
              const StepOutcome o = e.step(action, s);
              return py::make_tuple(s, o.reward, o.terminal, o.truncated);
-           }, py::arg("action"));
+           }, py::arg("action"))
+      .def("check_action_box", &VectorTaskEnvironment::check_action_box, py::arg("action_low"),
+           py::arg("action_high"),
+           "Refuses (ValueError naming `agent`) an action box that reaches outside the plant's declared input "
+           "ranges; the vector agents' learn and evaluate call it before the first step.");
 }
 
 }  // namespace lspi::bindings

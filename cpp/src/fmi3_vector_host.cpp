@@ -70,6 +70,12 @@ void Fmi3VectorSimulator::set_state(ConstVectorRef state) {
   d.initialize(state);
 }
 
+void Fmi3VectorSimulator::check_action_box(ConstVectorRef low, ConstVectorRef high) const {
+  require_size(low, action_dim(), "action_low");
+  require_size(high, action_dim(), "action_high");
+  impl_->bounds.check_box(low.data(), high.data(), "agent", impl_->who());
+}
+
 void Fmi3VectorSimulator::step(ConstVectorRef action, VectorRef next_state) {
   Impl& d = *impl_;
   if (!d.initialized) d.not_initialized("step");

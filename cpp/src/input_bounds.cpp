@@ -28,4 +28,15 @@ void InputBounds::refuse(std::size_t i, double value, const char* argument, cons
   throw_invalid(argument, os.str());
 }
 
+void InputBounds::check_box(const double* low, const double* high, const char* argument, const std::string& who) const {
+  for (std::size_t i = 0; i < bounds_.size(); ++i) {
+    if (low[i] >= bounds_[i].low && high[i] <= bounds_[i].high) continue;
+    std::ostringstream os;
+    os.precision(17);
+    os << "an action interval within [" << bounds_[i].low << ", " << bounds_[i].high << "] for the input '"
+       << names_[i] << "' of " << who << " (its declared min and max), got [" << low[i] << ", " << high[i] << "]";
+    throw_invalid(argument, os.str());
+  }
+}
+
 }  // namespace lspi::detail

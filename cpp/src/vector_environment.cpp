@@ -50,3 +50,13 @@ StepOutcome VectorTaskEnvironment::step(ConstVectorRef action, VectorRef next_st
 }
 
 }  // namespace lspi
+
+namespace lspi {
+
+void VectorTaskEnvironment::check_action_box(ConstVectorRef low, ConstVectorRef high) const {
+  require_size(low, action_dim(), "action_low");
+  require_size(high, action_dim(), "action_high");
+  simulator_.check_action_box(low, high);
+}
+
+}  // namespace lspi

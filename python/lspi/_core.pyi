@@ -749,6 +749,10 @@ class VectorEnvironment:
 class VectorTaskEnvironment(VectorEnvironment):
     def __init__(self, task: VectorTask, simulator: VectorSimulator) -> None:
         ...
+    def check_action_box(self, action_low: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"], action_high: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> None:
+        """
+        Refuses (ValueError naming `agent`) an action box that reaches outside the plant's declared input ranges; the vector agents' learn and evaluate call it before the first step.
+        """
     def reset(self, seed: typing.SupportsInt | typing.SupportsIndex) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:
         ...
     def reset_to(self, initial_state: typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]) -> typing.Annotated[numpy.typing.NDArray[numpy.float64], "[m, 1]"]:

@@ -229,6 +229,7 @@ class _VectorAgent:
         environment = as_vector_environment(env)
         if hasattr(environment, "check_actions"):
             environment.check_actions(self._agent.actions)
+        self._check_box(environment)
         return float(_core.evaluate_vector(self._agent, environment, states, _number(steps, "steps", integer=True),
                                            _number(discount, "discount"), bool(discount_first_reward)))
 
@@ -399,6 +400,10 @@ class VectorAolspi(_VectorAgent):
 def _require_task_box(environment: Any, agent_low: np.ndarray, agent_high: np.ndarray) -> None:
     """ValueError before the first step when an agent's action box leaves the task's (a
     VectorTaskEnvironment would refuse the first action outside it, mid-run)."""
+    # The plant's inputs' declared ranges (an FMU on a native vector host), which its step would
+    # refuse mid-trial (found in review).
+    if hasattr(environment, "check_action_box"):
+        environment.check_action_box(agent_low, agent_high)
     task = getattr(environment, "task", None)
     if task is None or not hasattr(task, "action_low"):
         return

@@ -723,6 +723,14 @@ TEST(Fmi3VectorHost, BadInputsAreRefusedAndDeclaredRangesChecked) {
   limited.step(Eigen::Vector2d(0.1, -0.4), a);
   plain.step(Eigen::Vector2d(0.1, -0.4), b);
   EXPECT_EQ(a, b);
+  // An agent's box against the declared ranges, before any step (what learn checks up front).
+  limited.check_action_box(Eigen::Vector2d(-3.0, -0.5), Eigen::Vector2d(3.0, 0.5));  // within: accepted
+  const std::string box = message_of([&] { limited.check_action_box(Eigen::Vector2d(-1.0, -1.0), Eigen::Vector2d(1.0, 1.0)); });
+  EXPECT_NE(box.find("agent"), std::string::npos) << box;
+  EXPECT_NE(box.find("input 'tau2'"), std::string::npos) << box;
+  EXPECT_NE(box.find("got [-1, 1]"), std::string::npos) << box;
+  plain.check_action_box(Eigen::Vector2d(-1e6, -1e6), Eigen::Vector2d(1e6, 1e6));  // no declared range
+  EXPECT_THROW(limited.check_action_box(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()), std::invalid_argument);
   fs::remove_all(bounded);
   // One Float64 input: the same numbers as Fmi3Simulator (the shared step).
   Fmi3VectorSimulator one(fmu_dir("pendulum_fmi3"), {"u"}, {"alpha", "alpha_dot"}, {"alpha0", "alpha_dot0"});

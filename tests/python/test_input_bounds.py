@@ -188,3 +188,27 @@ def test_a_task_whose_action_box_is_wider_than_the_inputs_range_is_refused_when_
     env = make_arm_environment(backend, fmu=wide)
     env.reset_to(np.zeros(4))
     env.step(np.array([1.5, -1.0]))  # the task's box fits inside the declared range
+
+
+def test_a_vector_agent_wider_than_a_native_vector_plants_input_is_refused_before_the_first_trial(tmp_path):
+    # A hand-built _core.VectorTaskEnvironment on a native several-input host: learn and evaluate
+    # refuse the agent's box up front (found in review: the first trial failed mid-way at the
+    # first torque outside the declared range).
+    from lspi import _core
+    from lspi.plants.native import ARM_OUTPUTS, ARM_STARTS, NativeFmuVectorPlant
+    from lspi.vector_agents import VectorAolspi
+
+    narrow = arm_with_torque_range(tmp_path, 'min="-1" max="1"')
+    task = _core.TwoLinkArmTask(0.98)
+    with NativeFmuVectorPlant(narrow, ("tau1", "tau2"), ARM_OUTPUTS, ARM_STARTS) as sim:
+        env = _core.VectorTaskEnvironment(task, sim)
+        wide = VectorAolspi([1.0] * 4, action_low=task.action_low(), action_high=task.action_high(), seed=4)
+        with pytest.raises(ValueError, match=r"agent.*\[-1, 1\] for the input 'tau1'.*got \[-1\.5, 1\.5\]"):
+            wide.learn(env, 2, 10)
+        assert wide.history == [] and wide.steps == 0
+        with pytest.raises(ValueError, match="'tau1'"):
+            wide.evaluate(env, np.zeros((1, 4)), 5)
+        with pytest.raises(ValueError, match="action_low"):
+            env.check_action_box(np.zeros(3), np.zeros(3))
+        inside = VectorAolspi([1.0] * 4, action_low=[-1.0, -1.0], action_high=[1.0, 1.0], seed=4)
+        assert len(inside.learn(env, 1, 10).history) == 1

@@ -48,6 +48,8 @@ class FmuModelExchangeVectorSimulator final : public VectorSimulator {
   // one sampling period with the events on the way, fmi2GetReal(state outputs) into next_state.
   // Allocates nothing unless it throws.
   void step(ConstVectorRef action, VectorRef next_state) override;
+  // The inputs' declared ranges against an agent's box (InvalidArgument naming `agent`).
+  void check_action_box(ConstVectorRef low, ConstVectorRef high) const override;
 
   // As FmuModelExchangeSimulator::set_parameter.
   void set_parameter(const std::string& name, double value);

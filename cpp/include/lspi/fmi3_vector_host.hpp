@@ -48,6 +48,8 @@ class Fmi3VectorSimulator final : public VectorSimulator {
   // where it declares them (InvalidArgument naming "action" otherwise, and the input and its
   // range, before any FMI call). Allocates nothing unless it throws.
   void step(ConstVectorRef action, VectorRef next_state) override;
+  // The inputs' declared ranges against an agent's box (InvalidArgument naming `agent`).
+  void check_action_box(ConstVectorRef low, ConstVectorRef high) const override;
 
   // As Fmi3Simulator::set_parameter.
   void set_parameter(const std::string& name, double value);

@@ -46,6 +46,8 @@ class FmuVectorSimulator final : public VectorSimulator {
   // declares them (InvalidArgument naming "action" otherwise, and the input and its range, before
   // any FMI call). Allocates nothing unless it throws.
   void step(ConstVectorRef action, VectorRef next_state) override;
+  // The inputs' declared ranges against an agent's box (InvalidArgument naming `agent`).
+  void check_action_box(ConstVectorRef low, ConstVectorRef high) const override;
 
   // As FmuSimulator::set_parameter.
   void set_parameter(const std::string& name, double value);

@@ -23,6 +23,13 @@ class VectorSimulator {
   // Holds `action` (action_dim() values, one per input) for one sampling period; writes the
   // measured next state.
   virtual void step(ConstVectorRef action, VectorRef next_state) = 0;
+  // Refuses (InvalidArgument naming `agent`) an action box, one [low_i, high_i] per input, that
+  // reaches outside what the plant's inputs declare they take; called by the learning loops'
+  // Python faces before the first step. A plant that declares nothing accepts every box.
+  virtual void check_action_box(ConstVectorRef low, ConstVectorRef high) const {
+    (void)low;
+    (void)high;
+  }
 };
 
 // A plant together with its task, with vector actions; as Environment otherwise.
@@ -73,6 +80,8 @@ class VectorTaskEnvironment final : public VectorEnvironment {
 
   const VectorTask& task() const noexcept { return task_; }
   const VectorSimulator& simulator() const noexcept { return simulator_; }
+  // The simulator's check_action_box, after the sizes (action_dim() values each).
+  void check_action_box(ConstVectorRef low, ConstVectorRef high) const;
 
  private:
   const VectorTask& task_;
