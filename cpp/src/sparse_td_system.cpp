@@ -4,6 +4,7 @@
 #include "lspi/td_system.hpp"
 
 #include "huge_pages.hpp"
+#include "prefetch.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -49,22 +50,8 @@ void sparse_action_coefficients(SparseBlockVector kernel, ConstVectorRef theta, 
 
 namespace {
 
-// A hint that `address` will be read (or written) soon, so that the cache line is fetched while
-// other work goes on; nothing where the compiler has no such builtin.
-inline void prefetch(const void* address) noexcept {
-#if defined(__GNUC__) || defined(__clang__)
-  __builtin_prefetch(address, 0);
-#else
-  (void)address;
-#endif
-}
-inline void prefetch_for_write(const void* address) noexcept {
-#if defined(__GNUC__) || defined(__clang__)
-  __builtin_prefetch(address, 1);
-#else
-  (void)address;
-#endif
-}
+using detail::prefetch;
+using detail::prefetch_for_write;
 // Bytes per dictionary entry (b, theta and the two extrapolation workspaces, P values each; the
 // diagonal-block number, the column's head and the ordering workspace) and per block of A (its P x P
 // values, its row, column and column chain, and two slots of the at-most-half-full table): what reserve() and the constructor

@@ -1,5 +1,7 @@
 #include "lspi/sparse_theta.hpp"
 
+#include "prefetch.hpp"
+
 #include <algorithm>
 #include <cmath>
 
@@ -71,13 +73,7 @@ namespace {
 // at full width, short enough that searching the winning chunk for its index costs little).
 constexpr Index kSearchChunk = 256;
 
-inline void prefetch(const void* address) noexcept {
-#if defined(__GNUC__) || defined(__clang__)
-  __builtin_prefetch(address, 0);
-#else
-  (void)address;
-#endif
-}
+using detail::prefetch;
 }  // namespace
 
 IlstdTheta::IlstdTheta(int updates) : updates_(updates) {}
