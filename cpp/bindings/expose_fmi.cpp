@@ -23,6 +23,20 @@ namespace py = pybind11;
 namespace lspi::bindings {
 namespace {
 
+// The accessors every native host has, one input or several (expose_host, expose_vector_host).
+template <typename Host, typename Class>
+void expose_host_accessors(Class& c) {
+  c.def("set_parameter", when_idle(&Host::set_parameter), py::arg("name"), py::arg("value"))
+      .def_property_readonly("time", when_idle(&Host::time))
+      .def_property_readonly("step_size", &Host::step_size)
+      .def_property_readonly("model_name", &Host::model_name)
+      .def_property_readonly("state_outputs", &Host::state_outputs)
+      .def_property_readonly("state_start_parameters", &Host::state_start_parameters)
+      .def_property_readonly("extracted_dir", &Host::extracted_dir)
+      .def_property_readonly("fmi_version", [](const Host& s) { return s.model_description().fmi_version; })
+      .def_property_readonly("initialized", when_idle(&Host::initialized));
+}
+
 // The native hosts (FmuSimulator for FMI 2.0 co-simulation, FmuModelExchangeSimulator for FMI 2.0
 // Model Exchange, Fmi3Simulator for FMI 3.0 co-simulation) have the same constructor arguments
 // (Model Exchange adds substeps) and accessors, so they get the same Python interface. Each inherits
@@ -31,16 +45,8 @@ namespace {
 template <typename Host>
 py::class_<Host, Simulator> expose_host(py::module_& m, const char* name) {
   py::class_<Host, Simulator> c(m, name);
-  c.def("set_parameter", when_idle(&Host::set_parameter), py::arg("name"), py::arg("value"))
-      .def_property_readonly("time", when_idle(&Host::time))
-      .def_property_readonly("step_size", &Host::step_size)
-      .def_property_readonly("model_name", &Host::model_name)
-      .def_property_readonly("input", &Host::input)
-      .def_property_readonly("state_outputs", &Host::state_outputs)
-      .def_property_readonly("state_start_parameters", &Host::state_start_parameters)
-      .def_property_readonly("extracted_dir", &Host::extracted_dir)
-      .def_property_readonly("fmi_version", [](const Host& s) { return s.model_description().fmi_version; })
-      .def_property_readonly("initialized", when_idle(&Host::initialized))
+  expose_host_accessors<Host>(c);
+  c.def_property_readonly("input", &Host::input)
       .def("__repr__", [name](const Host& s) {
         std::ostringstream os;
         os << "<" << name << " " << s.model_name() << " input=" << s.input() << " outputs=[";
@@ -132,16 +138,8 @@ void expose_model_exchange_host(py::module_& m) {
 template <typename Host>
 py::class_<Host, VectorSimulator> expose_vector_host(py::module_& m, const char* name) {
   py::class_<Host, VectorSimulator> c(m, name);
-  c.def("set_parameter", when_idle(&Host::set_parameter), py::arg("name"), py::arg("value"))
-      .def_property_readonly("time", when_idle(&Host::time))
-      .def_property_readonly("step_size", &Host::step_size)
-      .def_property_readonly("model_name", &Host::model_name)
-      .def_property_readonly("inputs", &Host::inputs)
-      .def_property_readonly("state_outputs", &Host::state_outputs)
-      .def_property_readonly("state_start_parameters", &Host::state_start_parameters)
-      .def_property_readonly("extracted_dir", &Host::extracted_dir)
-      .def_property_readonly("fmi_version", [](const Host& s) { return s.model_description().fmi_version; })
-      .def_property_readonly("initialized", when_idle(&Host::initialized))
+  expose_host_accessors<Host>(c);
+  c.def_property_readonly("inputs", &Host::inputs)
       .def("__repr__", [name](const Host& s) {
         std::ostringstream os;
         os << "<" << name << " " << s.model_name() << " inputs=[";

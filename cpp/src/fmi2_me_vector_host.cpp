@@ -43,9 +43,7 @@ void FmuModelExchangeVectorSimulator::set_state(ConstVectorRef state) {
 }
 
 void FmuModelExchangeVectorSimulator::check_action_box(ConstVectorRef low, ConstVectorRef high) const {
-  require_size(low, action_dim(), "action_low");
-  require_size(high, action_dim(), "action_high");
-  impl_->inputs.bounds.check_box(low.data(), high.data(), "agent", impl_->who());
+  impl_->inputs.bounds.check_box(low, high, impl_->who());
 }
 
 void FmuModelExchangeVectorSimulator::step(ConstVectorRef action, VectorRef next_state) {

@@ -71,9 +71,7 @@ void Fmi3VectorSimulator::set_state(ConstVectorRef state) {
 }
 
 void Fmi3VectorSimulator::check_action_box(ConstVectorRef low, ConstVectorRef high) const {
-  require_size(low, action_dim(), "action_low");
-  require_size(high, action_dim(), "action_high");
-  impl_->bounds.check_box(low.data(), high.data(), "agent", impl_->who());
+  impl_->bounds.check_box(low, high, impl_->who());
 }
 
 void Fmi3VectorSimulator::step(ConstVectorRef action, VectorRef next_state) {

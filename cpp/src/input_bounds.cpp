@@ -28,14 +28,17 @@ void InputBounds::refuse(std::size_t i, double value, const char* argument, cons
   throw_invalid(argument, os.str());
 }
 
-void InputBounds::check_box(const double* low, const double* high, const char* argument, const std::string& who) const {
+void InputBounds::check_box(ConstVectorRef low, ConstVectorRef high, const std::string& who) const {
+  require_size(low, static_cast<Index>(bounds_.size()), "action_low");
+  require_size(high, static_cast<Index>(bounds_.size()), "action_high");
   for (std::size_t i = 0; i < bounds_.size(); ++i) {
-    if (low[i] >= bounds_[i].low && high[i] <= bounds_[i].high) continue;
+    const Index k = static_cast<Index>(i);
+    if (low[k] >= bounds_[i].low && high[k] <= bounds_[i].high) continue;
     std::ostringstream os;
     os.precision(17);
     os << "an action interval within [" << bounds_[i].low << ", " << bounds_[i].high << "] for the input '"
-       << names_[i] << "' of " << who << " (its declared min and max), got [" << low[i] << ", " << high[i] << "]";
-    throw_invalid(argument, os.str());
+       << names_[i] << "' of " << who << " (its declared min and max), got [" << low[k] << ", " << high[k] << "]";
+    throw_invalid("agent", os.str());
   }
 }
 

@@ -9,6 +9,7 @@
 
 #include "real_bounds.hpp"
 #include "lspi/model_description.hpp"
+#include "lspi/types.hpp"
 
 #include <cstddef>
 #include <string>
@@ -39,10 +40,12 @@ class InputBounds {
     }
   }
   [[noreturn]] void refuse(std::size_t i, double value, const char* argument, const std::string& who) const;
-  // Throws InvalidArgument for `argument` unless every [low[i], high[i]] (an agent's action box,
-  // one interval per input) lies within input i's declared range: what a learning loop checks
-  // before its first step, so that a box the FMU cannot take is refused up front, not mid-trial.
-  void check_box(const double* low, const double* high, const char* argument, const std::string& who) const;
+  // Throws InvalidArgument naming `action_low` / `action_high` unless each has size() values, then
+  // for "agent" unless every [low[i], high[i]] (an agent's action box, one interval per input)
+  // lies within input i's declared range: what a learning loop checks before its first step
+  // (VectorSimulator::check_action_box), so that a box the FMU cannot take is refused up front,
+  // not mid-trial.
+  void check_box(ConstVectorRef low, ConstVectorRef high, const std::string& who) const;
 
  private:
   std::vector<std::string> names_;
